@@ -1,0 +1,250 @@
+#pragma once
+// The scenario: every input of one run, as plain aggregates with the defaults of model.md.
+//
+// Each aggregate lists its fields once, in `Visit`, with the YAML key, the bounds a value must
+// satisfy and a one-line description. Loading, validation, `--set` overrides and printing of the
+// resolved scenario all walk that one list, so a key cannot exist in one of them and not the others.
+// Units are SI throughout (s, m, W, K, mol, J); the description names them.
+//
+// Cross-field rules (control_dt a multiple of plant_dt, x_start < x_end, sorted tables, FTCS
+// stability) live in `ValidateScenario`.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace curesim::config {
+
+// Admissible interval of a number; open or closed at each end.
+struct Bounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+};
+inline constexpr Bounds Any() { return {}; }
+inline constexpr Bounds Positive() { return {0.0, std::numeric_limits<double>::infinity(), true}; }
+inline constexpr Bounds NonNegative() { return {0.0, std::numeric_limits<double>::infinity()}; }
+inline constexpr Bounds Closed(double lo, double hi) { return {lo, hi}; }
+inline constexpr Bounds OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
+
+// A piecewise-linear profile over x, or a constant when `x` is empty and `values` has one entry.
+// Written in YAML either as a number or as a table `{x: [...], <value_key>: [...]}`.
+struct Profile {
+  std::vector<double> x;
+  std::vector<double> values;
+};
+
+struct TimeConfig {
+  double t_end = 12.0;       // s, the run stops here at the latest
+  double plant_dt = 0.01;    // s, plant integration step
+  double control_dt = 0.05;  // s, camera, estimator and controller period
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("t_end", t_end, Positive(), "s: latest end of the run");
+    v.Number("plant_dt", plant_dt, Positive(), "s: plant integration step");
+    v.Number("control_dt", control_dt, Positive(), "s: camera, estimator and controller period");
+  }
+};
+
+struct TargetConfig {
+  double length = 1.4;                   // m, panel length L
+  int cells = 140;                       // N, x_j at cell centres
+  Profile absorption{{}, {1.0}};         // eta(x), dimensionless
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("length", length, Positive(), "m: panel length L");
+    v.Integer("cells", cells, 2, 100000, "number of cells N (x_j at cell centres)");
+    v.ProfileField("absorption", "eta", absorption, Positive(),
+                   "UV absorption eta(x): a number or a table {x, eta}");
+  }
+};
+
+struct MaterialConfig {
+  double kp_over_sqrt_kt = 0.186;      // (m^3/(mol s))^0.5
+  double quantum_yield = 0.6;          // phi_q, initiation quantum yield
+  double absorptivity = 10.0;          // eps, m^2/mol (napierian)
+  double photoinitiator = 85.0;        // P0, mol/m^3
+  double monomer_initial = 5000.0;     // M_init, mol/m^3
+  double enthalpy = 8.0e4;             // dH, J/mol
+  double heat_capacity = 5.96e7;       // rho_c, J/(m^3 K)
+  double conductivity = 800.0;         // lambda, W/(m K)
+  double heat_loss = 4.0e5;            // h, W/(m^3 K)
+  double ambient_temperature = 298.0;  // T_inf, K
+  double initial_temperature = 298.0;  // T(x, 0), K
+  bool bleaching = true;               // photoinitiator bleaching factor exp(-phi_q eps D / 2)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("kp_over_sqrt_kt", kp_over_sqrt_kt, Positive(), "(m^3/(mol s))^0.5: k_p / sqrt(k_t)");
+    v.Number("quantum_yield", quantum_yield, OpenClosed(0.0, 1.0), "phi_q: quantum yield of initiation");
+    v.Number("absorptivity", absorptivity, Positive(), "m^2/mol: molar absorptivity eps (napierian)");
+    v.Number("photoinitiator", photoinitiator, Positive(), "mol/m^3: initial photoinitiator P0");
+    v.Number("monomer_initial", monomer_initial, Positive(), "mol/m^3: initial C=C concentration");
+    v.Number("enthalpy", enthalpy, NonNegative(), "J/mol: polymerisation enthalpy dH");
+    v.Number("heat_capacity", heat_capacity, Positive(), "J/(m^3 K): volumetric heat capacity rho*c");
+    v.Number("conductivity", conductivity, NonNegative(), "W/(m K): conductivity lambda along x");
+    v.Number("heat_loss", heat_loss, NonNegative(), "W/(m^3 K): convective loss coefficient h");
+    v.Number("ambient_temperature", ambient_temperature, Positive(), "K: ambient T_inf");
+    v.Number("initial_temperature", initial_temperature, Positive(), "K: initial film temperature");
+    v.Boolean("bleaching", bleaching, "photoinitiator bleaching on or off");
+  }
+};
+
+struct SourceConfig {
+  double distance = 0.05;       // d0, m
+  double power_max = 300.0;     // phi_max, W
+  double wavelength = 365.0e-9; // m
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("distance", distance, Positive(), "m: source height d0 above the film");
+    v.Number("power_max", power_max, Positive(), "W: maximum radiant power phi_max");
+    v.Number("wavelength", wavelength, Closed(100e-9, 1e-6), "m: UV wavelength");
+  }
+};
+
+struct ActuatorConfig {
+  double x_start = 0.2;         // m, scan start (source starts here, at rest, power off)
+  double x_end = 1.2;           // m, scan end
+  double velocity_max = 0.2;    // m/s
+  double velocity_min = 0.0;    // m/s (forward scan)
+  double power_slew_max = 0.2;  // fraction of power_max per control step
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("x_start", x_start, NonNegative(), "m: scan start; the source starts here at rest");
+    v.Number("x_end", x_end, Positive(), "m: scan end");
+    v.Number("velocity_max", velocity_max, Positive(), "m/s: maximum forward velocity");
+    v.Number("velocity_min", velocity_min, NonNegative(), "m/s: minimum velocity");
+    v.Number("power_slew_max", power_slew_max, OpenClosed(0.0, 1.0),
+             "fraction of power_max the power may change per control step");
+  }
+};
+
+struct SetpointConfig {
+  double cure = 0.6;  // target conversion alpha
+
+  template <class V>
+  void Visit(V& v) { v.Number("cure", cure, Closed(0.0, 0.99), "target cure conversion alpha"); }
+};
+
+struct SensorConfig {
+  double noise_std = 0.1;  // K, IR camera white noise per cell and frame
+
+  template <class V>
+  void Visit(V& v) { v.Number("noise_std", noise_std, NonNegative(), "K: IR camera noise std"); }
+};
+
+enum class EstimatorType { kPerfect };
+
+struct EstimatorConfig {
+  EstimatorType type = EstimatorType::kPerfect;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("type", type, {{"perfect", EstimatorType::kPerfect}},
+             "perfect: the controller reads the plant truth");
+  }
+};
+
+enum class ControllerType { kOpenLoop };
+
+struct HorizonConfig {
+  int prediction = 8;  // H_p, control steps
+  int control = 6;     // H_u, control steps
+
+  template <class V>
+  void Visit(V& v) {
+    v.Integer("prediction", prediction, 1, 200, "H_p: prediction horizon in control steps");
+    v.Integer("control", control, 1, 200, "H_u: control horizon in control steps");
+  }
+};
+
+// Open-loop schedule: piecewise linear in time; empty means constant `velocity` and `power`.
+struct ScheduleConfig {
+  std::vector<double> t;         // s, sorted
+  std::vector<double> velocity;  // m/s
+  std::vector<double> power;     // W
+
+  template <class V>
+  void Visit(V& v) {
+    v.Vector("t", t, NonNegative(), "s: schedule times (sorted)");
+    v.Vector("velocity", velocity, NonNegative(), "m/s: velocity at each schedule time");
+    v.Vector("power", power, NonNegative(), "W: power at each schedule time");
+  }
+};
+
+struct ControllerConfig {
+  ControllerType type = ControllerType::kOpenLoop;
+  HorizonConfig horizon;
+  double velocity = 0.2;   // m/s, open loop
+  double power = 300.0;    // W, open loop
+  ScheduleConfig schedule;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("type", type, {{"open_loop", ControllerType::kOpenLoop}},
+             "open_loop: constant (or scheduled) velocity and power");
+    v.Section("horizon", horizon);
+    v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
+    v.Number("power", power, NonNegative(), "W: open-loop power");
+    v.Section("schedule", schedule);
+  }
+};
+
+struct OutputConfig {
+  std::string path;  // empty: results/<name>.h5
+
+  template <class V>
+  void Visit(V& v) { v.String("path", path, "HDF5 output file (default results/<name>.h5)"); }
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  std::int64_t seed = 1;
+  TimeConfig time;
+  TargetConfig target;
+  MaterialConfig material;
+  SourceConfig source;
+  ActuatorConfig actuator;
+  SetpointConfig setpoint;
+  SensorConfig sensor;
+  EstimatorConfig estimator;
+  ControllerConfig controller;
+  OutputConfig output;
+
+  template <class V>
+  void Visit(V& v) {
+    v.String("name", name, "free text, copied into the output");
+    v.Seed("seed", seed, "camera-noise seed; same seed, same output");
+    v.Section("time", time);
+    v.Section("target", target);
+    v.Section("material", material);
+    v.Section("source", source);
+    v.Section("actuator", actuator);
+    v.Section("setpoint", setpoint);
+    v.Section("sensor", sensor);
+    v.Section("estimator", estimator);
+    v.Section("controller", controller);
+    v.Section("output", output);
+  }
+};
+
+// A broken rule, named by the dotted key it concerns (`actuator.x_end`).
+struct ConfigIssue {
+  std::string key_path;
+  std::string message;
+};
+
+// Cross-field rules the per-field bounds cannot express. Empty when the scenario is consistent.
+std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario);
+
+// The output path: `output.path`, or results/<name>.h5 when empty.
+std::string ResolvedOutputPath(const Scenario& scenario);
+
+}  // namespace curesim::config
