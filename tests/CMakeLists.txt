@@ -9,8 +9,9 @@ function(curesim_add_test_area area)
     return()
   endif()
   add_executable(curesim_${area}_tests ${sources})
-  target_include_directories(curesim_${area}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(curesim_${area}_tests PRIVATE curesim_core GTest::gtest_main)
+  target_include_directories(curesim_${area}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(curesim_${area}_tests PRIVATE curesim_core GTest::gtest_main
+                        ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
   target_compile_definitions(curesim_${area}_tests PRIVATE
     CURESIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CURESIM_EXECUTABLE="$<TARGET_FILE:curesim>")

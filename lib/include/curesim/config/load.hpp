@@ -22,7 +22,9 @@ struct Diagnostic {
   std::string key_path;
   std::string message;
 
-  // `FILE:LINE:COL: key.path: message` (position omitted when unknown).
+  // `FILE:LINE:COL: key.path: message` (position omitted when unknown). A message about a value
+  // starts with `= value` and follows the key path after a space instead of a colon:
+  // `s.yaml:3:17: actuator.velocity_max = -1 must be > 0`.
   std::string Format() const;
 };
 

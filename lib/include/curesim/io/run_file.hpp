@@ -4,6 +4,7 @@
 // never sees a partial file at the requested path. Object timestamps are off: two identical runs
 // write identical datasets.
 
+#include <cstdint>
 #include <map>
 #include <string>
 
@@ -27,7 +28,8 @@ struct RunFileContent {
 };
 
 // Writes `path` atomically; throws std::runtime_error naming the path on any HDF5 failure (and
-// leaves nothing at `path`).
+// leaves nothing at `path`). Creates the parent directory if missing. Safe to call from several
+// threads: calls are serialised on one process-wide mutex (HDF5 is not assumed thread-safe).
 void WriteRunFile(const std::string& path, const RunFileContent& content);
 
 }  // namespace curesim::io

@@ -8,9 +8,12 @@
 
 namespace curesim::sim {
 
+// Positions this close to x_end count as arrived (round-off of the position integral).
+inline constexpr double kArrivalTolerance_m = 1e-9;
+
 class ActuatorLimits {
  public:
-  ActuatorLimits(const config::Scenario& scenario);
+  explicit ActuatorLimits(const config::Scenario& scenario);
 
   plant::ActuatorInput Saturate(const plant::ActuatorInput& command,
                                 const plant::ActuatorInput& previous,

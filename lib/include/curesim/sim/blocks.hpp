@@ -25,6 +25,10 @@ struct Measurement {
   double source_position_m = 0.0;
   plant::ActuatorInput last_input;  // input applied over the interval that just ended
   Eigen::VectorXd temperature;      // K per cell
+  // The plant's true state and absorption, for the `perfect` estimator and for nothing else:
+  // a real estimator works from `temperature` alone.
+  const plant::PlantState* truth = nullptr;
+  const Eigen::VectorXd* true_absorption = nullptr;
 };
 
 // Estimator state: the estimate plus whatever the filter carries (covariances, sensitivities).
@@ -50,7 +54,7 @@ struct SolveReport {
 };
 
 struct ControllerState {
-  plant::ActuatorInput previous_input;
+  plant::ActuatorInput previous_input;  // as applied (after the actuator limits); set by the loop
   Eigen::VectorXd warm_start;  // shifted previous solution, empty at first
 };
 

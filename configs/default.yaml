@@ -1,0 +1,55 @@
+# curesim defaults: every key of a scenario with its default value (docs model.md, sections 1-2).
+# A scenario file gives only the keys it changes; every omitted key takes the value below.
+# Units are SI throughout.
+name: scenario                  # free text, copied into the output
+seed: 1                         # camera-noise seed (integer >= 0); same seed, same output
+time:
+  t_end: 12.0                   # s, latest end of the run
+  plant_dt: 0.01                # s, plant integration step (FTCS)
+  control_dt: 0.05              # s, camera, estimator and controller period; a multiple of plant_dt
+target:
+  length: 1.4                   # m, panel length L
+  cells: 140                    # number of cells N; x_j at cell centres
+  absorption: 1.0               # eta(x) [-]: a number, or a table {x: [m ...], eta: [- ...]}
+material:
+  kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t)
+  quantum_yield: 0.6            # [-], phi_q, quantum yield of initiation, in (0, 1]
+  absorptivity: 10.0            # m^2/mol, molar absorptivity eps (napierian)
+  photoinitiator: 85.0          # mol/m^3, initial photoinitiator P0
+  monomer_initial: 5000.0       # mol/m^3, initial C=C concentration M_init
+  enthalpy: 8.0e4               # J/mol, polymerisation enthalpy dH
+  heat_capacity: 5.96e7         # J/(m^3 K), volumetric heat capacity rho*c (film + steel)
+  conductivity: 800.0           # W/(m K), conductivity lambda along x (same lumping)
+  heat_loss: 4.0e5              # W/(m^3 K), convective loss coefficient h
+  ambient_temperature: 298.0    # K, ambient T_inf
+  initial_temperature: 298.0    # K, film temperature T(x, 0)
+  bleaching: true               # true or false: photoinitiator bleaching exp(-phi_q eps D / 2)
+source:
+  distance: 0.05                # m, source height d0 above the film
+  power_max: 300.0              # W, maximum radiant power phi_max
+  wavelength: 365.0e-9          # m, UV wavelength
+actuator:
+  x_start: 0.2                  # m, scan start; the source starts here at rest, power off
+  x_end: 1.2                    # m, scan end
+  velocity_max: 0.2             # m/s, maximum forward velocity
+  velocity_min: 0.0             # m/s, minimum velocity
+  power_slew_max: 0.2           # [-], fraction of power_max the power may change per control step
+setpoint:
+  cure: 0.6                     # [-], target cure conversion alpha, in [0, 0.99]
+sensor:
+  noise_std: 0.1                # K, IR camera noise std per cell and frame
+estimator:
+  type: perfect                 # perfect: the controller reads the plant truth
+controller:
+  type: open_loop               # open_loop: constant (or scheduled) velocity and power
+  horizon:
+    prediction: 8               # control steps, prediction horizon H_p
+    control: 6                  # control steps, control horizon H_u (<= prediction)
+  velocity: 0.2                 # m/s, open-loop scan velocity
+  power: 300.0                  # W, open-loop power
+  schedule:                     # open-loop schedule, piecewise linear in time; empty: constant
+    t: []                       # s, schedule times, strictly increasing
+    velocity: []                # m/s, velocity at each schedule time
+    power: []                   # W, power at each schedule time
+output:
+  path: ""                      # HDF5 output file; empty: results/<name>.h5

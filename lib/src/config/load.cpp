@@ -1,0 +1,796 @@
+// Strict scenario loading and the resolved scenario as YAML; the only file that includes yaml-cpp.
+//
+// Loading runs in four steps: yaml-cpp parses the text; the result is copied into a small document
+// tree that remembers where each node came from (file, or which `--set`, line, column) and keeps
+// duplicate keys; each override is parsed the same way and inserted into that tree; then `Reader`
+// walks `Scenario::Visit`, reading every field and collecting every problem, and `ValidateScenario`
+// adds the cross-field rules. `Writer` walks the same `Visit` to print the scenario.
+#include "curesim/config/load.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace curesim::config {
+
+std::string Diagnostic::Format() const {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  out += ": ";
+  if (!key_path.empty()) out += key_path + (message.starts_with("= ") ? " " : ": ");
+  return out + message;
+}
+
+namespace {
+
+std::string FormatAll(const std::vector<Diagnostic>& diagnostics) {
+  std::string out;
+  for (const Diagnostic& d : diagnostics) {
+    if (!out.empty()) out += '\n';
+    out += d.Format();
+  }
+  return out;
+}
+
+}  // namespace
+
+InputError::InputError(std::vector<Diagnostic> diagnostics)
+    : std::runtime_error(FormatAll(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Numbers
+
+// Shortest text that reads back as the same double (for messages).
+std::string ShortestText(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+// Shortest round-trip text, always with a decimal point, so that YAML 1.1 readers (PyYAML) also
+// see a float: 12.0, 3.65e-07, 1.0e-09.
+std::string YamlFloat(double value) {
+  if (std::isnan(value)) return ".nan";
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  std::string text = ShortestText(value);
+  if (text.find('.') == std::string::npos) {
+    const std::size_t exponent = text.find('e');
+    text.insert(exponent == std::string::npos ? text.size() : exponent, ".0");
+  }
+  return text;
+}
+
+enum class Parsed { kOk, kNotANumber, kNotFinite, kOutOfRange };
+
+// YAML 1.2 core-schema floats: [-+](digits[.digits] | .digits)[e[-+]digits], .inf, .nan.
+Parsed ParseFloat(std::string_view text, double& value) {
+  const std::string_view unsigned_text =
+      !text.empty() && (text[0] == '+' || text[0] == '-') ? text.substr(1) : text;
+  for (std::string_view special : {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"}) {
+    if (unsigned_text == special) return Parsed::kNotFinite;
+  }
+  if (unsigned_text.empty() ||
+      !(std::isdigit(static_cast<unsigned char>(unsigned_text[0])) || unsigned_text[0] == '.')) {
+    return Parsed::kNotANumber;
+  }
+  const std::string_view digits = text[0] == '+' ? unsigned_text : text;  // from_chars takes no '+'
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, error] = std::from_chars(digits.data(), end, value);
+  if (ptr != end) return Parsed::kNotANumber;
+  if (error == std::errc::result_out_of_range) return Parsed::kOutOfRange;
+  if (error != std::errc()) return Parsed::kNotANumber;
+  return std::isfinite(value) ? Parsed::kOk : Parsed::kNotFinite;
+}
+
+// Decimal integers: [-+]digits.
+Parsed ParseInteger(std::string_view text, std::int64_t& value) {
+  const std::string_view unsigned_text =
+      !text.empty() && (text[0] == '+' || text[0] == '-') ? text.substr(1) : text;
+  const auto is_digit = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; };
+  if (unsigned_text.empty() || !std::all_of(unsigned_text.begin(), unsigned_text.end(), is_digit)) {
+    return Parsed::kNotANumber;
+  }
+  const std::string_view digits = text[0] == '+' ? unsigned_text : text;  // from_chars takes no '+'
+  const auto [ptr, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (error == std::errc::result_out_of_range) return Parsed::kOutOfRange;
+  return error == std::errc() ? Parsed::kOk : Parsed::kNotANumber;
+}
+
+bool Within(double value, const Bounds& b) {
+  const bool above_lo = b.lo_open ? value > b.lo : value >= b.lo;
+  const bool below_hi = b.hi_open ? value < b.hi : value <= b.hi;
+  return above_lo && below_hi;
+}
+
+// "> 0", ">= 0", "in (0, 1]".
+std::string DescribeBounds(const Bounds& b) {
+  const bool has_lo = std::isfinite(b.lo);
+  const bool has_hi = std::isfinite(b.hi);
+  if (has_lo && has_hi) {
+    return std::string("in ") + (b.lo_open ? "(" : "[") + ShortestText(b.lo) + ", " +
+           ShortestText(b.hi) + (b.hi_open ? ")" : "]");
+  }
+  if (has_lo) return (b.lo_open ? "> " : ">= ") + ShortestText(b.lo);
+  if (has_hi) return (b.hi_open ? "< " : "<= ") + ShortestText(b.hi);
+  return "finite";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Document tree with positions
+
+// Where a node was written: a source (0 = the file, then one per `--set`), 1-based line and column.
+// Line 0 means no position.
+struct Origin {
+  int source = 0;
+  int line = 0;
+  int column = 0;
+};
+
+struct Entry;
+
+// A copy of the yaml-cpp tree that keeps positions, duplicate keys and plain/quoted scalars, and
+// can be edited (overrides).
+struct Node {
+  enum class Kind { kNull, kScalar, kSequence, kMapping };
+  Kind kind = Kind::kNull;
+  std::string text;    // scalar text
+  bool plain = false;  // a scalar without quotes or tag: only these can be numbers or booleans
+  Origin origin;
+  std::vector<Node> items;     // sequence
+  std::vector<Entry> entries;  // mapping, in file order, duplicates included
+};
+
+struct Entry {
+  std::string key;
+  bool key_is_scalar = true;
+  Origin key_origin;
+  Node value;
+};
+
+// How yaml-cpp marks map to positions: file text directly; an override's value text sits on line 1
+// of its `--set` string, after `KEY=`.
+struct TextSource {
+  int source = 0;
+  bool override_value = false;
+  int column_offset = 0;  // 0-based column of the value text in the override string
+
+  Origin At(const YAML::Mark& mark, const Origin& fallback) const {
+    if (mark.is_null()) return fallback;
+    if (override_value) return {source, 1, column_offset + mark.pos + 1};
+    return {source, mark.line + 1, mark.column + 1};
+  }
+};
+
+Node Convert(const YAML::Node& yaml, const TextSource& src, const Origin& fallback) {
+  Node node;
+  node.origin = src.At(yaml.Mark(), fallback);
+  switch (yaml.Type()) {
+    case YAML::NodeType::Scalar:
+      node.kind = Node::Kind::kScalar;
+      node.text = yaml.Scalar();
+      node.plain = yaml.Tag() == "?";
+      break;
+    case YAML::NodeType::Sequence:
+      node.kind = Node::Kind::kSequence;
+      for (const YAML::Node& item : yaml) node.items.push_back(Convert(item, src, node.origin));
+      break;
+    case YAML::NodeType::Map:
+      node.kind = Node::Kind::kMapping;
+      for (const auto& pair : yaml) {
+        Entry entry;
+        entry.key_origin = src.At(pair.first.Mark(), node.origin);
+        entry.key_is_scalar = pair.first.IsScalar();
+        if (entry.key_is_scalar) entry.key = pair.first.Scalar();
+        entry.value = Convert(pair.second, src, entry.key_origin);
+        // yaml-cpp places an empty value (`key:` at the end of a line) at the next token.
+        if (entry.value.kind == Node::Kind::kNull &&
+            pair.second.Mark().line != pair.first.Mark().line) {
+          entry.value.origin = entry.key_origin;
+        }
+        node.entries.push_back(std::move(entry));
+      }
+      break;
+    default:  // Null, Undefined
+      break;
+  }
+  return node;
+}
+
+// For messages: "null", "a sequence", "a mapping", 'abc', or the string "abc".
+std::string Describe(const Node& node) {
+  switch (node.kind) {
+    case Node::Kind::kNull:
+      return "null";
+    case Node::Kind::kSequence:
+      return "a sequence";
+    case Node::Kind::kMapping:
+      return "a mapping";
+    case Node::Kind::kScalar:
+      break;
+  }
+  return node.plain ? "'" + node.text + "'" : "the string \"" + node.text + "\"";
+}
+
+Entry* FindEntry(Node& mapping, std::string_view key) {
+  for (Entry& entry : mapping.entries) {
+    if (entry.key_is_scalar && entry.key == key) return &entry;
+  }
+  return nullptr;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics
+
+class Diagnostics {
+ public:
+  explicit Diagnostics(std::string file) { sources_.push_back(std::move(file)); }
+
+  int AddSource(std::string name) {
+    sources_.push_back(std::move(name));
+    return static_cast<int>(sources_.size()) - 1;
+  }
+
+  void Add(const Origin& at, std::string key_path, std::string message) {
+    entries_.push_back(
+        {at, {sources_[at.source], at.line, at.column, std::move(key_path), std::move(message)}});
+  }
+
+  bool empty() const { return entries_.empty(); }
+  std::size_t size() const { return entries_.size(); }
+
+  // Whether a diagnostic concerns `key_path` or something inside it (`key_path.x`, `key_path[2]`).
+  bool Covers(const std::string& key_path) const {
+    return std::any_of(entries_.begin(), entries_.end(), [&](const auto& e) {
+      const std::string& path = e.second.key_path;
+      return path.starts_with(key_path) &&
+             (path.size() == key_path.size() || path[key_path.size()] == '.' ||
+              path[key_path.size()] == '[');
+    });
+  }
+
+  // In reading order: the file top to bottom, then each override, then those without position.
+  std::vector<Diagnostic> Sorted() const {
+    auto sorted = entries_;
+    std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
+      return SortKey(a.first) < SortKey(b.first);
+    });
+    std::vector<Diagnostic> out;
+    for (auto& entry : sorted) out.push_back(std::move(entry.second));
+    return out;
+  }
+
+ private:
+  static std::tuple<bool, int, int, int> SortKey(const Origin& o) {
+    return {o.line == 0, o.source, o.line, o.column};
+  }
+
+  std::vector<std::string> sources_;
+  std::vector<std::pair<Origin, Diagnostic>> entries_;
+};
+
+// Optimal-string-alignment distance: insertions, deletions, substitutions, adjacent swaps.
+std::size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+std::string UnknownKeyMessage(std::string_view key, const std::vector<std::string_view>& known) {
+  std::string_view best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (std::string_view candidate : known) {
+    const std::size_t distance = EditDistance(key, candidate);
+    if (distance < best_distance) {
+      best = candidate;
+      best_distance = distance;
+    }
+  }
+  if (best_distance <= 2 && best_distance < key.size()) {
+    return "unknown key; did you mean '" + std::string(best) + "'?";
+  }
+  std::string list;
+  for (std::string_view candidate : known)
+    list += (list.empty() ? "" : ", ") + std::string(candidate);
+  return "unknown key; expected one of: " + list;
+}
+
+std::string JoinPath(const std::string& prefix, std::string_view key) {
+  return prefix.empty() ? std::string(key) : prefix + "." + std::string(key);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading: a visitor over Scenario::Visit
+
+struct ReadContext {
+  Diagnostics& diagnostics;
+  std::map<std::string, Origin> given;  // key path -> position of the value written for it
+};
+
+// Reads one mapping of the document into the fields its `Visit` lists. A field's value is assigned
+// only when valid, so a bad value leaves the default (and a diagnostic). `Finish` reports the keys
+// that no field asked for.
+class Reader {
+ public:
+  Reader(const Node& mapping, std::string prefix, ReadContext& context)
+      : mapping_(mapping),
+        prefix_(std::move(prefix)),
+        context_(context),
+        used_(mapping.entries.size(), false) {
+    const auto& entries = mapping_.entries;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      if (!entries[i].key_is_scalar) {
+        Report(entries[i].key_origin, prefix_, "keys must be plain strings");
+        used_[i] = true;
+        continue;
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        if (entries[j].key_is_scalar && entries[j].key == entries[i].key) {
+          Report(entries[i].key_origin, Path(entries[i].key),
+                 "duplicate key; first given at line " +
+                     std::to_string(entries[j].key_origin.line) + ", column " +
+                     std::to_string(entries[j].key_origin.column));
+          used_[i] = true;
+          break;
+        }
+      }
+    }
+  }
+
+  void String(const char* key, std::string& value, const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    if (node->kind != Node::Kind::kScalar) {
+      Report(node->origin, Path(key), "expected a string, got " + Describe(*node));
+      return;
+    }
+    value = node->text;
+  }
+
+  void Seed(const char* key, std::int64_t& value, const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    if (const auto read =
+            ReadInteger(*node, Path(key), 0, std::numeric_limits<std::int64_t>::max())) {
+      value = *read;
+    }
+  }
+
+  void Integer(const char* key, int& value, int min, int max, const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    if (const auto read = ReadInteger(*node, Path(key), min, max)) value = static_cast<int>(*read);
+  }
+
+  void Number(const char* key, double& value, const Bounds& bounds, const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    if (const auto read = ReadNumber(*node, Path(key), bounds)) value = *read;
+  }
+
+  void Boolean(const char* key, bool& value, const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    const bool scalar = node->kind == Node::Kind::kScalar && node->plain;
+    if (scalar && (node->text == "true" || node->text == "True" || node->text == "TRUE")) {
+      value = true;
+    } else if (scalar &&
+               (node->text == "false" || node->text == "False" || node->text == "FALSE")) {
+      value = false;
+    } else {
+      Report(node->origin, Path(key), "expected true or false, got " + Describe(*node));
+    }
+  }
+
+  template <class E>
+  void Choice(const char* key, E& value, std::initializer_list<std::pair<const char*, E>> choices,
+              const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    std::string names;
+    for (const auto& [name, choice] : choices) {
+      if (node->kind == Node::Kind::kScalar && node->text == name) {
+        value = choice;
+        return;
+      }
+      names += (names.empty() ? "" : ", ") + std::string(name);
+    }
+    Report(node->origin, Path(key),
+           node->kind == Node::Kind::kScalar
+               ? "= " + node->text + " must be one of: " + names
+               : "expected one of: " + names + ", got " + Describe(*node));
+  }
+
+  void Vector(const char* key, std::vector<double>& value, const Bounds& bounds,
+              const char* /*description*/) {
+    ReadVector(key, value, bounds);
+  }
+
+  void ProfileField(const char* key, const char* value_key, Profile& profile, const Bounds& bounds,
+                    const char* /*description*/) {
+    const Node* node = Take(key);
+    if (node == nullptr) return;
+    const std::string path = Path(key);
+    if (node->kind == Node::Kind::kScalar) {
+      if (const auto read = ReadNumber(*node, path, bounds)) profile = {{}, {*read}};
+      return;
+    }
+    if (node->kind != Node::Kind::kMapping) {
+      Report(node->origin, path,
+             "expected a number or a table {x: [...], " + std::string(value_key) +
+                 ": [...]}, got " + Describe(*node));
+      return;
+    }
+    // Lengths and ordering are cross-field rules, checked by ValidateScenario.
+    Reader table(*node, path, context_);
+    Profile read;
+    const bool x_ok = table.ReadVector("x", read.x, Any());
+    const bool values_ok = table.ReadVector(value_key, read.values, bounds);
+    table.Finish();
+    for (const char* required : {"x", value_key}) {
+      if (!table.Has(required)) {
+        Report(node->origin, path,
+               "missing key '" + std::string(required) + "'; a table needs both 'x' and '" +
+                   value_key + "'");
+      }
+    }
+    if (x_ok && values_ok) profile = std::move(read);
+  }
+
+  template <class T>
+  void Section(const char* key, T& section) {
+    const Node* node = Take(key);
+    if (node == nullptr || node->kind == Node::Kind::kNull) return;  // absent or empty: defaults
+    if (node->kind != Node::Kind::kMapping) {
+      Report(node->origin, Path(key), "expected a mapping, got " + Describe(*node));
+      return;
+    }
+    Reader reader(*node, Path(key), context_);
+    section.Visit(reader);
+    reader.Finish();
+  }
+
+  void Finish() {
+    for (std::size_t i = 0; i < used_.size(); ++i) {
+      if (used_[i]) continue;
+      const Entry& entry = mapping_.entries[i];
+      Report(entry.key_origin, Path(entry.key), UnknownKeyMessage(entry.key, known_));
+    }
+  }
+
+ private:
+  std::string Path(std::string_view key) const { return JoinPath(prefix_, key); }
+
+  void Report(const Origin& at, std::string key_path, std::string message) {
+    context_.diagnostics.Add(at, std::move(key_path), std::move(message));
+  }
+
+  bool Has(std::string_view key) const {
+    return std::any_of(mapping_.entries.begin(), mapping_.entries.end(),
+                       [&](const Entry& e) { return e.key_is_scalar && e.key == key; });
+  }
+
+  // The value written for `key` (its first occurrence), or nullptr; marks the key as known.
+  const Node* Take(std::string_view key) {
+    known_.push_back(key);
+    const auto& entries = mapping_.entries;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      if (entries[i].key_is_scalar && entries[i].key == key) {
+        used_[i] = true;
+        context_.given[Path(key)] = entries[i].value.origin;
+        return &entries[i].value;
+      }
+    }
+    return nullptr;
+  }
+
+  std::optional<double> ReadNumber(const Node& node, const std::string& path,
+                                   const Bounds& bounds) {
+    double value = 0.0;
+    const Parsed parsed = node.kind == Node::Kind::kScalar && node.plain
+                              ? ParseFloat(node.text, value)
+                              : Parsed::kNotANumber;
+    switch (parsed) {
+      case Parsed::kNotANumber:
+        Report(node.origin, path, "expected a number, got " + Describe(node));
+        return std::nullopt;
+      case Parsed::kNotFinite:
+        Report(node.origin, path, "= " + node.text + " must be a finite number");
+        return std::nullopt;
+      case Parsed::kOutOfRange:
+        Report(node.origin, path, "= " + node.text + " is outside the range of a double");
+        return std::nullopt;
+      case Parsed::kOk:
+        break;
+    }
+    if (!Within(value, bounds)) {
+      Report(node.origin, path, "= " + node.text + " must be " + DescribeBounds(bounds));
+      return std::nullopt;
+    }
+    return value;
+  }
+
+  std::optional<std::int64_t> ReadInteger(const Node& node, const std::string& path,
+                                          std::int64_t min, std::int64_t max) {
+    std::int64_t value = 0;
+    const Parsed parsed = node.kind == Node::Kind::kScalar && node.plain
+                              ? ParseInteger(node.text, value)
+                              : Parsed::kNotANumber;
+    if (parsed == Parsed::kNotANumber) {
+      Report(node.origin, path, "expected an integer, got " + Describe(node));
+      return std::nullopt;
+    }
+    if (parsed == Parsed::kOutOfRange) {
+      Report(node.origin, path, "= " + node.text + " does not fit in a 64-bit integer");
+      return std::nullopt;
+    }
+    if (value < min || value > max) {
+      const std::string range =
+          max == std::numeric_limits<std::int64_t>::max()
+              ? ">= " + std::to_string(min)
+              : "in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+      Report(node.origin, path, "= " + node.text + " must be " + range);
+      return std::nullopt;
+    }
+    return value;
+  }
+
+  // Assigns `value` and returns true when `key` holds a valid list of numbers.
+  bool ReadVector(const char* key, std::vector<double>& value, const Bounds& bounds) {
+    const Node* node = Take(key);
+    if (node == nullptr) return false;
+    const std::string path = Path(key);
+    if (node->kind != Node::Kind::kSequence) {
+      Report(node->origin, path, "expected a sequence of numbers, got " + Describe(*node));
+      return false;
+    }
+    std::vector<double> read;
+    bool ok = true;
+    for (std::size_t i = 0; i < node->items.size(); ++i) {
+      const std::string item_path = path + "[" + std::to_string(i) + "]";
+      context_.given[item_path] = node->items[i].origin;
+      const auto item = ReadNumber(node->items[i], item_path, bounds);
+      ok = ok && item.has_value();
+      if (item) read.push_back(*item);
+    }
+    if (ok) value = std::move(read);
+    return ok;
+  }
+
+  const Node& mapping_;
+  std::string prefix_;
+  ReadContext& context_;
+  std::vector<bool> used_;
+  std::vector<std::string_view> known_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Parsing and overrides
+
+// The single YAML document of `text`, or an InputError with yaml-cpp's position.
+Node ParseDocument(const std::string& text, const TextSource& src, const Origin& fallback,
+                   Diagnostics& diagnostics, const std::string& key_path) {
+  try {
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      diagnostics.Add(src.At(documents[1].Mark(), fallback), key_path,
+                      "expected a single YAML document, found " + std::to_string(documents.size()));
+    }
+    if (!documents.empty()) return Convert(documents[0], src, fallback);
+    Node empty;
+    empty.origin = fallback;
+    return empty;
+  } catch (const YAML::Exception& e) {
+    diagnostics.Add(src.At(e.mark, fallback), key_path, e.msg);
+    return Node{};
+  }
+}
+
+// `key.path=value`: parses the value as YAML and puts it into the tree, creating mappings on the
+// way (and replacing a non-mapping that stands in the way, which the reader then reports as such).
+void ApplyOverride(const std::string& assignment, Node& root, Diagnostics& diagnostics) {
+  const int source = diagnostics.AddSource("--set " + assignment);
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    diagnostics.Add({source, 1, 1}, "",
+                    equals == 0 ? "empty key; expected KEY=VALUE, e.g. setpoint.cure=0.7"
+                                : "expected KEY=VALUE, e.g. setpoint.cure=0.7");
+    return;
+  }
+  const std::string key_path = assignment.substr(0, equals);
+  std::vector<std::pair<std::string, Origin>> keys;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = std::min(assignment.find('.', start), equals);
+    const Origin at{source, 1, static_cast<int>(start) + 1};
+    if (dot == start) {
+      diagnostics.Add(at, "", "empty key in '" + key_path + "'");
+      return;
+    }
+    keys.emplace_back(assignment.substr(start, dot - start), at);
+    if (dot == equals) break;
+    start = dot + 1;
+  }
+
+  const TextSource value_source{source, true, static_cast<int>(equals) + 1};
+  const Origin value_at{source, 1, static_cast<int>(equals) + 2};
+  const std::size_t errors_before = diagnostics.size();
+  Node value =
+      ParseDocument(assignment.substr(equals + 1), value_source, value_at, diagnostics, key_path);
+  if (diagnostics.size() != errors_before) return;
+
+  Node* mapping = &root;
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    Entry* entry = FindEntry(*mapping, keys[i].first);
+    if (entry == nullptr) {
+      mapping->entries.push_back({keys[i].first, true, keys[i].second, {}});
+      entry = &mapping->entries.back();
+    }
+    if (entry->value.kind != Node::Kind::kMapping) {
+      entry->value = Node{};
+      entry->value.kind = Node::Kind::kMapping;
+      entry->value.origin = keys[i].second;
+    }
+    mapping = &entry->value;
+  }
+  if (Entry* entry = FindEntry(*mapping, keys.back().first)) {
+    entry->value = std::move(value);
+  } else {
+    mapping->entries.push_back({keys.back().first, true, keys.back().second, std::move(value)});
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing: a visitor over Scenario::Visit
+
+// Emits every field in `Visit` order: block mappings, numbers as round-trip floats, lists of
+// numbers in flow style, constant profiles as a plain number.
+class Writer {
+ public:
+  explicit Writer(YAML::Emitter& out) : out_(out) {}
+
+  void String(const char* key, const std::string& value, const char*) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void Seed(const char* key, std::int64_t value, const char*) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void Integer(const char* key, int value, int, int, const char*) {
+    out_ << YAML::Key << key << YAML::Value << value;
+  }
+  void Number(const char* key, double value, const Bounds&, const char*) {
+    out_ << YAML::Key << key << YAML::Value << YamlFloat(value);
+  }
+  void Boolean(const char* key, bool value, const char*) {
+    out_ << YAML::Key << key << YAML::Value << (value ? "true" : "false");
+  }
+
+  template <class E>
+  void Choice(const char* key, const E& value,
+              std::initializer_list<std::pair<const char*, E>> choices, const char*) {
+    for (const auto& [name, choice] : choices) {
+      if (choice == value) out_ << YAML::Key << key << YAML::Value << name;
+    }
+  }
+
+  void Vector(const char* key, const std::vector<double>& value, const Bounds&, const char*) {
+    out_ << YAML::Key << key << YAML::Value;
+    Numbers(value);
+  }
+
+  void ProfileField(const char* key, const char* value_key, const Profile& profile, const Bounds&,
+                    const char*) {
+    out_ << YAML::Key << key << YAML::Value;
+    if (profile.x.empty() && profile.values.size() == 1) {
+      out_ << YamlFloat(profile.values[0]);
+      return;
+    }
+    out_ << YAML::BeginMap << YAML::Key << "x" << YAML::Value;
+    Numbers(profile.x);
+    out_ << YAML::Key << value_key << YAML::Value;
+    Numbers(profile.values);
+    out_ << YAML::EndMap;
+  }
+
+  template <class T>
+  void Section(const char* key, T& section) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    section.Visit(*this);
+    out_ << YAML::EndMap;
+  }
+
+ private:
+  void Numbers(const std::vector<double>& values) {
+    out_ << YAML::Flow << YAML::BeginSeq;
+    for (double v : values) out_ << YamlFloat(v);
+    out_ << YAML::EndSeq;
+  }
+
+  YAML::Emitter& out_;
+};
+
+}  // namespace
+
+Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
+                          const std::vector<Override>& overrides) {
+  Diagnostics diagnostics(file_name);
+  Node root = ParseDocument(text, TextSource{}, Origin{0, 1, 1}, diagnostics, "");
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());  // no tree to check
+  if (root.kind != Node::Kind::kMapping) {
+    if (root.kind != Node::Kind::kNull) {
+      diagnostics.Add(root.origin, "", "expected a mapping of keys, got " + Describe(root));
+    }
+    root = Node{};
+    root.kind = Node::Kind::kMapping;
+  }
+  for (const Override& override_ : overrides)
+    ApplyOverride(override_.assignment, root, diagnostics);
+
+  ReadContext context{diagnostics, {}};
+  Scenario scenario;
+  Reader reader(root, "", context);
+  scenario.Visit(reader);
+  reader.Finish();
+
+  for (ConfigIssue& issue : ValidateScenario(scenario)) {
+    // A field reported already keeps its default, which may break a rule the file does not.
+    if (diagnostics.Covers(issue.key_path)) continue;
+    const auto given = context.given.find(issue.key_path);
+    diagnostics.Add(given != context.given.end() ? given->second : Origin{},
+                    std::move(issue.key_path), std::move(issue.message));
+  }
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  return scenario;
+}
+
+Scenario LoadScenarioFile(const std::string& path, const std::vector<Override>& overrides) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw InputError({{path, 0, 0, "", "is a directory, not a scenario file"}});
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({{path, 0, 0, "", "cannot open file"}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError({{path, 0, 0, "", "cannot read file"}});
+  return LoadScenarioText(text.str(), path, overrides);
+}
+
+std::string ScenarioToYaml(const Scenario& scenario) {
+  Scenario copy = scenario;  // Visit is non-const: the same list serves reading and writing
+  YAML::Emitter out;
+  Writer writer(out);
+  out << YAML::BeginMap;
+  copy.Visit(writer);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace curesim::config

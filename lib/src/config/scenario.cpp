@@ -1,0 +1,147 @@
+// Cross-field rules of a scenario (per-field bounds are checked while loading, from `Visit`) and
+// the resolved output path. Messages read `= value must ...` after the key path, like the loader's.
+#include "curesim/config/scenario.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace curesim::config {
+namespace {
+
+// Shortest text that reads back as the same double.
+std::string Num(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string Indexed(const std::string& key, std::size_t i) {
+  return key + "[" + std::to_string(i) + "]";
+}
+
+class IssueList {
+ public:
+  void Add(std::string key_path, std::string message) {
+    issues_.push_back({std::move(key_path), std::move(message)});
+  }
+
+  // Each entry must exceed the one before it (interpolation tables).
+  void StrictlyIncreasing(const std::vector<double>& values, const std::string& key) {
+    for (std::size_t i = 1; i < values.size(); ++i) {
+      if (!(values[i] > values[i - 1])) {
+        Add(Indexed(key, i), "= " + Num(values[i]) + " must be > " + Indexed(key, i - 1) + " = " +
+                                 Num(values[i - 1]) + " (strictly increasing)");
+      }
+    }
+  }
+
+  std::vector<ConfigIssue> Take() { return std::move(issues_); }
+
+ private:
+  std::vector<ConfigIssue> issues_;
+};
+
+void CheckTime(const TimeConfig& t, IssueList& issues) {
+  // The controller holds its input over a whole number of plant steps.
+  const double ratio = t.control_dt / t.plant_dt;
+  const double steps = std::round(ratio);
+  if (steps < 1.0 || std::abs(ratio - steps) > 1e-9 * ratio) {
+    issues.Add("time.control_dt",
+               "= " + Num(t.control_dt) +
+                   " must be an integer multiple of time.plant_dt = " + Num(t.plant_dt));
+  }
+  if (t.t_end < t.control_dt) {
+    issues.Add("time.t_end",
+               "= " + Num(t.t_end) + " must be >= time.control_dt = " + Num(t.control_dt));
+  }
+}
+
+// FTCS on the heat equation with loss is stable when dt * (2 lambda / dx^2 + h) / rho_c <= 1.
+void CheckFtcsStability(const Scenario& s, IssueList& issues) {
+  const double dx = s.target.length / s.target.cells;
+  const MaterialConfig& m = s.material;
+  const double rate = (2.0 * m.conductivity / (dx * dx) + m.heat_loss) / m.heat_capacity;  // 1/s
+  if (s.time.plant_dt * rate > 1.0) {
+    issues.Add("time.plant_dt",
+               "= " + Num(s.time.plant_dt) + " must be <= " + Num(1.0 / rate) +
+                   " for FTCS stability: plant_dt * (2 * conductivity / dx^2 + heat_loss) / "
+                   "heat_capacity <= 1, dx = target.length / target.cells = " +
+                   Num(dx));
+  }
+}
+
+void CheckAbsorption(const TargetConfig& target, IssueList& issues) {
+  const Profile& a = target.absorption;
+  if (a.x.empty() && a.values.size() == 1) return;  // a constant
+  if (a.x.size() != a.values.size()) {
+    issues.Add("target.absorption", "x has " + std::to_string(a.x.size()) +
+                                        " entries but eta has " + std::to_string(a.values.size()));
+  } else if (a.x.size() < 2) {
+    issues.Add("target.absorption",
+               "a table needs at least 2 points, got " + std::to_string(a.x.size()));
+  }
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    if (a.x[i] < 0.0 || a.x[i] > target.length) {
+      issues.Add(
+          Indexed("target.absorption.x", i),
+          "= " + Num(a.x[i]) + " must be in [0, target.length = " + Num(target.length) + "]");
+    }
+  }
+  issues.StrictlyIncreasing(a.x, "target.absorption.x");
+}
+
+void CheckActuator(const Scenario& s, IssueList& issues) {
+  const ActuatorConfig& a = s.actuator;
+  if (!(a.x_start < a.x_end)) {
+    issues.Add("actuator.x_start",
+               "= " + Num(a.x_start) + " must be < actuator.x_end = " + Num(a.x_end));
+  }
+  if (a.x_end > s.target.length) {
+    issues.Add("actuator.x_end",
+               "= " + Num(a.x_end) + " must be <= target.length = " + Num(s.target.length));
+  }
+  if (a.velocity_min > a.velocity_max) {
+    issues.Add(
+        "actuator.velocity_min",
+        "= " + Num(a.velocity_min) + " must be <= actuator.velocity_max = " + Num(a.velocity_max));
+  }
+}
+
+void CheckController(const ControllerConfig& c, IssueList& issues) {
+  if (c.horizon.control > c.horizon.prediction) {
+    issues.Add("controller.horizon.control", "= " + std::to_string(c.horizon.control) +
+                                                 " must be <= controller.horizon.prediction = " +
+                                                 std::to_string(c.horizon.prediction));
+  }
+  const ScheduleConfig& s = c.schedule;
+  const bool given = !s.t.empty() || !s.velocity.empty() || !s.power.empty();
+  if (given && (s.velocity.size() != s.t.size() || s.power.size() != s.t.size())) {
+    issues.Add("controller.schedule", "t, velocity and power must have the same length, got " +
+                                          std::to_string(s.t.size()) + ", " +
+                                          std::to_string(s.velocity.size()) + " and " +
+                                          std::to_string(s.power.size()));
+  }
+  issues.StrictlyIncreasing(s.t, "controller.schedule.t");
+}
+
+}  // namespace
+
+std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
+  IssueList issues;
+  CheckTime(scenario.time, issues);
+  CheckFtcsStability(scenario, issues);
+  CheckAbsorption(scenario.target, issues);
+  CheckActuator(scenario, issues);
+  CheckController(scenario.controller, issues);
+  return issues.Take();
+}
+
+std::string ResolvedOutputPath(const Scenario& scenario) {
+  if (!scenario.output.path.empty()) return scenario.output.path;
+  return "results/" + scenario.name + ".h5";
+}
+
+}  // namespace curesim::config

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs the Debian packages curesim needs, only those missing (non-interactive, as root).
+# Usage: scripts/install-deps.sh [build|test]   (test adds what the test suite needs)
+set -euo pipefail
+
+packages=(cmake g++ make pkg-config git
+          libeigen3-dev libnlopt-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
+          python3 python3-numpy python3-h5py python3-matplotlib python3-yaml)
+if [[ "${1:-build}" == test ]]; then
+  packages+=(libgtest-dev libbenchmark-dev)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "curesim: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

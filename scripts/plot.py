@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Draws the paper's figures from one curesim run file.
+
+    python3 scripts/plot.py RUN.h5 [-o DIR]
+
+Writes PNGs into DIR (default: next to the run file, in RUN_plots/):
+  cure_profiles.png  cure along x at three times with the source marked   (paper Fig. 3)
+  final_cure.png     final cure with the set point and the absorption     (paper Figs. 5, 7)
+  actuator.png       normalised power and velocity histories              (paper Figs. 4, 6, 8)
+  estimate.png       estimate against truth, cure and absorption (runs with an estimator)
+Needs Debian's python3-numpy, python3-h5py, python3-matplotlib and python3-yaml.
+"""
+import argparse
+import os
+import sys
+
+try:
+    import h5py
+    import matplotlib
+    import numpy as np
+    import yaml
+except ImportError:
+    # A python3 on PATH without Debian's packages (pyenv, venv): use the system interpreter.
+    if os.path.exists("/usr/bin/python3") and os.path.realpath(sys.executable) != os.path.realpath(
+            "/usr/bin/python3"):
+        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
+    raise
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def load(path):
+    with h5py.File(path, "r") as f:
+        run = {name: f[name][()] for name in (
+            "x", "time", "plant/cure", "plant/absorption", "actuator/position",
+            "actuator/velocity", "actuator/power", "estimate/cure", "estimate/absorption")}
+        scenario = yaml.safe_load(f["input/scenario"][()].decode())
+        run["metrics"] = dict(f["metrics"].attrs)
+    run["scenario"] = scenario
+    return run
+
+
+def scan_mask(run):
+    a = run["scenario"]["actuator"]
+    return (run["x"] >= a["x_start"]) & (run["x"] <= a["x_end"])
+
+
+def plot_cure_profiles(run, out):
+    t, x, cure, pos = run["time"], run["x"], run["plant/cure"], run["actuator/position"]
+    setpoint = run["scenario"]["setpoint"]["cure"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for frac, style in ((0.05, "r--"), (0.5, "g-."), (1.0, "b-")):
+        k = min(len(t) - 1, int(round(frac * (len(t) - 1))))
+        line, = ax.plot(x, cure[k], style, label=f"t = {t[k]:.2f} s")
+        j = int(np.argmin(np.abs(x - pos[k])))
+        ax.plot(pos[k], cure[k][j], "o", color=line.get_color(), markersize=9)
+    ax.axhline(setpoint, color="k", lw=0.8, ls=":", label="set point")
+    ax.set(xlabel="x [m]", ylabel="cure conversion [-]", ylim=(0, 1),
+           title="Cure along the panel; the dot is the source")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "cure_profiles.png"), dpi=120)
+    plt.close(fig)
+
+
+def plot_final_cure(run, out):
+    x, cure = run["x"], run["plant/cure"][-1]
+    setpoint = run["scenario"]["setpoint"]["cure"]
+    mask = scan_mask(run)
+    m = run["metrics"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(x, cure, "b-", label="final cure")
+    ax.axhline(setpoint, color="k", ls=":", label="set point")
+    ax.axvspan(x[mask][0], x[mask][-1], color="0.92", zorder=0, label="scan range")
+    ax.set(xlabel="x [m]", ylabel="cure conversion [-]", ylim=(0, 1),
+           title=(f"Final cure: RMS dev {m['cure_rms_deviation']:.4f}, "
+                  f"max dev {m['cure_max_deviation']:.4f}"))
+    ax2 = ax.twinx()
+    ax2.plot(x, run["plant/absorption"], "c-.", label="absorption eta")
+    ax2.set(ylabel="absorption eta [-]", ylim=(0, 2))
+    lines = ax.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="lower right")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "final_cure.png"), dpi=120)
+    plt.close(fig)
+
+
+def plot_actuator(run, out):
+    s = run["scenario"]
+    t = run["time"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.step(t, run["actuator/power"] / s["source"]["power_max"], where="post", label="power / max")
+    ax.step(t, run["actuator/velocity"] / s["actuator"]["velocity_max"], where="post",
+            label="velocity / max")
+    ax.plot(t, (run["actuator/position"] - s["actuator"]["x_start"]) /
+            (s["actuator"]["x_end"] - s["actuator"]["x_start"]), "k:", lw=0.8,
+            label="scan progress")
+    ax.set(xlabel="time [s]", ylabel="normalised [-]", ylim=(-0.05, 1.1),
+           title="Intensity and velocity of the source")
+    ax.legend(loc="lower center")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "actuator.png"), dpi=120)
+    plt.close(fig)
+
+
+def plot_estimate(run, out):
+    x = run["x"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    a1.plot(x, run["plant/cure"][-1], "b-", label="true final cure")
+    a1.plot(x, run["estimate/cure"][-1], "r--", label="estimated")
+    a1.set(ylabel="cure [-]", ylim=(0, 1))
+    a1.legend()
+    a2.plot(x, run["plant/absorption"], "b-", label="true eta")
+    a2.plot(x, run["estimate/absorption"][-1], "r--", label="estimated")
+    a2.set(xlabel="x [m]", ylabel="absorption eta [-]")
+    a2.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "estimate.png"), dpi=120)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", help="curesim run file (.h5)")
+    parser.add_argument("-o", "--out", help="output directory (default RUN_plots/)")
+    args = parser.parse_args()
+    out = args.out or os.path.splitext(args.run)[0] + "_plots"
+    os.makedirs(out, exist_ok=True)
+    run = load(args.run)
+    plot_cure_profiles(run, out)
+    plot_final_cure(run, out)
+    plot_actuator(run, out)
+    if run["scenario"]["estimator"]["type"] != "perfect":
+        plot_estimate(run, out)
+    print(out)
+
+
+if __name__ == "__main__":
+    main()
