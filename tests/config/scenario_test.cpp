@@ -105,6 +105,15 @@ TEST(ValidateScenario, ScheduleTimesStrictlyIncrease) {
             "(strictly increasing)");
 }
 
+TEST(ValidateScenario, OpenLoopPowerAtMostThePowerMaximum) {
+  Scenario s;
+  s.controller.power = 301.0;
+  EXPECT_EQ(Issues(s), "controller.power = 301 must be <= source.power_max = 300");
+  s.controller.power = 300.0;
+  s.controller.schedule = {{0.0, 1.0}, {0.2, 0.2}, {300.0, 350.0}};
+  EXPECT_EQ(Issues(s), "controller.schedule.power[1] = 350 must be <= source.power_max = 300");
+}
+
 TEST(ValidateScenario, PlantStepWithinFtcsStabilityLimit) {
   // dt_max = rho_c / (2 lambda / dx^2 + h) = 5.96e7 / (2 * 800 / 1e-4 + 4e5) = 3.634... s; with
   // conductivity 8e5 it is 5.96e7 / (1.6e10 + 4e5) = 0.0037249... s, below the 0.01 s plant step.

@@ -110,7 +110,18 @@ void CheckActuator(const Scenario& s, IssueList& issues) {
   }
 }
 
-void CheckController(const ControllerConfig& c, IssueList& issues) {
+void CheckController(const ControllerConfig& c, double power_max, IssueList& issues) {
+  if (c.power > power_max) {
+    issues.Add("controller.power",
+               "= " + Num(c.power) + " must be <= source.power_max = " + Num(power_max));
+  }
+  for (std::size_t i = 0; i < c.schedule.power.size(); ++i) {
+    if (c.schedule.power[i] > power_max) {
+      issues.Add(Indexed("controller.schedule.power", i), "= " + Num(c.schedule.power[i]) +
+                                                              " must be <= source.power_max = " +
+                                                              Num(power_max));
+    }
+  }
   if (c.horizon.control > c.horizon.prediction) {
     issues.Add("controller.horizon.control", "= " + std::to_string(c.horizon.control) +
                                                  " must be <= controller.horizon.prediction = " +
@@ -135,7 +146,7 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   CheckFtcsStability(scenario, issues);
   CheckAbsorption(scenario.target, issues);
   CheckActuator(scenario, issues);
-  CheckController(scenario.controller, issues);
+  CheckController(scenario.controller, scenario.source.power_max, issues);
   return issues.Take();
 }
 
