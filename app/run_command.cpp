@@ -1,0 +1,112 @@
+// `curesim run SCENARIO [-o OUT] [--set K=V ...] [--seed N] [--quiet]` and `curesim check`.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "curesim/config/load.hpp"
+#include "curesim/io/run_file.hpp"
+#include "curesim/sim/run_scenario.hpp"
+
+namespace curesim::app {
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void OnTerminate(int) { g_stop_requested.store(true); }
+
+std::string UtcNowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "unknown";
+  return name;
+}
+
+std::vector<config::Override> ToOverrides(const std::vector<std::string>& sets) {
+  std::vector<config::Override> out;
+  for (const auto& s : sets) out.push_back({s});
+  return out;
+}
+
+struct RunOptions {
+  std::string scenario_path;
+  std::string output_path;
+  std::vector<std::string> sets;
+  std::optional<std::int64_t> seed;
+  bool quiet = false;
+};
+
+int Run(const RunOptions& options) {
+  auto overrides = ToOverrides(options.sets);
+  if (options.seed) overrides.push_back({"seed=" + std::to_string(*options.seed)});
+  const config::Scenario scenario = config::LoadScenarioFile(options.scenario_path, overrides);
+  const std::string path =
+      options.output_path.empty() ? config::ResolvedOutputPath(scenario) : options.output_path;
+
+  std::signal(SIGTERM, OnTerminate);
+  std::signal(SIGINT, OnTerminate);
+  const sim::ScenarioRun run = sim::RunScenario(scenario, &g_stop_requested);
+  if (run.outcome.reason == sim::EndReason::kStopped) {
+    std::cerr << "curesim: " << options.scenario_path << ": run stopped by a signal at t = "
+              << run.history.time.back() << " s; no output written\n";
+    return kExitRunFailed;
+  }
+
+  const std::string yaml = config::ScenarioToYaml(scenario);
+  const auto metrics = run.metrics.Named();
+  io::Provenance provenance;
+  provenance.command_line = CommandLine();
+  provenance.created = UtcNowIso8601();
+  provenance.host = HostName();
+  provenance.seed = scenario.seed;
+  provenance.status = run.Status();
+  io::WriteRunFile(path, {run.history, metrics, yaml, provenance});
+
+  if (!options.quiet) {
+    std::printf("%s: %s, %d control steps, status: %s\n", path.c_str(),
+                sim::ToString(run.outcome.reason).c_str(), run.outcome.control_steps,
+                provenance.status.c_str());
+    for (const auto& [name, value] : metrics) std::printf("  %-30s %.6g\n", name.c_str(), value);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddRunCommand(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "run one scenario and write its HDF5 file");
+  run->add_option("scenario", options->scenario_path, "scenario YAML file")->required();
+  run->add_option("-o,--output", options->output_path, "output HDF5 file (default output.path)");
+  run->add_option("--set", options->sets, "override KEY=VALUE (dotted key; repeatable)");
+  run->add_option("--seed", options->seed, "camera-noise seed (overrides the scenario's)");
+  run->add_flag("-q,--quiet", options->quiet, "print nothing on success");
+  return {run, [options] { return Run(*options); }};
+}
+
+Command AddCheckCommand(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  CLI::App* check = app.add_subcommand("check", "validate a scenario and print it resolved");
+  check->add_option("scenario", *path, "scenario YAML file")->required();
+  check->add_option("--set", *sets, "override KEY=VALUE (dotted key; repeatable)");
+  return {check, [path, sets] {
+            std::cout << config::ScenarioToYaml(config::LoadScenarioFile(*path, ToOverrides(*sets)));
+            return kExitOk;
+          }};
+}
+
+}  // namespace curesim::app
