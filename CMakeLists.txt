@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(curesim VERSION 0.1.0 LANGUAGES C CXX)
 
 option(CURESIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CURESIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CURESIM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -36,6 +37,9 @@ endif()
 
 add_subdirectory(lib)
 add_subdirectory(app)
+if(CURESIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(CURESIM_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,99 @@
+#include "curesim/control/condensed_prediction.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace curesim::control {
+
+Eigen::MatrixXd CondensedPrediction::Predict(const Eigen::VectorXd& z) const {
+  if (z.size() != num_variables()) {
+    throw std::invalid_argument("CondensedPrediction::Predict: z has " + std::to_string(z.size()) +
+                                " entries, expected " + std::to_string(num_variables()));
+  }
+  Eigen::MatrixXd prediction = free_response;
+  for (int i = 0; i < prediction_horizon; ++i) {
+    const Eigen::VectorXd delta = sensitivity[i] * z;
+    for (std::size_t r = 0; r < rows.size(); ++r) prediction(rows[r], i) += delta(r);
+  }
+  return prediction;
+}
+
+Eigen::MatrixXd CondensedPrediction::DenseSensitivity() const {
+  const Eigen::Index n = num_cells();
+  Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(n * prediction_horizon, num_variables());
+  for (int i = 0; i < prediction_horizon; ++i) {
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      xi.row(i * n + rows[r]) = sensitivity[i].row(r);
+    }
+  }
+  return xi;
+}
+
+CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd& monomer,
+                             const SourceInput& previous_input, int prediction_horizon,
+                             int control_horizon) {
+  const Eigen::Index n = model.a.size();
+  if (control_horizon < 1 || prediction_horizon < control_horizon) {
+    throw std::invalid_argument("Condense: horizons H_p = " + std::to_string(prediction_horizon) +
+                                ", H_u = " + std::to_string(control_horizon) +
+                                " must satisfy 1 <= H_u <= H_p");
+  }
+  if (model.b.rows() != n || model.b.cols() != 2 || monomer.size() != n) {
+    throw std::invalid_argument("Condense: A has " + std::to_string(n) + " cells, B is " +
+                                std::to_string(model.b.rows()) + " x " +
+                                std::to_string(model.b.cols()) + ", m(k) has " +
+                                std::to_string(monomer.size()) + " cells");
+  }
+  // The footprint must hold every non-zero row of B, or the sparse xi would drop them.
+  Eigen::VectorXd outside = model.b.rowwise().lpNorm<Eigen::Infinity>();
+  for (const Eigen::Index j : model.footprint) {
+    if (j < 0 || j >= n) throw std::invalid_argument("Condense: footprint index out of range");
+    outside(j) = 0.0;
+  }
+  if (outside.maxCoeff() != 0.0) {
+    throw std::invalid_argument("Condense: B has non-zero rows outside the footprint");
+  }
+
+  const int hp = prediction_horizon;
+  const int hu = control_horizon;
+  CondensedPrediction p;
+  p.prediction_horizon = hp;
+  p.control_horizon = hu;
+  p.previous_input = previous_input;
+  p.rows = model.footprint;
+
+  // gamma m(k) + c by the recursion f_i = a o f_(i-1) + B d, f_(-1) = m(k).
+  const Eigen::VectorXd offset = model.b * (previous_input - model.input_point);
+  p.transition.resize(n, hp);
+  p.free_response.resize(n, hp);
+  Eigen::VectorXd power = model.a;
+  Eigen::VectorXd state = monomer;
+  for (int i = 0; i < hp; ++i) {
+    state = model.a.cwiseProduct(state) + offset;
+    p.free_response.col(i) = state;
+    p.transition.col(i) = power;
+    if (i + 1 < hp) power = power.cwiseProduct(model.a);
+  }
+
+  // S_n = sum_{p<n} a^p on the footprint, columns n = 1 .. H_p.
+  const auto f = static_cast<Eigen::Index>(p.rows.size());
+  Eigen::VectorXd a_f(f);
+  Eigen::MatrixXd b_f(f, 2);
+  for (Eigen::Index r = 0; r < f; ++r) {
+    a_f(r) = model.a(p.rows[r]);
+    b_f.row(r) = model.b.row(p.rows[r]);
+  }
+  Eigen::MatrixXd sums(f, hp);
+  sums.col(0).setOnes();
+  for (int k = 1; k < hp; ++k) sums.col(k) = (1.0 + a_f.array() * sums.col(k - 1).array()).matrix();
+
+  p.sensitivity.assign(hp, Eigen::MatrixXd::Zero(f, 2 * hu));
+  for (int i = 0; i < hp; ++i) {
+    for (int l = 0; l <= i && l < hu; ++l) {
+      p.sensitivity[i].middleCols(2 * l, 2) = sums.col(i - l).asDiagonal() * b_f;
+    }
+  }
+  return p;
+}
+
+}  // namespace curesim::control

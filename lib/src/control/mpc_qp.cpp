@@ -1,0 +1,129 @@
+#include "curesim/control/mpc_qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace curesim::control {
+namespace {
+
+void CheckSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() != rows || m.cols() != cols) {
+    throw std::invalid_argument(std::string("BuildMpcQp: ") + what + " is " +
+                                std::to_string(m.rows()) + " x " + std::to_string(m.cols()) +
+                                ", expected " + std::to_string(rows) + " x " +
+                                std::to_string(cols));
+  }
+}
+
+}  // namespace
+
+QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
+  const Eigen::Index n_cells = prediction.num_cells();
+  const int hp = prediction.prediction_horizon;
+  const int hu = prediction.control_horizon;
+  const Eigen::Index n = prediction.num_variables();
+  CheckSize("reference", spec.reference, n_cells, hp);
+  CheckSize("state_weight", spec.state_weight, n_cells, hp);
+  if ((spec.state_weight.array() < 0.0).any() || (spec.increment_weight.array() < 0.0).any()) {
+    throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
+  }
+
+  QpProblem qp;
+  qp.hessian = Eigen::MatrixXd::Zero(n, n);
+  qp.gradient = Eigen::VectorXd::Zero(n);
+  for (int l = 0; l < hu; ++l) qp.hessian.diagonal().segment(2 * l, 2) = 2.0 * spec.increment_weight;
+
+  const auto f = static_cast<Eigen::Index>(prediction.rows.size());
+  Eigen::VectorXd q_f(f);
+  Eigen::VectorXd e_f(f);
+  for (int i = 0; i < hp; ++i) {
+    const Eigen::VectorXd error = prediction.free_response.col(i) - spec.reference.col(i);
+    const auto weight = spec.state_weight.col(i);
+    qp.constant += weight.dot(error.cwiseProduct(error));
+    for (Eigen::Index r = 0; r < f; ++r) {
+      q_f(r) = weight(prediction.rows[r]);
+      e_f(r) = error(prediction.rows[r]);
+    }
+    const Eigen::MatrixXd& x = prediction.sensitivity[i];
+    qp.hessian.noalias() += 2.0 * x.transpose() * q_f.asDiagonal() * x;
+    qp.gradient.noalias() += 2.0 * x.transpose() * q_f.cwiseProduct(e_f);
+  }
+  qp.hessian = 0.5 * (qp.hessian + qp.hessian.transpose()).eval();
+
+  // Input bounds, widened to contain U(k-1) (see the header).
+  const SourceInput& previous = prediction.previous_input;
+  const SourceInput input_lower = spec.input_lower.cwiseMin(previous);
+  const SourceInput input_upper = spec.input_upper.cwiseMax(previous);
+
+  qp.lower.resize(n);
+  qp.upper.resize(n);
+  for (int l = 0; l < hu; ++l) {
+    qp.lower.segment(2 * l, 2) = spec.increment_lower;
+    qp.upper.segment(2 * l, 2) = spec.increment_upper;
+  }
+  qp.lower.head(2) = qp.lower.head(2).cwiseMax(input_lower - previous);
+  qp.upper.head(2) = qp.upper.head(2).cwiseMin(input_upper - previous);
+
+  // U(k+i) for i >= 1 through the cumulative sum: +-(sum_{l<=i} dU_c(l)) <= bound.
+  std::vector<std::pair<Eigen::VectorXd, double>> rows;
+  for (int i = 1; i < hu; ++i) {
+    for (Eigen::Index c = 0; c < 2; ++c) {
+      Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
+      for (int l = 0; l <= i; ++l) sum(2 * l + c) = 1.0;
+      // A row that no point of the box can violate is left out (presolve).
+      double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
+      for (int l = 0; l <= i; ++l) {
+        box_max += qp.upper(2 * l + c);
+        box_min += qp.lower(2 * l + c);
+      }
+      const double upper_room = input_upper(c) - previous(c);
+      const double lower_room = previous(c) - input_lower(c);
+      if (std::isfinite(upper_room) && !(box_max <= upper_room)) rows.emplace_back(sum, upper_room);
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) rows.emplace_back(-sum, lower_room);
+    }
+  }
+  qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), n);
+  qp.inequality_bound.resize(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r].first.transpose();
+    qp.inequality_bound(static_cast<Eigen::Index>(r)) = rows[r].second;
+  }
+  return qp;
+}
+
+Eigen::MatrixXd IncrementSummation(int control_horizon) {
+  const Eigen::Index n = 2 * static_cast<Eigen::Index>(control_horizon);
+  Eigen::MatrixXd t = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < control_horizon; ++i) {
+    for (Eigen::Index l = 0; l <= i; ++l) t.block(2 * i, 2 * l, 2, 2).setIdentity();
+  }
+  return t;
+}
+
+Eigen::VectorXd InputSequence(const SourceInput& previous_input, const Eigen::VectorXd& z) {
+  if (z.size() % 2 != 0) {
+    throw std::invalid_argument("InputSequence: z must hold pairs (du_m, dx_a)");
+  }
+  Eigen::VectorXd inputs(z.size());
+  SourceInput u = previous_input;
+  for (Eigen::Index l = 0; l < z.size() / 2; ++l) {
+    u += z.segment<2>(2 * l);
+    inputs.segment<2>(2 * l) = u;
+  }
+  return inputs;
+}
+
+Eigen::VectorXd ShiftIncrements(const Eigen::VectorXd& z) {
+  if (z.size() % 2 != 0) {
+    throw std::invalid_argument("ShiftIncrements: z must hold pairs (du_m, dx_a)");
+  }
+  Eigen::VectorXd shifted = Eigen::VectorXd::Zero(z.size());
+  if (z.size() > 2) shifted.head(z.size() - 2) = z.tail(z.size() - 2);
+  return shifted;
+}
+
+}  // namespace curesim::control

@@ -1,0 +1,51 @@
+#include "curesim/control/reduced_cure_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace curesim::control {
+namespace {
+
+void CheckCells(const char* where, const char* what, Eigen::Index size, Eigen::Index cells) {
+  if (size != cells) {
+    throw std::invalid_argument(std::string(where) + ": " + what + " has " + std::to_string(size) +
+                                " cells, the model " + std::to_string(cells));
+  }
+}
+
+}  // namespace
+
+ReducedCureModel::ReducedCureModel(TriangularSource source, double kappa, double control_period_s)
+    : source_(std::move(source)), kappa_(kappa), control_period_s_(control_period_s) {
+  if (!std::isfinite(kappa_)) {
+    throw std::invalid_argument("ReducedCureModel: kappa must be finite");
+  }
+  if (!(control_period_s_ > 0.0) || !std::isfinite(control_period_s_)) {
+    throw std::invalid_argument("ReducedCureModel: control period = " +
+                                std::to_string(control_period_s_) + " must be finite and > 0");
+  }
+}
+
+Eigen::VectorXd ReducedCureModel::Step(const Eigen::VectorXd& monomer, const Eigen::VectorXd& gain,
+                                       const SourceInput& input) const {
+  CheckCells("ReducedCureModel::Step", "monomer", monomer.size(), source_.num_cells());
+  const Eigen::VectorXd u = source_.Evaluate(gain, input);
+  return (monomer.array() * (1.0 + kappa_ * control_period_s_ * u.array())).matrix();
+}
+
+LinearCureModel ReducedCureModel::Linearise(const Eigen::VectorXd& monomer,
+                                            const Eigen::VectorXd& gain,
+                                            const SourceInput& input_point) const {
+  CheckCells("ReducedCureModel::Linearise", "monomer", monomer.size(), source_.num_cells());
+  const double k_dt = kappa_ * control_period_s_;
+  LinearCureModel model;
+  model.input_point = input_point;
+  model.a = (1.0 + k_dt * source_.Evaluate(gain, input_point).array()).matrix();
+  model.b = (k_dt * monomer).asDiagonal() * source_.Jacobian(gain, input_point);
+  model.footprint = source_.Footprint(input_point(kPosition));
+  return model;
+}
+
+}  // namespace curesim::control

@@ -1,0 +1,289 @@
+// SolveQp (NLopt SLSQP) against closed forms, the KKT conditions and an exact active-set
+// enumeration (tests/support/qp_reference.hpp); outcomes of bad problems are data.
+
+#include "curesim/control/qp_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "support/qp_reference.hpp"
+
+namespace curesim::control {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kFtolReached = 3;        // NLOPT_FTOL_REACHED
+constexpr int kMaxevalReached = 5;     // NLOPT_MAXEVAL_REACHED
+constexpr int kInvalidArgs = -2;       // NLOPT_INVALID_ARGS
+
+std::string Name(QpScaling scaling) {
+  switch (scaling) {
+    case QpScaling::kNone: return "None";
+    case QpScaling::kDiagonal: return "Diagonal";
+    case QpScaling::kCholesky: return "Cholesky";
+  }
+  return "?";
+}
+
+QpSolverOptions Options(QpScaling scaling, bool polish = true) {
+  QpSolverOptions options;
+  options.scaling = scaling;
+  options.polish = polish;
+  options.max_iterations = 1000;
+  return options;
+}
+
+// Every scaling, with and without polishing: without it the tests check SLSQP's own solution.
+class QpSolverVariants : public ::testing::TestWithParam<std::tuple<QpScaling, bool>> {
+ protected:
+  QpSolverOptions VariantOptions() const {
+    return Options(std::get<0>(GetParam()), std::get<1>(GetParam()));
+  }
+  bool Polishes() const { return std::get<1>(GetParam()); }
+};
+
+TEST_P(QpSolverVariants, UnconstrainedProblemEqualsTheClosedForm) {
+  testing::TestRandom random(101);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Index n = 2 + trial % 11;  // 2 .. 12
+    control::QpProblem q = testing::RandomStrictlyConvexQp(random, n, 0);
+    q.lower.setConstant(-1e3);
+    q.upper.setConstant(1e3);
+    const Eigen::VectorXd exact = -q.hessian.llt().solve(q.gradient);
+    const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(n), VariantOptions());
+    EXPECT_TRUE(s.converged) << "trial " << trial << ": " << NloptStatusName(s.nlopt_status);
+    EXPECT_LE((s.z - exact).lpNorm<Eigen::Infinity>(),
+              1e-6 * std::max(1.0, exact.lpNorm<Eigen::Infinity>()))
+        << "trial " << trial << ", n = " << n << ", " << s.iterations << " evaluations";
+    EXPECT_NEAR(s.cost, q.Cost(exact), 1e-9 * (1.0 + std::abs(q.Cost(exact))));
+    if (Polishes()) {
+      // The interior optimum is the KKT point of the warm start's (empty) active set.
+      EXPECT_TRUE(s.polished);
+      EXPECT_EQ(s.iterations, 0);
+      EXPECT_LE((s.z - exact).lpNorm<Eigen::Infinity>(),
+                1e-12 * std::max(1.0, exact.lpNorm<Eigen::Infinity>()));
+    }
+  }
+}
+
+TEST_P(QpSolverVariants, ConstrainedSolutionSatisfiesKktAndMatchesActiveSetEnumeration) {
+  testing::TestRandom random(202);
+  int with_one_active = 0;
+  int with_two_active = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "trial " << trial);
+    const Eigen::Index n = 2 + trial % 5;   // 2 .. 6
+    const Eigen::Index rows = trial % 4;    // 0 .. 3 general rows
+    const control::QpProblem q = testing::RandomStrictlyConvexQp(random, n, rows);
+    const testing::ReferenceSolution reference = testing::SolveByEnumeration(q);
+    ASSERT_TRUE(reference.found);
+
+    const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(n), VariantOptions());
+    EXPECT_TRUE(s.converged) << NloptStatusName(s.nlopt_status) << " after " << s.iterations;
+    EXPECT_TRUE(s.feasible);
+    EXPECT_LE((s.z - reference.z).lpNorm<Eigen::Infinity>(), 1e-6);
+
+    const testing::KktReport kkt = testing::CheckKkt(q, s.z, 1e-7);
+    EXPECT_LE(kkt.stationarity, 1e-6);
+    EXPECT_LE(kkt.primal_violation, 1e-9);
+    EXPECT_LE(kkt.complementarity, 1e-6);
+    EXPECT_EQ(kkt.active, static_cast<int>(reference.active.size()));
+    with_one_active += reference.active.size() >= 1 ? 1 : 0;
+    with_two_active += reference.active.size() >= 2 ? 1 : 0;
+  }
+  // The ensemble exercises active constraints, not only interior optima.
+  EXPECT_GE(with_one_active, 40);
+  EXPECT_GE(with_two_active, 15);
+}
+
+TEST_P(QpSolverVariants, WarmStartAtTheOptimumReturnsIt) {
+  testing::TestRandom random(303);
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "trial " << trial);
+    const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 3);
+    const testing::ReferenceSolution reference = testing::SolveByEnumeration(q);
+    ASSERT_TRUE(reference.found);
+    const QpSolution warm = SolveQp(q, reference.z, VariantOptions());
+    EXPECT_TRUE(warm.converged);
+    EXPECT_LE((warm.z - reference.z).lpNorm<Eigen::Infinity>(), 1e-8);
+    if (Polishes()) {
+      // Recognised at once: the warm start's active set is the optimal one.
+      EXPECT_TRUE(warm.polished);
+      EXPECT_EQ(warm.iterations, 0);
+      EXPECT_LE((warm.z - reference.z).lpNorm<Eigen::Infinity>(), 1e-12);
+    } else {
+      // SLSQP alone cannot stop before a line search has completed, and at the optimum its line
+      // searches only see round-off; it still returns the point after a bounded number of trials.
+      EXPECT_LE(warm.iterations, 40);
+    }
+  }
+}
+
+TEST(QpSolver, WarmStartFromTheSolutionNeedsNoIterations) {
+  testing::TestRandom random(304);
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "trial " << trial);
+    const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 3);
+    const QpSolution cold = SolveQp(q, Eigen::VectorXd::Zero(6));
+    ASSERT_TRUE(cold.converged);
+    const QpSolution warm = SolveQp(q, cold.z);
+    EXPECT_TRUE(warm.converged);
+    EXPECT_EQ(warm.iterations, 0);
+    EXPECT_LE((warm.z - cold.z).lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllScalings, QpSolverVariants,
+    ::testing::Combine(::testing::Values(QpScaling::kNone, QpScaling::kDiagonal,
+                                         QpScaling::kCholesky),
+                       ::testing::Bool()),
+    [](const auto& info) {
+      return Name(std::get<0>(info.param)) + (std::get<1>(info.param) ? "Polished" : "Slsqp");
+    });
+
+control::QpProblem TwoVariableProblem() {
+  control::QpProblem q;
+  q.hessian = Eigen::Matrix2d::Identity();
+  q.gradient = Eigen::Vector2d(-1.0, -1.0);
+  q.lower = Eigen::Vector2d(-10.0, -10.0);
+  q.upper = Eigen::Vector2d(10.0, 10.0);
+  q.inequality_matrix.resize(0, 2);
+  q.inequality_bound.resize(0);
+  return q;
+}
+
+TEST(QpSolver, WarmStartOutsideTheBoxIsClippedIntoIt) {
+  control::QpProblem q = TwoVariableProblem();
+  q.upper = Eigen::Vector2d(0.5, 10.0);
+  const QpSolution s = SolveQp(q, Eigen::Vector2d(50.0, -50.0));
+  EXPECT_TRUE(s.converged);
+  EXPECT_NEAR(s.z(0), 0.5, 1e-9);
+  EXPECT_NEAR(s.z(1), 1.0, 1e-9);
+}
+
+TEST(QpSolver, InfeasibleProblemIsReportedNotThrown) {
+  control::QpProblem q = TwoVariableProblem();
+  q.inequality_matrix.resize(2, 2);
+  q.inequality_matrix << 1.0, 0.0, -1.0, 0.0;  // z0 <= -1 and z0 >= 1
+  q.inequality_bound = Eigen::Vector2d(-1.0, -1.0);
+  for (const QpScaling scaling : {QpScaling::kNone, QpScaling::kDiagonal, QpScaling::kCholesky}) {
+    QpSolution s;
+    EXPECT_NO_THROW(s = SolveQp(q, Eigen::Vector2d::Zero(), Options(scaling))) << Name(scaling);
+    EXPECT_FALSE(s.converged) << Name(scaling);
+    EXPECT_FALSE(s.feasible) << Name(scaling);
+    EXPECT_GE(s.max_violation, 0.9) << Name(scaling);
+    ASSERT_EQ(s.z.size(), 2);
+    EXPECT_TRUE(s.z.allFinite());
+  }
+}
+
+TEST(QpSolver, EmptyBoxIsReportedAsInvalid) {
+  control::QpProblem q = TwoVariableProblem();
+  q.lower(1) = 1.0;
+  q.upper(1) = 0.0;
+  const QpSolution s = SolveQp(q, Eigen::Vector2d::Zero());
+  EXPECT_EQ(s.nlopt_status, kInvalidArgs);
+  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.feasible);
+}
+
+TEST(QpSolver, NonFiniteDataIsReportedAsInvalidWithoutThrowing) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int which = 0; which < 5; ++which) {
+    control::QpProblem q = TwoVariableProblem();
+    q.inequality_matrix = Eigen::RowVector2d(1.0, 1.0);
+    q.inequality_bound = Eigen::VectorXd::Constant(1, 1.0);
+    switch (which) {
+      case 0: q.hessian(0, 1) = q.hessian(1, 0) = nan; break;
+      case 1: q.gradient(1) = nan; break;
+      case 2: q.lower(0) = nan; break;
+      case 3: q.inequality_matrix(0, 1) = kInf; break;
+      case 4: q.inequality_bound(0) = nan; break;
+    }
+    QpSolution s;
+    EXPECT_NO_THROW(s = SolveQp(q, Eigen::Vector2d::Zero())) << "case " << which;
+    EXPECT_EQ(s.nlopt_status, kInvalidArgs) << "case " << which;
+    EXPECT_FALSE(s.converged) << "case " << which;
+    EXPECT_EQ(s.z.size(), 2);
+  }
+  // A NaN warm start is data too: it is replaced by 0 and the solve proceeds.
+  const QpSolution s = SolveQp(TwoVariableProblem(), Eigen::Vector2d(nan, 1.0));
+  EXPECT_TRUE(s.converged);
+  EXPECT_NEAR(s.z(0), 1.0, 1e-9);
+}
+
+TEST(QpSolver, IterationCapGivesANonConvergedFeasiblePoint) {
+  testing::TestRandom random(404);
+  control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 2);
+  q.hessian.diagonal().array() *= Eigen::ArrayXd::LinSpaced(6, 1.0, 1e4);  // badly scaled for kNone
+  QpSolverOptions options;
+  options.scaling = QpScaling::kNone;
+  options.polish = false;
+  options.max_iterations = 2;
+  const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(6), options);
+  EXPECT_EQ(s.nlopt_status, kMaxevalReached);
+  EXPECT_EQ(s.iterations, 2);
+  EXPECT_FALSE(s.converged);
+  EXPECT_TRUE(s.feasible);  // the best feasible point seen (0 is feasible)
+  EXPECT_LE(s.cost, q.Cost(Eigen::VectorXd::Zero(6)));
+}
+
+TEST(QpSolver, InfiniteBoundsAndRowsAreNoConstraint) {
+  control::QpProblem q = TwoVariableProblem();
+  q.lower.setConstant(-kInf);
+  q.upper.setConstant(kInf);
+  q.inequality_matrix = Eigen::RowVector2d(1.0, 0.0);
+  q.inequality_bound = Eigen::VectorXd::Constant(1, kInf);
+  for (const QpScaling scaling : {QpScaling::kNone, QpScaling::kDiagonal, QpScaling::kCholesky}) {
+    const QpSolution s = SolveQp(q, Eigen::Vector2d::Zero(), Options(scaling));
+    EXPECT_TRUE(s.converged) << Name(scaling);
+    EXPECT_LE((s.z - Eigen::Vector2d(1.0, 1.0)).norm(), 1e-9) << Name(scaling);
+  }
+}
+
+TEST(QpSolver, SingularHessianFallsBackFromCholesky) {
+  // A linear programme in z1 (H = 0 there): the optimum sits on the bound.
+  control::QpProblem q = TwoVariableProblem();
+  q.hessian(1, 1) = 0.0;
+  q.upper(1) = 2.0;
+  for (const bool polish : {false, true}) {
+    const QpSolution s = SolveQp(q, Eigen::Vector2d::Zero(), Options(QpScaling::kCholesky, polish));
+    EXPECT_TRUE(s.converged) << NloptStatusName(s.nlopt_status);
+    EXPECT_GT(s.iterations, 0);  // the empty active set has a singular KKT matrix: SLSQP runs
+    EXPECT_NEAR(s.z(0), 1.0, 1e-7);
+    EXPECT_NEAR(s.z(1), 2.0, 1e-9);
+    EXPECT_EQ(s.polished, polish);
+  }
+}
+
+TEST(QpSolver, IsDeterministic) {
+  testing::TestRandom random(505);
+  const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 3);
+  const QpSolution a = SolveQp(q, Eigen::VectorXd::Zero(6));
+  const QpSolution b = SolveQp(q, Eigen::VectorXd::Zero(6));
+  EXPECT_EQ(a.z, b.z);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.nlopt_status, b.nlopt_status);
+  EXPECT_EQ(a.cost, b.cost);
+}
+
+TEST(QpSolver, MismatchedDimensionsThrow) {
+  control::QpProblem q = TwoVariableProblem();
+  q.lower = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(SolveQp(q, Eigen::Vector2d::Zero()), std::invalid_argument);
+}
+
+TEST(QpSolver, StatusNamesAreReadable) {
+  EXPECT_STREQ(NloptStatusName(kFtolReached), "NLOPT_FTOL_REACHED");
+  EXPECT_STREQ(NloptStatusName(kInvalidArgs), "NLOPT_INVALID_ARGS");
+  EXPECT_STREQ(NloptStatusName(42), "unknown");
+}
+
+}  // namespace
+}  // namespace curesim::control
