@@ -25,16 +25,6 @@ find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(Threads REQUIRED)
 
-# The git commit is provenance written into every output file.
-execute_process(
-  COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE CURESIM_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CURESIM_GIT_COMMIT)
-  set(CURESIM_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(lib)
 add_subdirectory(app)
 if(CURESIM_BUILD_BENCH)
