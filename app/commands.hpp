@@ -22,5 +22,7 @@ const std::string& CommandLine();
 
 Command AddRunCommand(CLI::App& app);
 Command AddCheckCommand(CLI::App& app);
+Command AddCompareCommand(CLI::App& app);
+Command AddSweepCommand(CLI::App& app);
 
 }  // namespace curesim::app

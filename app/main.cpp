@@ -23,7 +23,13 @@ int main(int argc, char** argv) {
 
   CLI::App app{"curesim: simulate, estimate and control UV curing with a moving source"};
   app.require_subcommand(1);
-  const std::vector<Command> commands{AddRunCommand(app), AddCheckCommand(app)};
+  // One line per subcommand (the trailing comma keeps clang-format from packing them).
+  const std::vector<Command> commands{
+      AddRunCommand(app),
+      AddCheckCommand(app),
+      AddCompareCommand(app),
+      AddSweepCommand(app),
+  };
 
   try {
     app.parse(argc, argv);

@@ -1,8 +1,15 @@
-// Time of one MPC step's numerical core at the defaults (N = 140, H_p = 8, H_u = 6): linearise the
-// reduced model, condense the prediction, build the QP and solve it with SLSQP. Prints the median,
-// 99th percentile and maximum over the steps, per phase and in total, for several solver options.
+// Time of one MPC step at the defaults (N = 140, H_p = 8, H_u = 6), in two parts.
 //
-//   curesim_mpc_step_bench [steps=2000]
+// Part 1, the numerical core: linearise the reduced model, condense the prediction, build the QP
+// and solve it with SLSQP. Prints the median, 99th percentile and maximum over the steps, per phase
+// and in total, for several solver options.
+//
+// Part 2, the whole controller: MpcController::Compute (dose, plan fit and walk, reference, QP,
+// guards) in closed loop with the plant and the perfect estimator, on the paper's three scenarios
+// (uniform 0.5, uniform 0.8, uneven 0.6), each scan repeated `repeats` times; the plan (Prepare)
+// is timed separately on the same inputs.
+//
+//   curesim_mpc_step_bench [steps=2000] [repeats=20]
 //
 // The problems come from a small closed loop on the reduced model itself (no plant, no estimator):
 // the source starts mid-scan at 60 % amplitude with the cells behind it half cured (m ~ 0.5) and
@@ -20,9 +27,12 @@
 #include <vector>
 
 #include "curesim/control/condensed_prediction.hpp"
+#include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
+#include "curesim/plant/curing_plant.hpp"
+#include "curesim/sim/actuator_limits.hpp"
 
 namespace {
 
@@ -162,10 +172,99 @@ void Replay(Bench& b, const std::vector<Problem>& problems, const char* name, bo
   row("total", total);
 }
 
+// Part 2: the whole controller step in closed loop.
+struct ControllerTimes {
+  std::vector<double> compute, prepare;
+  int steps = 0, fallbacks = 0, runs = 0, complete = 0;
+};
+
+void TimeController(const curesim::config::Scenario& s, int repeats, ControllerTimes& t) {
+  namespace plant = curesim::plant;
+  namespace sim = curesim::sim;
+  const control::MpcController controller(s);
+  const plant::CuringPlant truth(s);
+  const sim::ActuatorLimits limits(s);
+  const int last = static_cast<int>(s.time.t_end / s.time.control_dt);
+  const int substeps = static_cast<int>(std::lround(s.time.control_dt / s.time.plant_dt));
+  for (int r = 0; r < repeats; ++r) {
+    plant::PlantState state = truth.Initial();
+    sim::ControllerState cs = controller.Initial();
+    plant::ActuatorInput applied;
+    ++t.runs;
+    for (int k = 0; k <= last; ++k) {
+      cs.previous_input = applied;
+      const sim::Estimate estimate{state.monomer, truth.absorption(), {}, {}};
+      const sim::ControlContext context{k * s.time.control_dt, state.source_position_m};
+      const auto t0 = Clock::now();
+      const control::MpcPreparation prep = controller.Prepare(cs, estimate, context);
+      const auto t1 = Clock::now();
+      const sim::ControllerStep step = controller.Compute(cs, estimate, context);
+      const auto t2 = Clock::now();
+      t.prepare.push_back(Microseconds(t1 - t0));
+      t.compute.push_back(Microseconds(t2 - t1));
+      ++t.steps;
+      t.fallbacks += step.report.fallback ? 1 : 0;
+      (void)prep;
+      const plant::ActuatorInput command =
+          limits.Saturate(step.input, applied, state.source_position_m);
+      if (limits.Finished(command, state.source_position_m)) {
+        ++t.complete;
+        break;
+      }
+      for (int i = 0; i < substeps; ++i) state = truth.Step(state, command, s.time.plant_dt);
+      applied = command;
+      cs = step.state;
+    }
+  }
+}
+
+void ControllerBench(int repeats) {
+  namespace config = curesim::config;
+  auto scenario = [](double setpoint) {
+    config::Scenario s;
+    s.controller.type = config::ControllerType::kMpc;
+    s.setpoint.cure = setpoint;
+    return s;
+  };
+  config::Scenario uneven = scenario(0.6);
+  uneven.target.absorption = {{0.0, 0.33, 0.35, 0.55, 0.57, 0.78, 0.8, 1.0, 1.02, 1.4},
+                              {1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0}};
+  const std::pair<const char*, config::Scenario> cases[] = {
+      {"uniform, set point 0.5", scenario(0.5)},
+      {"uniform, set point 0.8", scenario(0.8)},
+      {"uneven, set point 0.6", uneven}};
+  std::printf("\nMpcController::Compute in closed loop (plant, perfect estimator), %d scans each\n",
+              repeats);
+  ControllerTimes all;
+  auto row = [](const char* name, const ControllerTimes& t) {
+    std::printf("  %-24s %5d steps, %d/%d scans complete, fallbacks %d\n", name, t.steps,
+                t.complete, t.runs, t.fallbacks);
+    std::printf("    Compute   median %7.1f us   p99 %7.1f us   max %7.1f us\n",
+                Percentile(t.compute, 0.5), Percentile(t.compute, 0.99),
+                *std::max_element(t.compute.begin(), t.compute.end()));
+    std::printf("    (plan)    median %7.1f us   p99 %7.1f us   max %7.1f us\n",
+                Percentile(t.prepare, 0.5), Percentile(t.prepare, 0.99),
+                *std::max_element(t.prepare.begin(), t.prepare.end()));
+  };
+  for (const auto& [name, s] : cases) {
+    ControllerTimes t;
+    TimeController(s, repeats, t);
+    row(name, t);
+    all.compute.insert(all.compute.end(), t.compute.begin(), t.compute.end());
+    all.prepare.insert(all.prepare.end(), t.prepare.begin(), t.prepare.end());
+    all.steps += t.steps;
+    all.runs += t.runs;
+    all.complete += t.complete;
+    all.fallbacks += t.fallbacks;
+  }
+  row("all three", all);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int steps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 2000;
+  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 20;
   Bench bench = MakeBench();
   const std::vector<Problem> problems = RecordProblems(bench, steps);
 
@@ -190,5 +289,6 @@ int main(int argc, char** argv) {
     options.polish = v.polish;
     Replay(bench, problems, v.name, v.warm, options);
   }
+  ControllerBench(repeats);
   return 0;
 }

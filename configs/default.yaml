@@ -39,7 +39,17 @@ setpoint:
 sensor:
   noise_std: 0.1                # K, IR camera noise std per cell and frame
 estimator:
-  type: perfect                 # perfect: the controller reads the plant truth
+  type: perfect                 # perfect: the controller reads the plant truth; dekf: dual EKF
+  dekf:                         # dual extended Kalman filter on the IR camera (docs/estimator.md)
+    monomer_noise_std: 1.0e-4   # 1/sqrt(s), random-walk std of the normalised monomer M/M_init
+    temperature_noise_std: 0.008 # K/sqrt(s), random-walk std of the temperature (model error)
+    absorption_noise_std: 0.003 # 1/sqrt(s), random-walk std of eta while it is updated
+    measurement_noise_std: 0.1  # K, camera noise std the filter assumes
+    absorption_initial_std: 0.3 # [-], std of the initial estimate eta = 1
+    freeze_irradiance: 1.0e-4   # [-], eta frozen below this fraction of the peak irradiance
+    absorption_min: 0.05        # [-], lower bound of the eta estimate, in (0, 1]
+    absorption_max: 5.0         # [-], upper bound of the eta estimate, >= 1
+    conduction: true            # true: neighbours' estimated T enter as a known conduction input
 controller:
   type: open_loop               # open_loop: constant (or scheduled) velocity and power
   horizon:
@@ -51,5 +61,22 @@ controller:
     t: []                       # s, schedule times, strictly increasing
     velocity: []                # m/s, velocity at each schedule time
     power: []                   # W, power at each schedule time
+  mpc:                          # model predictive control (docs/mpc.md, sections 8-10)
+    formulation: tracking       # tracking: reference from a whole-scan plan; paper: the paper's
+                                #   constant set point with Q on the footprint (fails, see docs)
+    half_width: 0.0             # m, triangle half width w; 0: area matched, pi * source.distance
+    state_weight: 1.0           # [-], q on the predicted cure error, per cell and step
+    under_cure_weight: 3.0      # [-], factor on q behind the source where under-cure is predicted
+    power_increment_weight: 1.0e-3    # [-], r on (du_m / u_max)^2 (tracking: deviation from plan)
+    position_increment_weight: 1.0e-3 # [-], r on (dx_a / (v_max dt_c))^2 (tracking: from plan)
+    progress_reward: 1.0e-4     # [-], reward per v_max * dt_c of position at the end of H_u
+    power_floor: 0.2            # [-], fraction of u_max: floor of the power linearisation point
+    need_correction: 1.0        # [-], share of each cell's need missed by the plan asked at once
+    plan:                       # whole-scan plan (tracking formulation), re-fitted every step
+      node_spacing: 0.02        # m, length of the plan's constant-density segments
+      smoothing: 1.0e-2         # [-], weight of the density's squared differences (relative)
+    solver:                     # NLopt SLSQP on the QP
+      max_iterations: 200       # cap on objective evaluations
+      tolerance: 1.0e-10        # relative step tolerance (xtol_rel)
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5

@@ -1,8 +1,8 @@
 # Paper scenario 3: uneven absorption, cure set point 0.6. A low-absorption zone (eta 0.6 over
 # 0.35-0.55 m) and a high-absorption zone (eta 1.4 over 0.8-1.0 m), 1.0 elsewhere; each zone keeps
 # its value over the whole stated interval, with 0.02 m linear ramps just outside its edges.
-# In the paper the DEKF estimates eta in the loop; for now the scan is open loop (the only
-# controller implemented) with the perfect estimator.
+# Model predictive control (docs/mpc.md) on the estimate of the dual EKF, which infers cure and
+# the unknown absorption from the IR camera (docs/estimator.md).
 name: uneven
 seed: 1
 time:
@@ -14,10 +14,8 @@ target:
 setpoint:
   cure: 0.6
 estimator:
-  type: perfect
+  type: dekf           # dual EKF on the IR camera frames (docs/estimator.md)
 controller:
-  type: open_loop
-  velocity: 0.2        # m/s
-  power: 300           # W
+  type: mpc            # tracking formulation, defaults of configs/default.yaml
 output:
   path: results/uneven.h5

@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Installs the Debian packages curesim needs, only those missing (non-interactive, as root).
-# Usage: scripts/install-deps.sh [build|test]   (test adds what the test suite needs)
+# Usage: scripts/install-deps.sh [build|test|parallel]   (test adds what the test suite needs:
+# GNU parallel and a Slurm controller, node daemon, client and munge for the sweep tests;
+# parallel is GNU parallel alone, for scripts/sweep-parallel.sh)
 set -euo pipefail
 
 packages=(cmake g++ make pkg-config git
           libeigen3-dev libnlopt-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
           python3 python3-numpy python3-h5py python3-matplotlib python3-yaml)
 if [[ "${1:-build}" == test ]]; then
-  packages+=(libgtest-dev libbenchmark-dev)
+  packages+=(libgtest-dev libbenchmark-dev parallel slurmctld slurmd slurm-client munge)
+elif [[ "${1:-build}" == parallel ]]; then
+  packages=(parallel)
 fi
 
 missing=()

@@ -24,3 +24,14 @@ endfunction()
 foreach(area config plant sim io control estimation app)
   curesim_add_test_area(${area})
 endforeach()
+
+# The shell paths of `curesim sweep`, end to end: GNU parallel (scripts/sweep-parallel.sh), and a
+# Slurm job array (scripts/slurm/submit.sh) on a single-node cluster that the test starts on
+# localhost (needs root, skipped otherwise). Both compare their files with a local -j1 sweep.
+add_test(NAME SweepScripts.GnuParallelMatchesTheLocalSweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/parallel/parallel_sweep_test.sh $<TARGET_FILE:curesim>)
+set_tests_properties(SweepScripts.GnuParallelMatchesTheLocalSweep PROPERTIES LABELS "sweep" TIMEOUT 300)
+add_test(NAME SweepScripts.SlurmJobArrayMatchesTheLocalSweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep_test.sh $<TARGET_FILE:curesim>)
+set_tests_properties(SweepScripts.SlurmJobArrayMatchesTheLocalSweep PROPERTIES
+                     LABELS "slurm" TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -80,10 +80,9 @@ TEST(ConfigFiles, ShippedScenariosAreThePapersThree) {
   for (const Scenario* s : {&low, &high, &uneven}) {
     SCOPED_TRACE(s->name);
     EXPECT_EQ(s->time.t_end, 12.0);
-    EXPECT_EQ(s->controller.type, ControllerType::kOpenLoop);
-    EXPECT_EQ(s->controller.velocity, 0.2);
-    EXPECT_EQ(s->controller.power, 300.0);
-    EXPECT_EQ(s->estimator.type, EstimatorType::kPerfect);
+    EXPECT_EQ(s->controller.type, ControllerType::kMpc);
+    EXPECT_EQ(s->controller.mpc.formulation, MpcFormulation::kTracking);
+    EXPECT_EQ(s->estimator.type, EstimatorType::kDekf);
     EXPECT_EQ(ResolvedOutputPath(*s), "results/" + s->name + ".h5");
   }
   EXPECT_EQ(low.target.absorption.values, std::vector<double>{1.0});

@@ -147,10 +147,10 @@ TEST(LoadScenario, ValueOutsideItsBoundsStatesTheBound) {
 }
 
 TEST(LoadScenario, ChoiceOutsideItsListNamesTheValidValues) {
-  EXPECT_EQ(LoadErrors("estimator:\n  type: dekf\n"),
-            "s.yaml:2:9: estimator.type = dekf must be one of: perfect");
+  EXPECT_EQ(LoadErrors("estimator:\n  type: kalman\n"),
+            "s.yaml:2:9: estimator.type = kalman must be one of: perfect, dekf");
   EXPECT_EQ(LoadErrors("controller: {type: [mpc]}\n"),
-            "s.yaml:1:20: controller.type: expected one of: open_loop, got a sequence");
+            "s.yaml:1:20: controller.type: expected one of: open_loop, mpc, got a sequence");
 }
 
 TEST(LoadScenario, ProfileIsANumberOrATable) {
@@ -233,7 +233,7 @@ TEST(LoadScenario, AllErrorsOfAFileAreReportedAtOnceInFileOrder) {
       "  control_dt: 0.055\n"
       "actuator:\n"
       "  velocity_max: -1\n"
-      "estimator: {type: dekf}\n"
+      "estimator: {type: kalman}\n"
       "material:\n"
       "  bleaching: yes\n"
       "  bleaching: no\n";
@@ -242,7 +242,7 @@ TEST(LoadScenario, AllErrorsOfAFileAreReportedAtOnceInFileOrder) {
             "s.yaml:5:15: time.control_dt = 0.055 must be an integer multiple of time.plant_dt = "
             "0.01\n"
             "s.yaml:7:17: actuator.velocity_max = -1 must be > 0\n"
-            "s.yaml:8:19: estimator.type = dekf must be one of: perfect\n"
+            "s.yaml:8:19: estimator.type = kalman must be one of: perfect, dekf\n"
             "s.yaml:10:14: material.bleaching: expected true or false, got 'yes'\n"
             "s.yaml:11:3: material.bleaching: duplicate key; first given at line 10, column 3");
   try {

@@ -1,4 +1,6 @@
-// Strict scenario loading and the resolved scenario as YAML; the only file that includes yaml-cpp.
+// Strict scenario loading and the resolved scenario as YAML, and the tolerance file of
+// `curesim compare` (tolerances.hpp) and the sweep file of `curesim sweep` (sweep_file.hpp), read
+// with the same strict machinery; the only file that includes yaml-cpp.
 //
 // Loading runs in four steps: yaml-cpp parses the text; the result is copied into a small document
 // tree that remembers where each node came from (file, or which `--set`, line, column) and keeps
@@ -27,6 +29,9 @@
 #include <tuple>
 #include <utility>
 #include <vector>
+
+#include "curesim/config/sweep_file.hpp"
+#include "curesim/config/tolerances.hpp"
 
 namespace curesim::config {
 
@@ -614,6 +619,9 @@ Node ParseDocument(const std::string& text, const TextSource& src, const Origin&
   }
 }
 
+void InsertOverride(const std::vector<std::pair<std::string, Origin>>& keys, Node value,
+                    Node& root);
+
 // `key.path=value`: parses the value as YAML and puts it into the tree, creating mappings on the
 // way (and replacing a non-mapping that stands in the way, which the reader then reports as such).
 void ApplyOverride(const std::string& assignment, Node& root, Diagnostics& diagnostics) {
@@ -645,7 +653,13 @@ void ApplyOverride(const std::string& assignment, Node& root, Diagnostics& diagn
   Node value =
       ParseDocument(assignment.substr(equals + 1), value_source, value_at, diagnostics, key_path);
   if (diagnostics.size() != errors_before) return;
+  InsertOverride(keys, std::move(value), root);
+}
 
+// Puts `value` at the dotted key `keys` (each with where it was written) into the tree, creating
+// mappings on the way and replacing a non-mapping that stands in the way.
+void InsertOverride(const std::vector<std::pair<std::string, Origin>>& keys, Node value,
+                    Node& root) {
   Node* mapping = &root;
   for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
     Entry* entry = FindEntry(*mapping, keys[i].first);
@@ -736,6 +750,25 @@ class Writer {
   YAML::Emitter& out_;
 };
 
+// Reads the scenario of a document tree (file and overrides merged) and checks the cross-field
+// rules; every problem goes to `diagnostics`.
+Scenario ReadScenarioTree(const Node& root, Diagnostics& diagnostics) {
+  ReadContext context{diagnostics, {}};
+  Scenario scenario;
+  Reader reader(root, "", context);
+  scenario.Visit(reader);
+  reader.Finish();
+
+  for (ConfigIssue& issue : ValidateScenario(scenario)) {
+    // A field reported already keeps its default, which may break a rule the file does not.
+    if (diagnostics.Covers(issue.key_path)) continue;
+    const auto given = context.given.find(issue.key_path);
+    diagnostics.Add(given != context.given.end() ? given->second : Origin{},
+                    std::move(issue.key_path), std::move(issue.message));
+  }
+  return scenario;
+}
+
 }  // namespace
 
 Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
@@ -753,19 +786,7 @@ Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
   for (const Override& override_ : overrides)
     ApplyOverride(override_.assignment, root, diagnostics);
 
-  ReadContext context{diagnostics, {}};
-  Scenario scenario;
-  Reader reader(root, "", context);
-  scenario.Visit(reader);
-  reader.Finish();
-
-  for (ConfigIssue& issue : ValidateScenario(scenario)) {
-    // A field reported already keeps its default, which may break a rule the file does not.
-    if (diagnostics.Covers(issue.key_path)) continue;
-    const auto given = context.given.find(issue.key_path);
-    diagnostics.Add(given != context.given.end() ? given->second : Origin{},
-                    std::move(issue.key_path), std::move(issue.message));
-  }
+  Scenario scenario = ReadScenarioTree(root, diagnostics);
   if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
   return scenario;
 }
@@ -791,6 +812,631 @@ std::string ScenarioToYaml(const Scenario& scenario) {
   copy.Visit(writer);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tolerance file of `curesim compare`: a mapping from absolute paths to {rtol, atol}
+
+ToleranceTable LoadToleranceText(const std::string& text, const std::string& file_name) {
+  Diagnostics diagnostics(file_name);
+  const Node root = ParseDocument(text, TextSource{}, Origin{0, 1, 1}, diagnostics, "");
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  ToleranceTable table;
+  if (root.kind == Node::Kind::kNull) return table;  // an empty file (or only comments)
+  if (root.kind != Node::Kind::kMapping) {
+    diagnostics.Add(root.origin, "",
+                    "expected a mapping of paths to {rtol, atol}, got " + Describe(root));
+    throw InputError(diagnostics.Sorted());
+  }
+
+  ReadContext context{diagnostics, {}};
+  const auto& entries = root.entries;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const Entry& entry = entries[i];
+    if (!entry.key_is_scalar) {
+      diagnostics.Add(entry.key_origin, "", "keys must be plain strings");
+      continue;
+    }
+    const Entry* first = nullptr;
+    for (std::size_t j = 0; j < i && first == nullptr; ++j) {
+      if (entries[j].key_is_scalar && entries[j].key == entry.key) first = &entries[j];
+    }
+    if (first != nullptr) {
+      diagnostics.Add(entry.key_origin, entry.key,
+                      "duplicate path; first given at line " +
+                          std::to_string(first->key_origin.line) + ", column " +
+                          std::to_string(first->key_origin.column));
+      continue;
+    }
+    if (!entry.key.starts_with('/')) {
+      diagnostics.Add(entry.key_origin, entry.key,
+                      "expected an absolute path: a dataset or group (/plant/cure, /plant), an "
+                      "attribute (/metrics@energy) or / for everything");
+      continue;
+    }
+    if (entry.value.kind != Node::Kind::kMapping) {
+      diagnostics.Add(entry.value.origin, entry.key,
+                      "expected a mapping {rtol: R, atol: A}, got " + Describe(entry.value));
+      continue;
+    }
+    // NaN marks "not given": Reader assigns only valid values, and valid values are finite.
+    double rtol = std::numeric_limits<double>::quiet_NaN();
+    double atol = std::numeric_limits<double>::quiet_NaN();
+    Reader reader(entry.value, entry.key, context);
+    reader.Number("rtol", rtol, NonNegative(), "relative tolerance");
+    reader.Number("atol", atol, NonNegative(), "absolute tolerance");
+    reader.Finish();
+    ToleranceOverride& t = table[entry.key];
+    if (!std::isnan(rtol)) t.rtol = rtol;
+    if (!std::isnan(atol)) t.atol = atol;
+    if (entry.value.entries.empty()) {
+      diagnostics.Add(entry.value.origin, entry.key, "give rtol, atol or both");
+    }
+  }
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  return table;
+}
+
+ToleranceTable LoadToleranceFile(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw InputError({{path, 0, 0, "", "is a directory, not a tolerance file"}});
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({{path, 0, 0, "", "cannot open file"}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError({{path, 0, 0, "", "cannot read file"}});
+  return LoadToleranceText(text.str(), path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweep files (sweep_file.hpp). The sweep file is parsed into the same document tree; each run's
+// overrides are nodes of that tree inserted into a copy of the base scenario's tree, so that a bad
+// value is reported where the sweep file writes it, and read by the same Reader as a scenario.
+
+namespace {
+
+// The source index of the sweep file in the sweep's diagnostics; 0 is the base scenario.
+constexpr int kSweepSource = 1;
+
+// A plain scalar that reads back the same in any `--set` value: numbers, booleans, plain words.
+bool IsSafePlain(const std::string& text) {
+  if (text.empty() || text == "-") return false;
+  return std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '.' || c == '+' ||
+           c == '-';
+  });
+}
+
+std::string DoubleQuoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          static constexpr char kHex[] = "0123456789abcdef";
+          out += "\\x";
+          out += kHex[(c >> 4) & 0xf];
+          out += kHex[c & 0xf];
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// YAML flow text that parses back to the same node: the VALUE of `--set KEY=VALUE`. Scalars that
+// were quoted, or would not read back alone, are double-quoted (they are strings either way).
+std::string FlowText(const Node& node) {
+  switch (node.kind) {
+    case Node::Kind::kNull:
+      return "null";
+    case Node::Kind::kScalar:
+      return node.plain && IsSafePlain(node.text) ? node.text : DoubleQuoted(node.text);
+    case Node::Kind::kSequence: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < node.items.size(); ++i) {
+        if (i > 0) out += ", ";
+        out += FlowText(node.items[i]);
+      }
+      return out + "]";
+    }
+    case Node::Kind::kMapping: {
+      std::string out = "{";
+      for (std::size_t i = 0; i < node.entries.size(); ++i) {
+        const std::string& key = node.entries[i].key;
+        if (i > 0) out += ", ";
+        out +=
+            (IsSafePlain(key) ? key : DoubleQuoted(key)) + ": " + FlowText(node.entries[i].value);
+      }
+      return out + "}";
+    }
+  }
+  return "null";
+}
+
+std::string Position(const Origin& at) {
+  return "line " + std::to_string(at.line) + ", column " + std::to_string(at.column);
+}
+
+// The entries of a mapping of the sweep file, first occurrences only; reports keys that are not
+// scalars and duplicate keys.
+std::vector<const Entry*> UniqueEntries(const Node& mapping, const std::string& prefix,
+                                        Diagnostics& diagnostics) {
+  std::vector<const Entry*> out;
+  const auto& entries = mapping.entries;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const Entry& entry = entries[i];
+    if (!entry.key_is_scalar) {
+      diagnostics.Add(entry.key_origin, prefix, "keys must be plain strings");
+      continue;
+    }
+    const auto first =
+        std::find_if(out.begin(), out.end(), [&](const Entry* e) { return e->key == entry.key; });
+    if (first != out.end()) {
+      diagnostics.Add(entry.key_origin, JoinPath(prefix, entry.key),
+                      "duplicate key; first given at " + Position((*first)->key_origin));
+      continue;
+    }
+    out.push_back(&entry);
+  }
+  return out;
+}
+
+// One override key of `set`, a case or the grid, split at its dots with the column of each part.
+struct OverrideKey {
+  std::string key;
+  Origin origin;
+  std::vector<std::pair<std::string, Origin>> parts;
+};
+
+std::optional<OverrideKey> ReadOverrideKey(const Entry& entry, const std::string& where,
+                                           Diagnostics& diagnostics) {
+  const std::string& key = entry.key;
+  const std::string path = where + " " + key;
+  const auto fail = [&](const std::string& message) {
+    diagnostics.Add(entry.key_origin, where, "'" + key + "': " + message);
+    return std::nullopt;
+  };
+  if (key.empty()) return fail("empty key; expected a dotted scenario key, e.g. setpoint.cure");
+  if (key.find_first_of("= \t") != std::string::npos) {
+    return fail("a dotted scenario key cannot contain '=' or blanks");
+  }
+  if (key == "seed") return fail("the seed of each run is given by 'seeds' (a top-level key)");
+  if (key == "output" || key.starts_with("output.")) {
+    return fail("each run's file is DIR/<run id>.h5 (curesim sweep -o DIR); it cannot be set");
+  }
+  OverrideKey out{key, entry.key_origin, {}};
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = std::min(key.find('.', start), key.size());
+    if (dot == start) return fail("empty part in the dotted key");
+    out.parts.emplace_back(key.substr(start, dot - start),
+                           Origin{entry.key_origin.source, entry.key_origin.line,
+                                  entry.key_origin.column + static_cast<int>(start)});
+    if (dot == key.size()) break;
+    start = dot + 1;
+  }
+  return out;
+}
+
+struct FixedOverride {
+  OverrideKey key;
+  const Node* value;
+  std::string text;  // FlowText(*value)
+};
+
+struct GridAxis {
+  OverrideKey key;
+  std::vector<const Node*> values;
+  std::vector<std::string> texts;
+};
+
+struct SeedValue {
+  std::int64_t seed;
+  Origin origin;
+};
+
+// Where a key was first given, for the rule that a key appears in one of set, cases, grid.
+using KeyPlaces = std::map<std::string, std::pair<std::string, Origin>>;
+
+void CheckSinglePlace(const OverrideKey& key, const std::string& where, KeyPlaces& places,
+                      bool record, Diagnostics& diagnostics) {
+  const auto found = places.find(key.key);
+  if (found != places.end() && found->second.first != where) {
+    diagnostics.Add(key.origin, where,
+                    "'" + key.key + "' is also given in " + found->second.first + " at " +
+                        Position(found->second.second) +
+                        "; a key may be set in only one of set, cases and grid");
+    return;
+  }
+  if (record && found == places.end()) places[key.key] = {where, key.origin};
+}
+
+// A mapping of overrides (`set`, one case): key -> any value.
+std::vector<FixedOverride> ReadOverrideSet(const Node& node, const std::string& where,
+                                           Diagnostics& diagnostics) {
+  std::vector<FixedOverride> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(node.origin, where,
+                    "expected a mapping of dotted keys to values, e.g. {setpoint.cure: 0.7}, got " +
+                        Describe(node));
+    return out;
+  }
+  for (const Entry* entry : UniqueEntries(node, where, diagnostics)) {
+    if (auto key = ReadOverrideKey(*entry, where, diagnostics)) {
+      out.push_back({std::move(*key), &entry->value, FlowText(entry->value)});
+    }
+  }
+  return out;
+}
+
+std::vector<GridAxis> ReadGrid(const Node& node, Diagnostics& diagnostics) {
+  std::vector<GridAxis> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(node.origin, "grid",
+                    "expected a mapping of dotted keys to lists of values, e.g. "
+                    "{setpoint.cure: [0.5, 0.6]}, got " +
+                        Describe(node));
+    return out;
+  }
+  for (const Entry* entry : UniqueEntries(node, "grid", diagnostics)) {
+    auto key = ReadOverrideKey(*entry, "grid", diagnostics);
+    if (!key) continue;
+    const Node& values = entry->value;
+    if (values.kind != Node::Kind::kSequence) {
+      diagnostics.Add(values.origin, "grid",
+                      "'" + key->key + "': expected a list of values, got " + Describe(values) +
+                          " (a single value belongs in 'set')");
+      continue;
+    }
+    if (values.items.empty()) {
+      diagnostics.Add(values.origin, "grid", "'" + key->key + "': the list of values is empty");
+      continue;
+    }
+    GridAxis axis{std::move(*key), {}, {}};
+    for (const Node& value : values.items) {
+      axis.values.push_back(&value);
+      axis.texts.push_back(FlowText(value));
+    }
+    out.push_back(std::move(axis));
+  }
+  return out;
+}
+
+std::optional<std::int64_t> ReadSeedInteger(const Node& node, const std::string& key_path,
+                                            std::int64_t min, std::int64_t max,
+                                            Diagnostics& diagnostics) {
+  std::int64_t value = 0;
+  const Parsed parsed = node.kind == Node::Kind::kScalar && node.plain
+                            ? ParseInteger(node.text, value)
+                            : Parsed::kNotANumber;
+  if (parsed != Parsed::kOk) {
+    diagnostics.Add(node.origin, key_path,
+                    parsed == Parsed::kOutOfRange
+                        ? "= " + node.text + " does not fit in a 64-bit integer"
+                        : "expected an integer, got " + Describe(node));
+    return std::nullopt;
+  }
+  if (value < min || value > max) {
+    diagnostics.Add(node.origin, key_path,
+                    "= " + node.text + " must be " +
+                        (max == std::numeric_limits<std::int64_t>::max()
+                             ? ">= " + std::to_string(min)
+                             : "in [" + std::to_string(min) + ", " + std::to_string(max) + "]"));
+    return std::nullopt;
+  }
+  return value;
+}
+
+// `seeds: [1, 2, 3]` or `seeds: {first: 1, count: 8}`.
+std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  std::vector<SeedValue> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind == Node::Kind::kSequence) {
+    if (node.items.empty()) diagnostics.Add(node.origin, "seeds", "the list of seeds is empty");
+    for (std::size_t i = 0; i < node.items.size(); ++i) {
+      const Node& item = node.items[i];
+      const auto seed =
+          ReadSeedInteger(item, "seeds[" + std::to_string(i) + "]", 0, kMax, diagnostics);
+      if (!seed) continue;
+      const auto first =
+          std::find_if(out.begin(), out.end(), [&](const SeedValue& s) { return s.seed == *seed; });
+      if (first != out.end()) {
+        diagnostics.Add(
+            item.origin, "seeds[" + std::to_string(i) + "]",
+            "= " + item.text + " is a duplicate; first given at " + Position(first->origin));
+        continue;
+      }
+      out.push_back({*seed, item.origin});
+    }
+    return out;
+  }
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(
+        node.origin, "seeds",
+        "expected a list of seeds [1, 2, 3] or {first: 1, count: 8}, got " + Describe(node));
+    return out;
+  }
+  std::optional<std::int64_t> first = 1;
+  std::optional<std::int64_t> count;
+  bool count_given = false;
+  for (const Entry* entry : UniqueEntries(node, "seeds", diagnostics)) {
+    if (entry->key == "first") {
+      first = ReadSeedInteger(entry->value, "seeds.first", 0, kMax, diagnostics);
+    } else if (entry->key == "count") {
+      count_given = true;
+      count = ReadSeedInteger(entry->value, "seeds.count", 1,
+                              static_cast<std::int64_t>(kMaxSweepRuns), diagnostics);
+    } else {
+      diagnostics.Add(entry->key_origin, JoinPath("seeds", entry->key),
+                      UnknownKeyMessage(entry->key, {"first", "count"}));
+    }
+  }
+  if (!count_given) {
+    diagnostics.Add(node.origin, "seeds", "missing key 'count' (the number of seeds)");
+  }
+  if (!first || !count) return out;
+  if (*first > kMax - (*count - 1)) {
+    diagnostics.Add(node.origin, "seeds", "first + count - 1 does not fit in a 64-bit integer");
+    return out;
+  }
+  for (std::int64_t i = 0; i < *count; ++i) out.push_back({*first + i, node.origin});
+  return out;
+}
+
+std::string ReadScalarText(const Node& node, const std::string& key_path,
+                           Diagnostics& diagnostics) {
+  if (node.kind != Node::Kind::kScalar) {
+    diagnostics.Add(node.origin, key_path, "expected a string, got " + Describe(node));
+    return {};
+  }
+  return node.text;
+}
+
+std::string ReadWholeFile(const std::string& path, const char* what) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw InputError({{path, 0, 0, "", std::string("is a directory, not a ") + what}});
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError({{path, 0, 0, "", "cannot open file"}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError({{path, 0, 0, "", "cannot read file"}});
+  return text.str();
+}
+
+// `dir/../x.yaml` as `x.yaml` where that names the same file (not past a symbolic link).
+std::string BaseScenarioPath(const std::string& sweep_path, const std::string& scenario) {
+  const std::filesystem::path joined =
+      std::filesystem::path(sweep_path).parent_path() / std::filesystem::path(scenario);
+  const std::filesystem::path normal = joined.lexically_normal();
+  std::error_code error;
+  if (normal != joined && !std::filesystem::equivalent(normal, joined, error)) {
+    return joined.string();
+  }
+  return normal.empty() ? joined.string() : normal.string();
+}
+
+}  // namespace
+
+Sweep LoadSweepFile(const std::string& path) {
+  const std::string text = ReadWholeFile(path, "sweep file");
+  Diagnostics diagnostics(path);
+  diagnostics.AddSource(path);  // kSweepSource
+  const TextSource source{kSweepSource, false, 0};
+  const Node root = ParseDocument(text, source, Origin{kSweepSource, 1, 1}, diagnostics, "");
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  if (root.kind != Node::Kind::kMapping) {
+    diagnostics.Add(root.origin, "",
+                    "expected a mapping with 'scenario' and any of 'name', 'set', 'cases', "
+                    "'grid', 'seeds', got " +
+                        Describe(root));
+    throw InputError(diagnostics.Sorted());
+  }
+
+  Sweep sweep;
+  sweep.file = path;
+  sweep.name = std::filesystem::path(path).stem().string();
+  std::optional<std::string> scenario;
+  Origin scenario_origin;
+  std::vector<FixedOverride> set;
+  std::vector<std::vector<FixedOverride>> cases;
+  std::vector<GridAxis> grid;
+  std::vector<SeedValue> seeds;
+  const std::vector<std::string_view> known = {"name", "scenario", "set", "cases", "grid", "seeds"};
+  for (const Entry* entry : UniqueEntries(root, "", diagnostics)) {
+    const Node& value = entry->value;
+    if (entry->key == "name") {
+      const Origin at = value.origin;
+      sweep.name = ReadScalarText(value, "name", diagnostics);
+      if (sweep.name.empty() || sweep.name == "." || sweep.name == ".." ||
+          sweep.name.find('/') != std::string::npos) {
+        diagnostics.Add(at, "name",
+                        "= '" + sweep.name +
+                            "' must be a non-empty file name without '/' (it names the output "
+                            "directory results/<name>/)");
+      }
+    } else if (entry->key == "scenario") {
+      scenario = ReadScalarText(value, "scenario", diagnostics);
+      scenario_origin = value.origin;
+      if (scenario->empty() && value.kind == Node::Kind::kScalar) {
+        diagnostics.Add(value.origin, "scenario", "is empty; expected the base scenario file");
+      }
+    } else if (entry->key == "set") {
+      set = ReadOverrideSet(value, "set", diagnostics);
+    } else if (entry->key == "cases") {
+      if (value.kind == Node::Kind::kNull) continue;
+      if (value.kind != Node::Kind::kSequence) {
+        diagnostics.Add(value.origin, "cases",
+                        "expected a list of override sets, e.g. [{setpoint.cure: 0.7}], got " +
+                            Describe(value));
+        continue;
+      }
+      if (value.items.empty()) diagnostics.Add(value.origin, "cases", "the list of cases is empty");
+      for (std::size_t i = 0; i < value.items.size(); ++i) {
+        cases.push_back(
+            ReadOverrideSet(value.items[i], "cases[" + std::to_string(i) + "]", diagnostics));
+      }
+    } else if (entry->key == "grid") {
+      grid = ReadGrid(value, diagnostics);
+    } else if (entry->key == "seeds") {
+      seeds = ReadSeeds(value, diagnostics);
+    } else {
+      diagnostics.Add(entry->key_origin, entry->key, UnknownKeyMessage(entry->key, known));
+    }
+  }
+  if (!scenario) {
+    diagnostics.Add(root.origin, "scenario",
+                    "missing key 'scenario' (the base scenario file, relative to the sweep file)");
+  }
+
+  // A key is set in one place only: `set`, the cases (any number of them), or the grid.
+  KeyPlaces places;
+  for (const FixedOverride& o : set) CheckSinglePlace(o.key, "set", places, true, diagnostics);
+  for (const GridAxis& axis : grid) CheckSinglePlace(axis.key, "grid", places, true, diagnostics);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    for (const FixedOverride& o : cases[i]) {
+      CheckSinglePlace(o.key, "cases", places, false, diagnostics);
+    }
+  }
+
+  // The number of runs, before anything is expanded.
+  std::size_t run_count = 1;
+  std::vector<std::size_t> factors = {std::max<std::size_t>(1, cases.size()),
+                                      std::max<std::size_t>(1, seeds.size())};
+  for (const GridAxis& axis : grid) factors.push_back(axis.values.size());
+  for (const std::size_t f : factors) {
+    if (run_count > kMaxSweepRuns / f) {
+      diagnostics.Add(root.origin, "",
+                      "the sweep has more than " + std::to_string(kMaxSweepRuns) + " runs");
+      break;
+    }
+    run_count *= f;
+  }
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+
+  // The base scenario, parsed once.
+  sweep.scenario_path = BaseScenarioPath(path, *scenario);
+  std::string base_text;
+  try {
+    base_text = ReadWholeFile(sweep.scenario_path, "scenario file");
+  } catch (const InputError& e) {
+    diagnostics.Add(
+        scenario_origin, "scenario",
+        "= " + *scenario + ": " + sweep.scenario_path + ": " + e.diagnostics().front().message);
+    throw InputError(diagnostics.Sorted());
+  }
+  Node base;
+  {
+    Diagnostics base_diagnostics(sweep.scenario_path);
+    base = ParseDocument(base_text, TextSource{}, Origin{0, 1, 1}, base_diagnostics, "");
+    if (base.kind != Node::Kind::kMapping && base.kind != Node::Kind::kNull &&
+        base_diagnostics.empty()) {
+      base_diagnostics.Add(base.origin, "", "expected a mapping of keys, got " + Describe(base));
+    }
+    if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
+    if (base.kind == Node::Kind::kNull) {
+      base = Node{};
+      base.kind = Node::Kind::kMapping;
+    }
+  }
+
+  // Summary columns: set's keys, the cases' keys in first appearance, the grid's keys.
+  const auto add_column = [&](const std::string& key) {
+    if (std::find(sweep.override_keys.begin(), sweep.override_keys.end(), key) ==
+        sweep.override_keys.end()) {
+      sweep.override_keys.push_back(key);
+    }
+  };
+  for (const FixedOverride& o : set) add_column(o.key.key);
+  for (const auto& one_case : cases) {
+    for (const FixedOverride& o : one_case) add_column(o.key.key);
+  }
+  for (const GridAxis& axis : grid) add_column(axis.key.key);
+  sweep.seeds_per_point = std::max<std::size_t>(1, seeds.size());
+
+  // Expand and validate every run; each distinct problem is reported once.
+  std::vector<Diagnostic> problems;
+  std::vector<std::string> seen;
+  const std::size_t case_count = std::max<std::size_t>(1, cases.size());
+  const std::size_t grid_count = run_count / case_count / sweep.seeds_per_point;
+  sweep.runs.reserve(run_count);
+  std::vector<std::size_t> at(grid.size());
+  for (std::size_t c = 0; c < case_count; ++c) {
+    for (std::size_t g = 0; g < grid_count; ++g) {
+      for (std::size_t a = grid.size(), rest = g; a-- > 0;) {  // the last axis varies fastest
+        at[a] = rest % grid[a].values.size();
+        rest /= grid[a].values.size();
+      }
+      for (std::size_t s = 0; s < sweep.seeds_per_point; ++s) {
+        Node tree = base;
+        SweepRun run;
+        const auto apply = [&](const OverrideKey& key, const Node& value, const std::string& text) {
+          InsertOverride(key.parts, value, tree);
+          run.overrides.push_back({key.key, text});
+        };
+        for (const FixedOverride& o : set) apply(o.key, *o.value, o.text);
+        if (!cases.empty()) {
+          for (const FixedOverride& o : cases[c]) apply(o.key, *o.value, o.text);
+        }
+        for (std::size_t a = 0; a < grid.size(); ++a) {
+          apply(grid[a].key, *grid[a].values[at[a]], grid[a].texts[at[a]]);
+        }
+        if (!seeds.empty()) {
+          Node seed;
+          seed.kind = Node::Kind::kScalar;
+          seed.plain = true;
+          seed.text = std::to_string(seeds[s].seed);
+          seed.origin = seeds[s].origin;
+          InsertOverride({{"seed", seeds[s].origin}}, std::move(seed), tree);
+        }
+        Diagnostics run_diagnostics(sweep.scenario_path);
+        run_diagnostics.AddSource(path);  // kSweepSource
+        run.scenario = ReadScenarioTree(tree, run_diagnostics);
+        run.seed = run.scenario.seed;
+        for (Diagnostic& d : run_diagnostics.Sorted()) {
+          std::string text = d.Format();
+          if (std::find(seen.begin(), seen.end(), text) != seen.end()) continue;
+          seen.push_back(std::move(text));
+          problems.push_back(std::move(d));
+        }
+        sweep.runs.push_back(std::move(run));
+      }
+    }
+  }
+  if (!problems.empty()) {
+    // The base scenario's problems first, then the sweep file's, each in reading order.
+    std::stable_sort(
+        problems.begin(), problems.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+          const auto key = [&](const Diagnostic& d) {
+            return std::tuple(d.line == 0, d.file != sweep.scenario_path, d.line, d.column);
+          };
+          return key(a) < key(b);
+        });
+    throw InputError(std::move(problems));
+  }
+  return sweep;
 }
 
 }  // namespace curesim::config

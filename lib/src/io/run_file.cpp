@@ -1,8 +1,9 @@
 // The HDF5 output file of one run (layout: docs/interfaces.md, "Output file (HDF5)").
-// The only translation unit that includes hdf5.h. Every HDF5 call is checked and turned into an
-// exception naming the object; handles are RAII, so an exception closes everything before the
-// temporary file is deleted. Object timestamps are off and the file format is pinned (1.8 object
-// formats), so equal content and provenance give byte-identical files.
+// With io/compare.cpp, one of the two translation units that include hdf5.h; both hold
+// internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is checked and
+// turned into an exception naming the object; handles are RAII, so an exception closes everything
+// before the temporary file is deleted. Object timestamps are off and the file format is pinned
+// (1.8 object formats), so equal content and provenance give byte-identical files.
 
 #include "curesim/io/run_file.hpp"
 
@@ -26,19 +27,12 @@
 #include <vector>
 
 #include "curesim/version.hpp"
+#include "hdf5_lock.hpp"
 
 namespace curesim::io {
 namespace {
 
 static_assert(sizeof(int) == 4, "/controller/status and /iterations are written as int32");
-
-// Serialises every WriteRunFile of the process. The Debian HDF5 happens to be built thread-safe,
-// but that is not guaranteed by the package, and the high-level dimension-scale calls
-// (H5DSattach_scale) are several library calls each, not atomic even in a thread-safe build.
-std::mutex& Hdf5Mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
 
 // The most specific message on HDF5's error stack (where the failure was detected), then clears
 // the stack so the next failure starts clean.
@@ -399,7 +393,8 @@ void WriteRunFile(const std::string& path, const RunFileContent& content) {
     }
   }
 
-  const std::lock_guard<std::mutex> lock(Hdf5Mutex());
+  // One lock for every HDF5 call of the process, shared with the reader of io/compare.cpp.
+  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
   const QuietHdf5Errors quiet;
   const std::string temporary = TemporaryName(path);
   const auto remove_temporary = [&] {

@@ -1,7 +1,9 @@
 // Block factory and the run of one scenario.
 #include "curesim/sim/run_scenario.hpp"
 
+#include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/open_loop_controller.hpp"
+#include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/estimation/perfect_estimator.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/ir_camera.hpp"
@@ -12,6 +14,8 @@ std::unique_ptr<Estimator> MakeEstimator(const config::Scenario& scenario) {
   switch (scenario.estimator.type) {
     case config::EstimatorType::kPerfect:
       return std::make_unique<estimation::PerfectEstimator>();
+    case config::EstimatorType::kDekf:
+      return std::make_unique<estimation::DekfEstimator>(scenario);
   }
   throw std::logic_error("MakeEstimator: unhandled estimator type");
 }
@@ -20,6 +24,8 @@ std::unique_ptr<Controller> MakeController(const config::Scenario& scenario) {
   switch (scenario.controller.type) {
     case config::ControllerType::kOpenLoop:
       return std::make_unique<control::OpenLoopController>(scenario);
+    case config::ControllerType::kMpc:
+      return std::make_unique<control::MpcController>(scenario);
   }
   throw std::logic_error("MakeController: unhandled controller type");
 }

@@ -140,19 +140,57 @@ struct SensorConfig {
   void Visit(V& v) { v.Number("noise_std", noise_std, NonNegative(), "K: IR camera noise std"); }
 };
 
-enum class EstimatorType { kPerfect };
+enum class EstimatorType { kPerfect, kDekf };
 
-struct EstimatorConfig {
-  EstimatorType type = EstimatorType::kPerfect;
+// Dual extended Kalman filter (docs/estimator.md). Random-walk intensities are per sqrt(second),
+// so a process-noise variance over an interval dt is std^2 dt.
+struct DekfConfig {
+  double monomer_noise_std = 1.0e-4;      // 1/sqrt(s), random walk of m = M/M_init
+  double temperature_noise_std = 0.008;   // K/sqrt(s), random walk of T (model error)
+  double absorption_noise_std = 0.003;    // 1/sqrt(s), random walk of eta while it is updated
+  double measurement_noise_std = 0.1;     // K, camera noise the filter assumes
+  double absorption_initial_std = 0.3;    // std of the initial eta = 1
+  double freeze_irradiance = 1.0e-4;      // fraction of the full-power peak irradiance
+  double absorption_min = 0.05;           // eta estimates are kept in [min, max]
+  double absorption_max = 5.0;
+  bool conduction = true;                 // neighbours' estimated T as a known conduction input
 
   template <class V>
   void Visit(V& v) {
-    v.Choice("type", type, {{"perfect", EstimatorType::kPerfect}},
-             "perfect: the controller reads the plant truth");
+    v.Number("monomer_noise_std", monomer_noise_std, NonNegative(),
+             "1/sqrt(s): random-walk std of the normalised monomer");
+    v.Number("temperature_noise_std", temperature_noise_std, NonNegative(),
+             "K/sqrt(s): random-walk std of the temperature");
+    v.Number("absorption_noise_std", absorption_noise_std, NonNegative(),
+             "1/sqrt(s): random-walk std of eta while it is updated");
+    v.Number("measurement_noise_std", measurement_noise_std, Positive(),
+             "K: camera noise std assumed by the filter");
+    v.Number("absorption_initial_std", absorption_initial_std, Positive(),
+             "std of the initial absorption estimate eta = 1");
+    v.Number("freeze_irradiance", freeze_irradiance, Closed(0.0, 1.0),
+             "fraction of the full-power peak irradiance below which eta is frozen");
+    v.Number("absorption_min", absorption_min, OpenClosed(0.0, 1.0),
+             "lower bound of the eta estimate");
+    v.Number("absorption_max", absorption_max, Bounds{1.0, Positive().hi},
+             "upper bound of the eta estimate");
+    v.Boolean("conduction", conduction,
+              "model conduction with the neighbours' estimated temperatures as a known input");
   }
 };
 
-enum class ControllerType { kOpenLoop };
+struct EstimatorConfig {
+  EstimatorType type = EstimatorType::kPerfect;
+  DekfConfig dekf;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("type", type, {{"perfect", EstimatorType::kPerfect}, {"dekf", EstimatorType::kDekf}},
+             "perfect: the controller reads the plant truth; dekf: dual EKF on the IR camera");
+    v.Section("dekf", dekf);
+  }
+};
+
+enum class ControllerType { kOpenLoop, kMpc };
 
 struct HorizonConfig {
   int prediction = 8;  // H_p, control steps
@@ -179,21 +217,91 @@ struct ScheduleConfig {
   }
 };
 
+// MPC (docs/mpc.md, sections 8-10). `tracking` follows a whole-scan plan; `paper` is the paper's
+// Eqs. 27-29 taken literally (constant set point, Q on the footprint), kept to show that it fails.
+enum class MpcFormulation { kTracking, kPaper };
+
+// The whole-scan plan of the tracking formulation (docs/mpc.md section 8), re-fitted every step.
+struct MpcPlanConfig {
+  double node_spacing = 0.02;  // m, segments of the planned delivery density
+  double smoothing = 1.0e-2;   // weight of the density's first differences (relative)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("node_spacing", node_spacing, Closed(0.002, 0.2),
+             "m: length of the plan's constant-density segments");
+    v.Number("smoothing", smoothing, NonNegative(),
+             "weight of the squared density differences, relative to the fit");
+  }
+};
+
+// NLopt SLSQP settings of the MPC's QP (control/qp_solver.hpp).
+struct MpcSolverConfig {
+  int max_iterations = 200;  // objective evaluations
+  double tolerance = 1.0e-10;  // relative step tolerance (xtol_rel); ftol_rel is 1e-2 of it
+
+  template <class V>
+  void Visit(V& v) {
+    v.Integer("max_iterations", max_iterations, 1, 100000, "cap on SLSQP objective evaluations");
+    v.Number("tolerance", tolerance, Positive(), "relative step tolerance of SLSQP");
+  }
+};
+
+struct MpcConfig {
+  MpcFormulation formulation = MpcFormulation::kTracking;
+  double half_width = 0.0;           // m, triangle half width w; 0: area matched, pi d0
+  double state_weight = 1.0;         // q on the predicted cure error, per cell and step
+  double under_cure_weight = 3.0;    // factor on q behind the source where under-cure is predicted
+  double power_increment_weight = 1.0e-3;     // on (du_m / u_max)^2
+  double position_increment_weight = 1.0e-3;  // on (dx_a / (v_max dt_c))^2
+  double progress_reward = 1.0e-4;   // per (v_max dt_c) of position at the end of H_u
+  double power_floor = 0.2;          // fraction of u_max: floor of the linearisation point
+  double need_correction = 1.0;      // share of the plan's misfit asked of the horizon, [0, 1]
+  MpcPlanConfig plan;
+  MpcSolverConfig solver;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("formulation", formulation,
+             {{"tracking", MpcFormulation::kTracking}, {"paper", MpcFormulation::kPaper}},
+             "tracking: reference from a whole-scan plan; paper: constant set point (fails)");
+    v.Number("half_width", half_width, NonNegative(),
+             "m: triangle half width w; 0 for the area-matched pi * source.distance");
+    v.Number("state_weight", state_weight, Positive(), "q: weight of the predicted cure error");
+    v.Number("under_cure_weight", under_cure_weight, Bounds{1.0, 1.0e6},
+             "factor on q for predicted under-cure behind the source (tracking)");
+    v.Number("power_increment_weight", power_increment_weight, NonNegative(),
+             "weight of (du_m / u_max)^2 per step (tracking: of the deviation from the plan)");
+    v.Number("position_increment_weight", position_increment_weight, NonNegative(),
+             "weight of (dx_a / (v_max control_dt))^2 per step (tracking: deviation from plan)");
+    v.Number("progress_reward", progress_reward, NonNegative(),
+             "reward per v_max * control_dt of position at the end of the control horizon");
+    v.Number("power_floor", power_floor, Closed(0.0, 1.0),
+             "fraction of u_max: floor of the power linearisation point (tracking)");
+    v.Number("need_correction", need_correction, Closed(0.0, 1.0),
+             "share of each cell's need that the plan misses asked of the horizon (tracking)");
+    v.Section("plan", plan);
+    v.Section("solver", solver);
+  }
+};
+
 struct ControllerConfig {
   ControllerType type = ControllerType::kOpenLoop;
   HorizonConfig horizon;
   double velocity = 0.2;   // m/s, open loop
   double power = 300.0;    // W, open loop
   ScheduleConfig schedule;
+  MpcConfig mpc;
 
   template <class V>
   void Visit(V& v) {
-    v.Choice("type", type, {{"open_loop", ControllerType::kOpenLoop}},
-             "open_loop: constant (or scheduled) velocity and power");
+    v.Choice("type", type, {{"open_loop", ControllerType::kOpenLoop}, {"mpc", ControllerType::kMpc}},
+             "open_loop: constant (or scheduled) velocity and power; mpc: model predictive");
     v.Section("horizon", horizon);
     v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
     v.Number("power", power, NonNegative(), "W: open-loop power");
     v.Section("schedule", schedule);
+    v.Section("mpc", mpc);
   }
 };
 

@@ -56,6 +56,11 @@ struct SolveReport {
 struct ControllerState {
   plant::ActuatorInput previous_input;  // as applied (after the actuator limits); set by the loop
   Eigen::VectorXd warm_start;  // shifted previous solution, empty at first
+  // A model-based controller's own memory (the MPC's; empty for the others): the photon dose of
+  // each cell integrated from the applied inputs and the absorption estimate [einstein/m^2], and
+  // the last whole-scan plan (warm start of the next fit).
+  Eigen::VectorXd dose;
+  Eigen::VectorXd plan;
 };
 
 struct ControlContext {

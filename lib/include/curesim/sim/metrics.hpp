@@ -9,6 +9,8 @@
 
 namespace curesim::sim {
 
+inline constexpr double kPassedCellMargin_m = 0.05;
+
 struct RunMetrics {
   double cure_mean = 0.0;           // final cure, mean over the scan range
   double cure_rms_deviation = 0.0;  // RMS of (cure - set point)
@@ -18,6 +20,11 @@ struct RunMetrics {
   double peak_temperature_k = 0.0;  // max of the true temperature over the run
   double solve_time_median_s = 0.0;
   double solve_time_max_s = 0.0;
+  // Estimator: final cure estimate vs truth over the scan range; eta estimate vs truth over the
+  // passed cells, [x_start, furthest source position] less kPassedCellMargin_m at each end.
+  double estimate_cure_rms_error = 0.0;
+  double estimate_absorption_rms_error = 0.0;           // absolute, eta is dimensionless
+  double estimate_absorption_max_relative_error = 0.0;  // max |eta_hat / eta - 1|
 
   // name -> value, the names being the HDF5 `/metrics` attribute names.
   std::map<std::string, double> Named() const;

@@ -1,0 +1,246 @@
+// `curesim sweep SWEEP.yaml [-j N] [-o DIR] [--resume] [--list | --index K | --collect] [-q]`.
+//
+// Without --list/--index/--collect: every run in a pool of N threads, then DIR/summary.csv.
+// `--list` prints `run_id<TAB>curesim run arguments` per run, `--index K` runs run K alone (the
+// file the pool would write), `--collect` builds the summary from the files in DIR: together they
+// let GNU parallel or a Slurm job array run the sweep (scripts/sweep-parallel.sh, scripts/slurm/).
+// Exit codes: 0 every requested run finished; 1 some run failed or was stopped; 2 bad input.
+#include <sched.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "curesim/config/load.hpp"
+#include "curesim/config/sweep_file.hpp"
+#include "curesim/sim/sweep.hpp"
+
+namespace curesim::app {
+namespace {
+
+std::atomic<bool> g_sweep_stop_requested{false};
+extern "C" void OnSweepStopSignal(int) { g_sweep_stop_requested.store(true); }
+
+struct SweepCommandOptions {
+  std::string sweep_path;
+  std::optional<int> workers;
+  std::string directory;
+  bool resume = false;
+  bool list = false;
+  std::optional<std::size_t> index;
+  bool collect = false;
+  bool quiet = false;
+};
+
+std::string UtcNowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "unknown";
+  return name;
+}
+
+// The CPUs this process may run on (a Slurm allocation or taskset narrows them), at least 1.
+int AvailableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+std::string ShellQuote(const std::string& word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 ||
+           std::string_view("_-+=./,:@%").find(c) != std::string_view::npos;
+  });
+  if (plain) return word;
+  std::string out = "'";
+  for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Fixed(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+// `\rcuresim: sweep NAME: 5/8 runs, 1 failed` on a terminal.
+class TerminalProgress {
+ public:
+  TerminalProgress(const std::string& name, bool enabled) : name_(name), enabled_(enabled) {}
+
+  void Update(const sim::SweepProgress& p) {
+    if (!enabled_) return;
+    std::fprintf(stderr, "\rcuresim: sweep %s: %zu/%zu runs, %zu failed", name_.c_str(), p.done,
+                 p.total, p.failed);
+    std::fflush(stderr);
+    printed_ = true;
+  }
+
+  void Finish() {
+    if (printed_) std::fprintf(stderr, "\n");
+    printed_ = false;
+  }
+
+ private:
+  std::string name_;
+  bool enabled_;
+  bool printed_ = false;
+};
+
+// Failed and stopped runs on stderr; returns whether any requested run did not finish.
+bool ReportUnfinished(const config::Sweep& sweep,
+                      const std::vector<sim::SweepRunOutcome>& outcomes) {
+  bool any = false;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const auto state = outcomes[i].state;
+    if (state == sim::SweepRunState::kFinished || state == sim::SweepRunState::kNotRequested) {
+      continue;
+    }
+    any = true;
+    std::cerr << "curesim: " << sim::SweepRunId(sweep, i) << ": " << outcomes[i].status << "\n";
+  }
+  return any;
+}
+
+void PrintSummary(const config::Sweep& sweep, const sim::SweepSummary& summary,
+                  const std::string& directory) {
+  const std::size_t finished = summary.FinishedCount();
+  std::printf("%s/summary.csv: %zu runs, %zu finished, %zu failed, stopped or missing\n",
+              directory.c_str(), summary.rows.size(), finished, summary.rows.size() - finished);
+  if (sweep.seeds_per_point <= 1) return;
+  std::printf("%s/summary-stats.csv: mean +- sample std over %zu seeds per point\n",
+              directory.c_str(), sweep.seeds_per_point);
+  for (const sim::ReplicateStats& stats : sim::ComputeReplicateStats(sweep, summary)) {
+    std::string line = "  " + sim::SweepRunId(sweep, stats.first_run);
+    for (const config::SweepOverride& o : sweep.runs[stats.first_run].overrides) {
+      line += "  " + o.Assignment();
+    }
+    line += "  (" + std::to_string(stats.finished) + "/" + std::to_string(stats.runs) + ")";
+    for (const char* name : {"cure_rms_deviation", "cure_max_deviation"}) {
+      const auto mean = stats.mean.find(name);
+      if (mean == stats.mean.end()) continue;
+      const auto stddev = stats.stddev.find(name);
+      line += std::string("  ") + name + " " + Fixed(mean->second);
+      if (stddev != stats.stddev.end() && stddev->second) line += " +- " + Fixed(*stddev->second);
+    }
+    std::printf("%s\n", line.c_str());
+  }
+}
+
+int Sweep(const SweepCommandOptions& options) {
+  const config::Sweep sweep = config::LoadSweepFile(options.sweep_path);
+  const std::string directory =
+      options.directory.empty() ? "results/" + sweep.name : options.directory;
+
+  if (options.list) {
+    for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
+      std::string line = sim::SweepRunId(sweep, i) + "\t";
+      const auto arguments = sim::SweepRunArguments(sweep, i, directory);
+      for (std::size_t a = 0; a < arguments.size(); ++a) {
+        if (a > 0) line += ' ';
+        line += ShellQuote(arguments[a]);
+      }
+      std::cout << line << "\n";
+    }
+    return kExitOk;
+  }
+
+  if (options.collect) {
+    const sim::SweepSummary summary = sim::CollectSweep(sweep, directory);
+    sim::WriteSweepSummary(sweep, summary, directory);
+    if (!options.quiet) PrintSummary(sweep, summary, directory);
+    for (std::size_t i = 0; i < summary.rows.size(); ++i) {
+      if (!summary.rows[i].finished) {
+        std::cerr << "curesim: " << sim::SweepRunId(sweep, i) << ": " << summary.rows[i].status
+                  << "\n";
+      }
+    }
+    return summary.AllFinished() ? kExitOk : kExitRunFailed;
+  }
+
+  std::vector<std::size_t> indices;
+  if (options.index) {
+    if (*options.index >= sweep.runs.size()) {
+      throw config::InputError(
+          {{options.sweep_path, 0, 0, "--index",
+            "= " + std::to_string(*options.index) + " must be < " +
+                std::to_string(sweep.runs.size()) + ", the number of runs of the sweep"}});
+    }
+    indices.push_back(*options.index);
+  }
+
+  sim::SweepOptions run_options;
+  run_options.directory = directory;
+  run_options.workers = options.workers.value_or(AvailableCpus());
+  run_options.resume = options.resume;
+  run_options.host = HostName();
+  run_options.clock = UtcNowIso8601;
+  TerminalProgress progress(sweep.name, !options.index && isatty(STDERR_FILENO) != 0);
+  run_options.on_progress = [&progress](const sim::SweepProgress& p) { progress.Update(p); };
+
+  std::signal(SIGTERM, OnSweepStopSignal);
+  std::signal(SIGINT, OnSweepStopSignal);
+  const auto outcomes = sim::RunSweep(sweep, indices, run_options, &g_sweep_stop_requested);
+  progress.Finish();
+  const bool unfinished = ReportUnfinished(sweep, outcomes);
+
+  if (options.index) {
+    const sim::SweepRunOutcome& outcome = outcomes[*options.index];
+    if (!options.quiet && outcome.state == sim::SweepRunState::kFinished) {
+      std::printf("%s: %s%s\n", sim::SweepRunPath(sweep, directory, *options.index).c_str(),
+                  outcome.status.c_str(), outcome.skipped ? " (already finished: skipped)" : "");
+    }
+    return unfinished ? kExitRunFailed : kExitOk;
+  }
+
+  const sim::SweepSummary summary = sim::CollectSweep(sweep, directory, &outcomes);
+  sim::WriteSweepSummary(sweep, summary, directory);
+  if (!options.quiet) PrintSummary(sweep, summary, directory);
+  if (g_sweep_stop_requested.load()) std::cerr << "curesim: sweep stopped by a signal\n";
+  return unfinished ? kExitRunFailed : kExitOk;
+}
+
+}  // namespace
+
+Command AddSweepCommand(CLI::App& app) {
+  auto options = std::make_shared<SweepCommandOptions>();
+  CLI::App* sweep = app.add_subcommand("sweep", "run every run of a sweep file; a summary table");
+  sweep->add_option("sweep", options->sweep_path, "sweep YAML file")->required();
+  sweep->add_option("-j,--jobs", options->workers, "runs at once (default: the available CPUs)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("-o,--output", options->directory,
+                    "directory of the run files and summary.csv (default results/<name>)");
+  sweep->add_flag("--resume", options->resume,
+                  "skip runs whose file is finished and made from the same scenario");
+  CLI::Option* list =
+      sweep->add_flag("--list", options->list, "print run_id<TAB>`curesim run` arguments per run");
+  CLI::Option* index =
+      sweep->add_option("--index", options->index, "run run K alone (0-based, as in --list)");
+  CLI::Option* collect = sweep->add_flag("--collect", options->collect,
+                                         "build summary.csv from the run files in the directory");
+  list->excludes(index)->excludes(collect);
+  index->excludes(collect);
+  sweep->add_flag("-q,--quiet", options->quiet, "print nothing on stdout");
+  return {sweep, [options] { return Sweep(*options); }};
+}
+
+}  // namespace curesim::app

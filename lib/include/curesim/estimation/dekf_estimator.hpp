@@ -1,0 +1,65 @@
+#pragma once
+// `estimator.type: dekf`: a dual extended Kalman filter (Wan & Nelson's structure, with the
+// two-stage coupling of Friedland's separate-bias filter) on the IR camera frames, one small filter
+// pair per cell (docs/estimator.md). Per cell j and camera interval k-1 -> k:
+//
+//   state filter (x = (m, D, T), given eta):            parameter filter (eta, random walk):
+//     x-   = f(x, eta)                 (dekf_cell_model.hpp)     eta- = eta,  P- = P + q_eta^2 dt
+//     S-   = A S A^T + Q,  Q = diag(q_m^2, 0, q_T^2) dt
+//     psi- = A psi + b     (sensitivity dx/deta, carried recursively)
+//     e    = y - T-,   s_x = S-_TT + r,   K = S- H^T / s_x,   H = [0 0 1],   r = sigma_cam^2
+//     S    = (I - K H) S- (I - K H)^T + K r K^T            C = H psi-,  s = s_x + C^2 P-
+//     psi  = (I - K H) psi-                                   K_eta = P- C / s
+//     x    = x- + K e + psi (eta - eta-)                      eta = eta- + K_eta e,  P = P- s_x / s
+//
+// S is the state covariance given eta; the state's total covariance is S + psi P psi^T, and the
+// cross-covariance is psi P, so on the linearised model the pair equals the joint EKF over
+// (m, D, T, eta). Where the cell's unit-absorption irradiance over the interval is below
+// `freeze_irradiance` of the full-power peak, eta is frozen: no random walk, K_eta = 0.
+// Initial: m = 1, D = 0, T = first frame, S = diag(0, 0, r), psi = 0, eta = 1,
+// P = absorption_initial_std^2. eta is kept in [absorption_min, absorption_max], m in [0, 1].
+//
+// The filter is immutable; EstimatorState carries, with N cells,
+//   filter_state = [m (N), D (N), T (N), eta (N), psi_m (N), psi_D (N), psi_T (N), t_k, x_a(t_k)]
+//   covariance   = N x 7, row j = (S_mm, S_mD, S_mT, S_DD, S_DT, S_TT, P_eta) of cell j.
+// The accessors below read them back.
+
+#include <Eigen/Dense>
+
+#include "curesim/config/scenario.hpp"
+#include "curesim/estimation/dekf_cell_model.hpp"
+#include "curesim/sim/blocks.hpp"
+
+namespace curesim::estimation {
+
+class DekfEstimator : public sim::Estimator {
+ public:
+  explicit DekfEstimator(const config::Scenario& scenario);
+
+  sim::EstimatorState Initial(const sim::Measurement& first_frame) const override;
+  sim::EstimatorState Update(const sim::EstimatorState& state,
+                             const sim::Measurement& frame) const override;
+
+  const DekfCellModel& model() const { return model_; }
+
+ private:
+  DekfCellModel model_;
+  config::DekfConfig config_;
+  double model_step_s_;  // substep of the reduced model (the scenario's plant step)
+  int cells_;
+};
+
+// Readers of a DEKF EstimatorState (layout above).
+struct DekfCell {
+  CellState state;              // (m, D, T)
+  double absorption = 1.0;      // eta
+  Eigen::Vector3d sensitivity;  // psi = dx/deta
+  Eigen::Matrix3d covariance;   // S, given eta
+  double absorption_variance = 0.0;
+
+  // S + psi P psi^T: the state's covariance including the uncertainty of eta.
+  Eigen::Matrix3d TotalCovariance() const;
+};
+DekfCell ReadDekfCell(const sim::EstimatorState& state, Eigen::Index cell);
+
+}  // namespace curesim::estimation

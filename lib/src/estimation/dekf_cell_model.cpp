@@ -1,0 +1,104 @@
+// The DEKF's per-cell reduced model and its Jacobians (see the header for the equations).
+#include "curesim/estimation/dekf_cell_model.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "curesim/plant/curing_plant.hpp"
+
+namespace curesim::estimation {
+namespace {
+
+// (1 - exp(-y)) / y, accurate for small y.
+double OneMinusExpOverY(double y) {
+  if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
+  return -std::expm1(-y) / y;
+}
+
+}  // namespace
+
+DekfCellModel::DekfCellModel(const config::Scenario& s)
+    : x_(plant::CellCentres(s.target.length, s.target.cells)),
+      distance_m_(s.source.distance),
+      photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
+      kappa_(plant::KineticFactor(s.material)),
+      half_bleach_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
+                                        : 0.0),
+      heating_k_(s.material.enthalpy * s.material.monomer_initial / s.material.heat_capacity),
+      loss_rate_(s.material.heat_loss / s.material.heat_capacity),
+      diffusion_rate_(s.estimator.dekf.conduction
+                          ? s.material.conductivity * s.target.cells * s.target.cells /
+                                (s.material.heat_capacity * s.target.length * s.target.length)
+                          : 0.0),
+      ambient_k_(s.material.ambient_temperature),
+      peak_unit_flux_(s.source.power_max /
+                      (std::numbers::pi * s.source.distance * s.source.distance) / photon_energy_) {
+}
+
+Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double position_m, double power_w) const {
+  return plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+}
+
+Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t,
+                                                    double substep_s) const {
+  const Eigen::Index n = t.size();
+  Eigen::VectorXd u(n);
+  const double delta = diffusion_rate_ * substep_s;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double left = t[j > 0 ? j - 1 : 0];
+    const double right = t[j + 1 < n ? j + 1 : n - 1];
+    u[j] = delta * (left - 2.0 * t[j] + right);
+  }
+  return u;
+}
+
+CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
+                                      const CellDrive& drive) const {
+  const double h = drive.substep_s;
+  const double a = half_bleach_;
+  const double loss = loss_rate_ * h;
+  const double dT_dT = 1.0 - loss;
+
+  CellPrediction out;
+  CellState x = x0;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const double g : drive.unit_flux) {
+    const double m = x[kMonomer], dose = x[kDose], t = x[kTemperature];
+    Eigen::Matrix3d As = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d bs = Eigen::Vector3d::Zero();
+    double m_next = m;
+    if (g > 0.0) {
+      const double ip = eta * g;
+      const double y = a * ip * h;
+      const double f = OneMinusExpOverY(y);
+      const double root = std::sqrt(ip) * std::exp(-a * dose) * h;  // e^(-aD) h sqrt(ip)
+      const double exposure = root * f;
+      const double e = std::exp(kappa_ * exposure);
+      m_next = m * e;
+      const double dE_deta = root * (std::exp(-y) - 0.5 * f) / eta;
+      As(kMonomer, kMonomer) = e;
+      As(kMonomer, kDose) = -a * kappa_ * exposure * m_next;
+      bs[kMonomer] = kappa_ * m_next * dE_deta;
+      bs[kDose] = g * h;
+      As(kTemperature, kMonomer) = heating_k_ * (1.0 - e);
+      As(kTemperature, kDose) = -heating_k_ * As(kMonomer, kDose);
+      bs[kTemperature] = -heating_k_ * bs[kMonomer];
+      x[kDose] = dose + ip * h;
+    } else {
+      As(kMonomer, kMonomer) = 1.0;
+    }
+    As(kDose, kDose) = 1.0;
+    As(kTemperature, kTemperature) = dT_dT;
+    x[kTemperature] = t + drive.conduction_k - loss * (t - ambient_k_) + heating_k_ * (m - m_next);
+    x[kMonomer] = m_next;
+    A = As * A;
+    b = As * b + bs;
+  }
+  out.state = x;
+  out.jacobian = A;
+  out.sensitivity = b;
+  return out;
+}
+
+}  // namespace curesim::estimation

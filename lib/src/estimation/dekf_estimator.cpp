@@ -1,0 +1,206 @@
+// The dual EKF over the cells (see the header for the recursions).
+#include "curesim/estimation/dekf_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "curesim/estimation/kalman_step.hpp"
+
+namespace curesim::estimation {
+namespace {
+
+// Blocks of filter_state, each N long, then the two scalars.
+enum Block { kBlockM, kBlockD, kBlockT, kBlockEta, kBlockPsiM, kBlockPsiD, kBlockPsiT, kBlocks };
+// Columns of the packed covariance.
+enum Column { kSmm, kSmD, kSmT, kSDD, kSDT, kSTT, kPeta, kColumns };
+
+const Eigen::Matrix<double, 1, 3> kMeasureT(0.0, 0.0, 1.0);
+
+Eigen::Matrix3d Unpack(const Eigen::MatrixXd& cov, Eigen::Index j) {
+  Eigen::Matrix3d s;
+  s << cov(j, kSmm), cov(j, kSmD), cov(j, kSmT),  //
+      cov(j, kSmD), cov(j, kSDD), cov(j, kSDT),   //
+      cov(j, kSmT), cov(j, kSDT), cov(j, kSTT);
+  return s;
+}
+
+void Pack(const Eigen::Matrix3d& s, double p_eta, Eigen::MatrixXd& cov, Eigen::Index j) {
+  cov(j, kSmm) = s(0, 0);
+  cov(j, kSmD) = s(0, 1);
+  cov(j, kSmT) = s(0, 2);
+  cov(j, kSDD) = s(1, 1);
+  cov(j, kSDT) = s(1, 2);
+  cov(j, kSTT) = s(2, 2);
+  cov(j, kPeta) = p_eta;
+}
+
+double& At(Eigen::VectorXd& f, Block block, Eigen::Index n, Eigen::Index j) {
+  return f[block * n + j];
+}
+double At(const Eigen::VectorXd& f, Block block, Eigen::Index n, Eigen::Index j) {
+  return f[block * n + j];
+}
+
+// The controller's view: m, eta and their standard deviations (total, eta's share included).
+void FillEstimate(sim::EstimatorState& state, Eigen::Index n) {
+  sim::Estimate& e = state.estimate;
+  e.monomer.resize(n);
+  e.absorption.resize(n);
+  e.monomer_std.resize(n);
+  e.absorption_std.resize(n);
+  const Eigen::VectorXd& f = state.filter_state;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double psi_m = At(f, kBlockPsiM, n, j);
+    const double p_eta = state.covariance(j, kPeta);
+    e.monomer[j] = At(f, kBlockM, n, j);
+    e.absorption[j] = At(f, kBlockEta, n, j);
+    e.monomer_std[j] = std::sqrt(std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * p_eta));
+    e.absorption_std[j] = std::sqrt(std::max(0.0, p_eta));
+  }
+}
+
+}  // namespace
+
+DekfEstimator::DekfEstimator(const config::Scenario& scenario)
+    : model_(scenario),
+      config_(scenario.estimator.dekf),
+      model_step_s_(scenario.time.plant_dt),
+      cells_(scenario.target.cells) {}
+
+sim::EstimatorState DekfEstimator::Initial(const sim::Measurement& first_frame) const {
+  const Eigen::Index n = cells_;
+  if (first_frame.temperature.size() != n) {
+    throw std::logic_error("dekf: frame size differs from the number of cells");
+  }
+  sim::EstimatorState state;
+  state.filter_state = Eigen::VectorXd::Zero(kBlocks * n + 2);
+  state.filter_state.segment(kBlockM * n, n).setOnes();
+  state.filter_state.segment(kBlockT * n, n) = first_frame.temperature;
+  state.filter_state.segment(kBlockEta * n, n).setOnes();
+  state.filter_state[kBlocks * n] = first_frame.time_s;
+  state.filter_state[kBlocks * n + 1] = first_frame.source_position_m;
+  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
+  const double p_eta = config_.absorption_initial_std * config_.absorption_initial_std;
+  state.covariance = Eigen::MatrixXd::Zero(n, kColumns);
+  state.covariance.col(kSTT).setConstant(r);
+  state.covariance.col(kPeta).setConstant(p_eta);
+  FillEstimate(state, n);
+  return state;
+}
+
+sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
+                                          const sim::Measurement& frame) const {
+  const Eigen::Index n = cells_;
+  const Eigen::VectorXd& f0 = prior.filter_state;
+  if (f0.size() != kBlocks * n + 2 || prior.covariance.rows() != n ||
+      frame.temperature.size() != n) {
+    throw std::logic_error("dekf: state or frame of the wrong size");
+  }
+  const double t_prev = f0[kBlocks * n];
+  const double x_prev = f0[kBlocks * n + 1];
+  const double dt = frame.time_s - t_prev;
+  if (!(dt > 0.0)) throw std::logic_error("dekf: frames must advance in time");
+
+  // The source over the interval: S substeps, each at its mid position.
+  const int substeps = std::max(1, static_cast<int>(std::lround(dt / model_step_s_)));
+  const double h = dt / substeps;
+  const double power = frame.last_input.power_w;
+  Eigen::MatrixXd flux(substeps, n);  // column j: g_s of cell j
+  for (int s = 0; s < substeps; ++s) {
+    const double position = x_prev + (s + 0.5) / substeps * (frame.source_position_m - x_prev);
+    flux.row(s) = model_.UnitPhotonFlux(position, power).transpose();
+  }
+
+  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
+  Eigen::Matrix3d q = Eigen::Matrix3d::Zero();
+  q(kMonomer, kMonomer) = config_.monomer_noise_std * config_.monomer_noise_std * dt;
+  q(kTemperature, kTemperature) =
+      config_.temperature_noise_std * config_.temperature_noise_std * dt;
+  const double q_eta = config_.absorption_noise_std * config_.absorption_noise_std * dt;
+
+  // Conduction: a known input per cell, from the posterior temperatures at t_(k-1).
+  const Eigen::VectorXd conduction = model_.ConductionPerSubstep(f0.segment(kBlockT * n, n), h);
+
+  sim::EstimatorState post;
+  post.filter_state = f0;
+  post.covariance = prior.covariance;
+  Eigen::VectorXd& f = post.filter_state;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const CellState x(At(f0, kBlockM, n, j), At(f0, kBlockD, n, j), At(f0, kBlockT, n, j));
+    const double eta = At(f0, kBlockEta, n, j);
+    const Eigen::Vector3d psi(At(f0, kBlockPsiM, n, j), At(f0, kBlockPsiD, n, j),
+                              At(f0, kBlockPsiT, n, j));
+    const Eigen::Matrix3d sigma = Unpack(prior.covariance, j);
+    const double p_eta = prior.covariance(j, kPeta);
+    const CellDrive drive{
+        {flux.col(j).data(), static_cast<std::size_t>(substeps)}, h, conduction[j]};
+
+    // Time update of both filters.
+    const CellPrediction pred = model_.Predict(x, eta, drive);
+    Eigen::Vector3d psi_prior = pred.jacobian * psi + pred.sensitivity;
+    Eigen::Matrix3d sigma_prior = PredictCovariance<3>(sigma, pred.jacobian, q);
+    const bool active = model_.PeakFraction(flux.col(j).mean()) >= config_.freeze_irradiance;
+    double p_eta_prior = p_eta;
+    if (active && q_eta > 0.0) {
+      // eta's random walk leaves the cross-covariance psi- P unchanged: re-split the joint
+      // covariance so that it still reads S- + psi- P- psi-^T with cross-covariance psi- P-.
+      p_eta_prior = p_eta + q_eta;
+      const double keep = p_eta / p_eta_prior;
+      sigma_prior += psi_prior * psi_prior.transpose() * (p_eta * (1.0 - keep));
+      psi_prior *= keep;
+    }
+
+    // Measurement update: the state filter given eta, then eta through the sensitivity.
+    const double innovation = frame.temperature[j] - pred.state[kTemperature];
+    double s_x = 0.0;
+    const Eigen::Vector3d gain = ScalarGain<3>(sigma_prior, kMeasureT, r, &s_x);
+    const Eigen::Matrix3d sigma_post = UpdateCovariance<3>(sigma_prior, kMeasureT, r, gain);
+    const Eigen::Vector3d psi_post = psi_prior - gain * psi_prior[kTemperature];
+    double eta_post = eta;
+    double p_eta_post = p_eta_prior;
+    if (active) {
+      const double c = psi_prior[kTemperature];
+      const double s = s_x + c * c * p_eta_prior;
+      eta_post = std::clamp(eta + p_eta_prior * c / s * innovation, config_.absorption_min,
+                            config_.absorption_max);
+      p_eta_post = p_eta_prior * s_x / s;
+    }
+    CellState x_post = pred.state + gain * innovation + psi_post * (eta_post - eta);
+    x_post[kMonomer] = std::clamp(x_post[kMonomer], 0.0, 1.0);
+    x_post[kDose] = std::max(0.0, x_post[kDose]);
+
+    At(f, kBlockM, n, j) = x_post[kMonomer];
+    At(f, kBlockD, n, j) = x_post[kDose];
+    At(f, kBlockT, n, j) = x_post[kTemperature];
+    At(f, kBlockEta, n, j) = eta_post;
+    At(f, kBlockPsiM, n, j) = psi_post[kMonomer];
+    At(f, kBlockPsiD, n, j) = psi_post[kDose];
+    At(f, kBlockPsiT, n, j) = psi_post[kTemperature];
+    Pack(sigma_post, p_eta_post, post.covariance, j);
+  }
+  f[kBlocks * n] = frame.time_s;
+  f[kBlocks * n + 1] = frame.source_position_m;
+  FillEstimate(post, n);
+  return post;
+}
+
+Eigen::Matrix3d DekfCell::TotalCovariance() const {
+  return covariance + sensitivity * sensitivity.transpose() * absorption_variance;
+}
+
+DekfCell ReadDekfCell(const sim::EstimatorState& state, Eigen::Index j) {
+  const Eigen::Index n = state.covariance.rows();
+  const Eigen::VectorXd& f = state.filter_state;
+  DekfCell cell;
+  cell.state = CellState(At(f, kBlockM, n, j), At(f, kBlockD, n, j), At(f, kBlockT, n, j));
+  cell.absorption = At(f, kBlockEta, n, j);
+  cell.sensitivity =
+      Eigen::Vector3d(At(f, kBlockPsiM, n, j), At(f, kBlockPsiD, n, j), At(f, kBlockPsiT, n, j));
+  cell.covariance = Unpack(state.covariance, j);
+  cell.absorption_variance = state.covariance(j, kPeta);
+  return cell;
+}
+
+}  // namespace curesim::estimation

@@ -1,0 +1,150 @@
+// The MPC controller as a block: the safe input when a solve fails, non-finite estimates, the dose
+// it integrates for itself, and that it acts on the estimate it is given (never on the plant).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "curesim/control/mpc_controller.hpp"
+#include "curesim/plant/curing_plant.hpp"
+#include "curesim/sim/actuator_limits.hpp"
+
+namespace curesim::control {
+namespace {
+
+config::Scenario MpcScenario(double setpoint = 0.5) {
+  config::Scenario s;
+  s.controller.type = config::ControllerType::kMpc;
+  s.setpoint.cure = setpoint;
+  return s;
+}
+
+sim::Estimate Truth(const plant::CuringPlant& plant, const plant::PlantState& state) {
+  const Eigen::Index n = state.monomer.size();
+  return {state.monomer, plant.absorption(), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+}
+
+// A small closed loop (plant, perfect estimate, actuator limits) calling `on_step` after each
+// controller step with the state it was given, its result and the plant's state at that time.
+template <class OnStep>
+plant::PlantState RunLoop(const config::Scenario& s, const MpcController& controller, int steps,
+                          OnStep on_step) {
+  const plant::CuringPlant plant(s);
+  const sim::ActuatorLimits limits(s);
+  plant::PlantState state = plant.Initial();
+  sim::ControllerState cs = controller.Initial();
+  plant::ActuatorInput applied;
+  for (int k = 0; k < steps; ++k) {
+    cs.previous_input = applied;
+    const sim::Estimate estimate = Truth(plant, state);
+    const sim::ControlContext context{k * s.time.control_dt, state.source_position_m};
+    const sim::ControllerStep step = controller.Compute(cs, estimate, context);
+    on_step(cs, estimate, context, step, state);
+    const plant::ActuatorInput command = limits.Saturate(step.input, applied, state.source_position_m);
+    if (limits.Finished(command, state.source_position_m)) break;
+    for (int i = 0; i < 5; ++i) state = plant.Step(state, command, s.time.plant_dt);
+    applied = command;
+    cs = step.state;
+  }
+  return state;
+}
+
+TEST(Mpc, HoldsSafeInputWhenSolverFails) {
+  // A realistic trigger: a hard cap of one SLSQP evaluation per step.
+  config::Scenario s = MpcScenario();
+  s.controller.mpc.solver.max_iterations = 1;
+  const MpcController controller(s);
+  int fallbacks = 0, steps = 0;
+  const plant::PlantState end = RunLoop(
+      s, controller, 300,
+      [&](const sim::ControllerState& cs, const sim::Estimate& estimate,
+          const sim::ControlContext& context, const sim::ControllerStep& step,
+          const plant::PlantState&) {
+        ++steps;
+        if (!step.report.fallback) {
+          EXPECT_GE(step.report.status, 1);
+          EXPECT_LE(step.report.status, 4);
+          return;
+        }
+        ++fallbacks;
+        EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
+        EXPECT_EQ(step.report.iterations, 1);
+        // The safe input is the plan's own first move, guards applied.
+        const plant::ActuatorInput safe =
+            controller.PlannedInput(controller.Prepare(cs, estimate, context));
+        EXPECT_EQ(step.input.power_w, safe.power_w);
+        EXPECT_EQ(step.input.velocity_mps, safe.velocity_mps);
+        EXPECT_TRUE(std::isfinite(step.report.cost));
+      });
+  EXPECT_GT(fallbacks, 10) << "of " << steps;
+  EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
+}
+
+TEST(Mpc, HoldsThePreviousInputOnANonFiniteEstimate) {
+  const config::Scenario s = MpcScenario();
+  const MpcController controller(s);
+  sim::ControllerState cs = controller.Initial();
+  cs.previous_input = {150.0, 0.2};
+  sim::Estimate estimate{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  estimate.monomer(70) = std::nan("");
+  const sim::ControllerStep step = controller.Compute(cs, estimate, {1.0, 0.6});
+  EXPECT_TRUE(step.report.fallback);
+  EXPECT_EQ(step.report.status, -2);
+  EXPECT_EQ(step.input.power_w, 150.0);
+  EXPECT_EQ(step.input.velocity_mps, 0.2);
+}
+
+TEST(Mpc, IntegratesTheDoseOfTheAppliedInputsLikeThePlant) {
+  // With the true absorption the controller's own dose record equals the plant's, step by step.
+  const config::Scenario s = MpcScenario();
+  const MpcController controller(s);
+  double worst = 0.0, largest = 0.0;
+  RunLoop(s, controller, 80,
+          [&](const sim::ControllerState&, const sim::Estimate&, const sim::ControlContext&,
+              const sim::ControllerStep& step, const plant::PlantState& plant_state) {
+            worst = std::max(worst, (step.state.dose - plant_state.dose).cwiseAbs().maxCoeff());
+            largest = std::max(largest, plant_state.dose.maxCoeff());
+          });
+  ASSERT_GT(largest, 0.0);
+  EXPECT_LE(worst, 1e-12 * largest);
+}
+
+TEST(Mpc, ActsOnTheEstimateNotThePlant) {
+  // Mid-scan, an estimate that says "already at the set point everywhere" leaves nothing to do:
+  // the lamp goes off and the source moves on at full speed.
+  const config::Scenario s = MpcScenario(0.5);
+  const MpcController controller(s);
+  sim::ControllerState cs = controller.Initial();
+  cs.previous_input = {60.0, 0.2};
+  const sim::Estimate cured{Eigen::VectorXd::Constant(140, 0.5), Eigen::VectorXd::Ones(140), {},
+                            {}};
+  const sim::ControllerStep step = controller.Compute(cs, cured, {3.0, 0.7});
+  EXPECT_FALSE(step.report.fallback);
+  EXPECT_EQ(step.input.power_w, 0.0);
+  EXPECT_EQ(step.input.velocity_mps, s.actuator.velocity_max);
+  // And a fresh estimate at the same place asks for power.
+  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  EXPECT_GT(controller.Compute(cs, fresh, {3.0, 0.7}).input.power_w, 60.0);
+}
+
+TEST(Mpc, FirstStepRampsThePowerAtRest) {
+  const config::Scenario s = MpcScenario(0.5);
+  const MpcController controller(s);
+  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  const sim::ControllerStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2});
+  EXPECT_NEAR(step.input.power_w, 0.2 * 300.0, 1e-9);  // the slew allows 20 % per step
+  EXPECT_EQ(step.input.velocity_mps, 0.0);
+}
+
+TEST(Mpc, PaperFormulationIsAvailable) {
+  config::Scenario s = MpcScenario(0.5);
+  s.controller.mpc.formulation = config::MpcFormulation::kPaper;
+  const MpcController controller(s);
+  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  const sim::ControllerStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2});
+  EXPECT_FALSE(step.report.fallback);
+  EXPECT_GT(step.input.power_w, 0.0);  // the footprint is far from its set point
+}
+
+}  // namespace
+}  // namespace curesim::control

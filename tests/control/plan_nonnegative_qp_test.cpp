@@ -1,0 +1,90 @@
+// The plan's non-negative QP (Lawson-Hanson active set) against enumeration of all active sets.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <stdexcept>
+
+#include "curesim/control/plan_nonnegative_qp.hpp"
+
+namespace curesim::control {
+namespace {
+
+// Exact minimiser of 0.5 v'Hv - f'v, v >= 0, by trying every free set (n <= 8).
+Eigen::VectorXd Enumerate(const Eigen::MatrixXd& h, const Eigen::VectorXd& f) {
+  const int n = static_cast<int>(f.size());
+  Eigen::VectorXd best = Eigen::VectorXd::Zero(n);
+  double best_cost = 0.0;
+  for (int mask = 1; mask < (1 << n); ++mask) {
+    std::vector<int> idx;
+    for (int i = 0; i < n; ++i) {
+      if (mask & (1 << i)) idx.push_back(i);
+    }
+    const int m = static_cast<int>(idx.size());
+    Eigen::MatrixXd hp(m, m);
+    Eigen::VectorXd fp(m);
+    for (int a = 0; a < m; ++a) {
+      fp(a) = f(idx[a]);
+      for (int b = 0; b < m; ++b) hp(a, b) = h(idx[a], idx[b]);
+    }
+    const Eigen::VectorXd sp = hp.llt().solve(fp);
+    if ((sp.array() < 0.0).any()) continue;
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
+    for (int a = 0; a < m; ++a) v(idx[a]) = sp(a);
+    const double cost = 0.5 * v.dot(h * v) - f.dot(v);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = v;
+    }
+  }
+  return best;
+}
+
+TEST(PlanNonNegativeQp, MatchesEnumerationOfActiveSetsAndMeetsKkt) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  int with_bounds_active = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const int n = 2 + trial % 7;
+    Eigen::MatrixXd g(n + 3, n);
+    for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
+    const Eigen::MatrixXd h = g.transpose() * g + 1e-3 * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd f(n);
+    for (int i = 0; i < n; ++i) f(i) = normal(rng);
+    const NonNegativeQpSolution s = SolveNonNegativeQp(h, f, Eigen::VectorXd());
+    ASSERT_TRUE(s.converged) << trial;
+    const Eigen::VectorXd exact = Enumerate(h, f);
+    EXPECT_LE((s.v - exact).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + exact.norm())) << trial;
+    // KKT: v >= 0, gradient >= 0, complementarity.
+    const Eigen::VectorXd gradient = h * s.v - f;
+    for (int i = 0; i < n; ++i) {
+      EXPECT_GE(s.v(i), 0.0);
+      EXPECT_GE(gradient(i), -1e-9);
+      EXPECT_LE(std::abs(s.v(i) * gradient(i)), 1e-9);
+    }
+    with_bounds_active += (s.v.array() == 0.0).any() ? 1 : 0;
+  }
+  EXPECT_GE(with_bounds_active, 40);  // the bounds matter in most of the problems
+}
+
+TEST(PlanNonNegativeQp, WarmStartAtTheSolutionNeedsOneSolve) {
+  Eigen::MatrixXd h(3, 3);
+  h << 4, 1, 0, 1, 3, 1, 0, 1, 2;
+  const Eigen::VectorXd f = Eigen::Vector3d(1.0, -2.0, 1.0);
+  const NonNegativeQpSolution cold = SolveNonNegativeQp(h, f, Eigen::VectorXd());
+  ASSERT_TRUE(cold.converged);
+  EXPECT_EQ(cold.v(1), 0.0);
+  const NonNegativeQpSolution warm = SolveNonNegativeQp(h, f, cold.v);
+  EXPECT_TRUE(warm.converged);
+  EXPECT_EQ(warm.iterations, 2);  // solve on the warm free set, then the optimality check
+  EXPECT_GT(cold.iterations, warm.iterations);
+  EXPECT_LE((warm.v - cold.v).norm(), 1e-14);
+}
+
+TEST(PlanNonNegativeQp, RejectsInconsistentSizes) {
+  EXPECT_THROW(SolveNonNegativeQp(Eigen::MatrixXd::Identity(3, 3), Eigen::VectorXd::Ones(2),
+                                  Eigen::VectorXd()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace curesim::control

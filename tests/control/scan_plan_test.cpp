@@ -1,0 +1,106 @@
+// The whole-scan plan: its fit on the true kernel, and its walk within the actuator's limits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curesim/control/scan_plan.hpp"
+#include "curesim/control/triangular_source.hpp"
+#include "curesim/plant/curing_plant.hpp"
+
+namespace curesim::control {
+namespace {
+
+constexpr double kDistance = 0.05;
+constexpr double kKappa = -0.186 * 22.583179581272429;  // -0.186 sqrt(0.6 * 10 * 85)
+
+struct PlanFixture {
+  Eigen::VectorXd x = plant::CellCentres(1.4, 140);
+  double u_max = AmplitudeFromPower(300.0, kDistance, plant::PhotonEnergyPerMole(365e-9));
+  ScanPlanSettings settings;
+  PlanFixture(double bleach_rate = 0.0) {
+    settings.amplitude_max = u_max;
+    settings.bleach_rate = bleach_rate;
+  }
+};
+
+// Effective exposure need for a uniform cure set point from fresh monomer.
+double Need(double setpoint) { return std::log(1.0 - setpoint) / kKappa; }
+
+TEST(ScanPlan, FitsAUniformNeedOnTheTrueKernel) {
+  const PlanFixture s;
+  const ScanPlanner planner(s.x, s.settings);
+  const Eigen::VectorXd need = Eigen::VectorXd::Constant(140, Need(0.5));
+  const ScanPlan plan = planner.Fit(0.2, need, Eigen::VectorXd::Ones(140),
+                                    Eigen::VectorXd::Zero(140), Eigen::VectorXd(), 0.0);
+  ASSERT_TRUE(plan.converged);
+  EXPECT_GT(plan.start_dwell, 0.0) << "the first cells need a dwell";
+  EXPECT_GT(plan.end_dwell, 0.0);
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < 140; ++j) {
+    if (s.x(j) < 0.2 || s.x(j) > 1.2) {
+      EXPECT_EQ(plan.delivered(j), 0.0);  // not fitted
+      continue;
+    }
+    // In cure terms: alpha = 1 - exp(kappa P).
+    const double cure = 1.0 - std::exp(kKappa * plan.delivered(j));
+    worst = std::max(worst, std::abs(cure - 0.5));
+  }
+  EXPECT_LE(worst, 0.01);
+  // Interior density: need / integral of K over the path, the kernel's heavy tails beyond the
+  // path being missing (6.8 % at mid-panel; an infinite path would give need / (pi d0)).
+  const Eigen::Index middle = plan.density.size() / 2;
+  const double x = 0.5 * (plan.breaks(middle) + plan.breaks(middle + 1));
+  const double path = kDistance * (std::atan((1.2 - x) / kDistance) - std::atan((0.2 - x) / kDistance));
+  EXPECT_NEAR(plan.density(middle), Need(0.5) / path, 0.02 * plan.density(middle));
+  EXPECT_GT(plan.density(middle), 1.05 * Need(0.5) / (M_PI * kDistance));
+}
+
+TEST(ScanPlan, WalkDwellsThenScansWithinTheActuatorLimits) {
+  const PlanFixture s(3.0);
+  const ScanPlanner planner(s.x, s.settings);
+  const Eigen::VectorXd need = Eigen::VectorXd::Constant(140, Need(0.8));
+  const ScanPlan plan = planner.Fit(0.2, need, Eigen::VectorXd::Ones(140),
+                                    Eigen::VectorXd::Zero(140), Eigen::VectorXd(), 0.0);
+  const PlannedInputs walk = planner.Walk(plan, 0.0, 400);
+  const double dt = s.settings.control_period_s, slew = s.settings.power_slew;
+  double previous_u = 0.0, previous_x = 0.2;
+  bool moved = false, finished = false;
+  for (Eigen::Index i = 0; i < walk.amplitude.size(); ++i) {
+    const double u = walk.amplitude(i), x = walk.position(i);
+    // Power slew on phi ~ u^2, amplitude in [0, u_max], velocity in [0, v_max], never past x_end.
+    EXPECT_LE(std::abs(u * u - previous_u * previous_u), slew * s.u_max * s.u_max * (1 + 1e-12));
+    EXPECT_GE(u, 0.0);
+    EXPECT_LE(u, s.u_max);
+    EXPECT_GE(x - previous_x, -1e-15);
+    EXPECT_LE(x - previous_x, s.settings.velocity_max * dt * (1 + 1e-12));
+    EXPECT_LE(x, 1.2);
+    if (!moved && x > 0.2) {
+      moved = true;
+      EXPECT_EQ(walk.start_dwell_left(i), 0.0) << "moves only once the start dwell is delivered";
+    }
+    if (x == 1.2 && u == 0.0) {
+      finished = true;
+      break;
+    }
+    previous_u = u;
+    previous_x = x;
+  }
+  EXPECT_TRUE(moved);
+  EXPECT_TRUE(finished) << "the end ramp reaches power 0 at x_end";
+}
+
+TEST(ScanPlan, RampDownExposureSumsTheSlewLimitedSteps) {
+  const PlanFixture s;
+  const ScanPlanner planner(s.x, s.settings);
+  const double dt = s.settings.control_period_s;
+  // From full power: phi = 240, 180, 120, 60, 0 W.
+  double expected = 0.0;
+  for (const double f : {0.8, 0.6, 0.4, 0.2}) expected += std::sqrt(f) * s.u_max * dt;
+  EXPECT_NEAR(planner.RampDownExposure(s.u_max), expected, 1e-12);
+  EXPECT_EQ(planner.RampDownExposure(0.0), 0.0);
+  EXPECT_NEAR(planner.SlewUp(0.0), std::sqrt(0.2) * s.u_max, 1e-15);
+  EXPECT_EQ(planner.SlewDown(std::sqrt(0.2) * s.u_max), 0.0);
+}
+
+}  // namespace
+}  // namespace curesim::control

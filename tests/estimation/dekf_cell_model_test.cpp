@@ -1,0 +1,143 @@
+// The DEKF's reduced cell model: its Jacobians against central differences of the model itself,
+// and the model against the truth plant where the plant's cells do not interact.
+#include "curesim/estimation/dekf_cell_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "curesim/plant/curing_plant.hpp"
+
+namespace curesim::estimation {
+namespace {
+
+struct Case {
+  const char* name;
+  bool bleaching;
+  double conduction_k;  // per substep
+  double power_w;
+};
+
+class DekfCellModelJacobian : public ::testing::TestWithParam<Case> {};
+
+TEST_P(DekfCellModelJacobian, AgreesWithCentralDifferences) {
+  const Case c = GetParam();
+  config::Scenario s;
+  s.material.bleaching = c.bleaching;
+  const DekfCellModel model(s);
+  const int j = 70;  // x = 0.705 m
+  const double x_j = model.cell_centres()[j];
+  // Five substeps of a source passing 2 cm before the cell at 0.2 m/s.
+  std::vector<double> flux;
+  for (int k = 0; k < 5; ++k)
+    flux.push_back(model.UnitPhotonFlux(x_j - 0.02 + 0.002 * k, c.power_w)[j]);
+  const CellDrive drive{flux, 0.01, c.conduction_k};
+  const CellState x0(0.7, 0.05, 301.0);
+  const double eta0 = 0.8;
+
+  const CellPrediction p = model.Predict(x0, eta0, drive);
+  const Eigen::Vector3d step(1e-6, 1e-6, 1e-4);
+  for (int i = 0; i < 3; ++i) {
+    CellState up = x0, down = x0;
+    up[i] += step[i];
+    down[i] -= step[i];
+    const Eigen::Vector3d fd =
+        (model.Predict(up, eta0, drive).state - model.Predict(down, eta0, drive).state) /
+        (2.0 * step[i]);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(p.jacobian(r, i), fd[r], 1e-7 * (1.0 + std::abs(fd[r])))
+          << "d x'[" << r << "] / d x[" << i << "]";
+    }
+  }
+  const double h_eta = 1e-6;
+  const Eigen::Vector3d fd_eta = (model.Predict(x0, eta0 + h_eta, drive).state -
+                                  model.Predict(x0, eta0 - h_eta, drive).state) /
+                                 (2.0 * h_eta);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(p.sensitivity[r], fd_eta[r], 1e-7 * (1.0 + std::abs(fd_eta[r])))
+        << "d x'[" << r << "] / d eta";
+  }
+  if (c.power_w > 0.0) {
+    // The case exercises the kinetics: the cell reacts and heats noticeably.
+    EXPECT_LT(p.state[kMonomer], 0.69);
+    EXPECT_GT(std::abs(p.sensitivity[kTemperature]), 0.01);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, DekfCellModelJacobian,
+                         ::testing::Values(Case{"Bleaching", true, 2e-3, 300.0},
+                                           Case{"NoBleaching", false, 2e-3, 300.0},
+                                           Case{"HalfPowerNoConduction", true, 0.0, 150.0},
+                                           Case{"LampOff", true, -1e-3, 0.0}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return info.param.name;
+                         });
+
+// Without conduction the plant's cells are independent, and the reduced model with the true eta
+// is the plant's kinetics and heat balance: one control interval agrees to round-off.
+TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
+  config::Scenario s;
+  s.material.conductivity = 0.0;
+  s.target.absorption = {{0.0, 1.4}, {0.6, 1.4}};
+  const plant::CuringPlant plant(s);
+  const DekfCellModel model(s);
+  plant::PlantState state = plant.Initial();
+  state.source_position_m = 0.5;
+  state.monomer.setConstant(0.8);
+  state.dose.setConstant(0.03);
+  state.temperature.setConstant(299.0);
+  const plant::ActuatorInput input{250.0, 0.15};
+  plant::PlantState after = state;
+  for (int k = 0; k < 5; ++k) after = plant.Step(after, input, 0.01);
+
+  for (const int j : {45, 50, 55, 60}) {
+    std::vector<double> flux;
+    for (int k = 0; k < 5; ++k) {
+      flux.push_back(model.UnitPhotonFlux(0.5 + (k + 0.5) * 0.15 * 0.01, 250.0)[j]);
+    }
+    const CellDrive drive{flux, 0.01, 0.0};
+    const CellPrediction p =
+        model.Predict(CellState(state.monomer[j], state.dose[j], state.temperature[j]),
+                      plant.absorption()[j], drive);
+    EXPECT_NEAR(p.state[kMonomer], after.monomer[j], 1e-14) << j;
+    EXPECT_NEAR(p.state[kDose], after.dose[j], 1e-14) << j;
+    EXPECT_NEAR(p.state[kTemperature], after.temperature[j], 1e-11) << j;
+  }
+}
+
+// The conduction input is the plant's FTCS term, insulated ends included: with the lamp off and no
+// losses, one plant step changes T by exactly that.
+TEST(DekfCellModel, ConductionInputIsThePlantsFtcsTerm) {
+  config::Scenario s;
+  s.material.heat_loss = 0.0;
+  const plant::CuringPlant plant(s);
+  const DekfCellModel model(s);
+  plant::PlantState state = plant.Initial();
+  for (Eigen::Index j = 0; j < state.temperature.size(); ++j) {
+    state.temperature[j] =
+        298.0 + 3.0 * std::exp(-std::pow((plant.cell_centres()[j] - 0.05) / 0.03, 2));
+  }
+  const plant::PlantState after = plant.Step(state, {0.0, 0.0}, 0.01);
+  const Eigen::VectorXd u = model.ConductionPerSubstep(state.temperature, 0.01);
+  EXPECT_GT(u.cwiseAbs().maxCoeff(), 5e-4);  // the end cell included: the bump sits at x = 0.05 m
+  for (Eigen::Index j = 0; j < u.size(); ++j) {
+    EXPECT_NEAR(u[j], after.temperature[j] - state.temperature[j], 1e-12) << j;
+  }
+  s.estimator.dekf.conduction = false;
+  EXPECT_EQ(DekfCellModel(s).ConductionPerSubstep(state.temperature, 0.01).cwiseAbs().maxCoeff(),
+            0.0);
+}
+
+TEST(DekfCellModel, PeakFractionIsOneUnderTheSourceAtFullPower) {
+  const config::Scenario s;
+  const DekfCellModel model(s);
+  const double x_j = model.cell_centres()[70];
+  EXPECT_NEAR(model.PeakFraction(model.UnitPhotonFlux(x_j, s.source.power_max)[70]), 1.0, 1e-12);
+  // 1 / (1 + (s / d0)^2)^2 at s = 2 d0.
+  EXPECT_NEAR(model.PeakFraction(model.UnitPhotonFlux(x_j + 0.1, s.source.power_max)[70]),
+              1.0 / 25.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace curesim::estimation

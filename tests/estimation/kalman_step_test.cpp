@@ -1,0 +1,100 @@
+// The state filter's Kalman recursions reach the steady-state (DARE) gain: on a generic small
+// linear system, and inside the DEKF when the lamp is off and each cell's filter is linear and
+// time-invariant. The DARE is solved independently, by structured doubling.
+#include "curesim/estimation/kalman_step.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curesim/estimation/dekf_estimator.hpp"
+#include "support/riccati.hpp"
+
+namespace curesim::estimation {
+namespace {
+
+TEST(KalmanStep, GainOfASmallLinearSystemConvergesToTheDareGain) {
+  // Three states seen through the last one only; the coupling makes the pair observable.
+  Mat<3> a;
+  a << 0.95, 0.10, 0.00,  //
+      0.00, 0.90, 0.05,   //
+      0.20, 0.00, 0.85;
+  Mat<3> q;
+  q << 0.010, 0.002, 0.000,  //
+      0.002, 0.020, 0.001,   //
+      0.000, 0.001, 0.005;
+  const Eigen::Matrix<double, 1, 3> h(0.0, 0.0, 1.0);
+  const double r = 0.04;
+
+  Mat<3> p = Mat<3>::Identity();  // any PSD start
+  Vec<3> gain = Vec<3>::Zero();
+  for (int k = 0; k < 2000; ++k) {
+    const Mat<3> prior = PredictCovariance<3>(p, a, q);
+    gain = ScalarGain<3>(prior, h, r);
+    p = UpdateCovariance<3>(prior, h, r, gain);
+  }
+  const testing::SteadyStateFilter dare =
+      testing::SolveFilterDareByDoubling(a, h, q, Eigen::MatrixXd::Constant(1, 1, r));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(gain[i], dare.gain(i, 0), 1e-8) << "gain " << i;
+  // The DARE solution really solves the DARE.
+  const Eigen::MatrixXd& ps = dare.prior_covariance;
+  const Eigen::MatrixXd residual =
+      a * ps * a.transpose() -
+      a * ps * h.transpose() *
+          (h * ps * h.transpose() + Eigen::MatrixXd::Constant(1, 1, r)).inverse() * h * ps *
+          a.transpose() +
+      q - ps;
+  EXPECT_LT(residual.norm(), 1e-12);
+}
+
+TEST(KalmanStep, JosephUpdateKeepsTheCovarianceSymmetricPsd) {
+  Mat<3> prior;
+  prior << 4.0, 1.9999, 0.0,  //
+      1.9999, 1.0, 0.0,       //
+      0.0, 0.0, 1e-12;        // nearly singular
+  const Eigen::Matrix<double, 1, 3> h(1.0, 0.0, 0.0);
+  const Vec<3> gain = ScalarGain<3>(prior, h, 1e-10);
+  const Mat<3> post = UpdateCovariance<3>(prior, h, 1e-10, gain);
+  EXPECT_EQ((post - post.transpose()).norm(), 0.0);
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Mat<3>>(post).eigenvalues().minCoeff(), -1e-15);
+}
+
+// With the lamp off each cell's temperature channel is the scalar system
+// T(k+1) = a T(k) + (known inputs) + w, y = T + v: its gain must reach the scalar DARE's. The
+// DEKF's gain is read back from its posterior covariance, K = S H^T / r.
+TEST(Dekf, TemperatureGainWithTheLampOffConvergesToTheDareGain) {
+  config::Scenario s;
+  s.target.cells = 4;
+  const DekfEstimator dekf(s);
+  const double r = std::pow(s.estimator.dekf.measurement_noise_std, 2);
+  const double q = std::pow(s.estimator.dekf.temperature_noise_std, 2) * s.time.control_dt;
+  const int substeps = 5;
+  const double a =
+      std::pow(1.0 - s.material.heat_loss * s.time.plant_dt / s.material.heat_capacity, substeps);
+
+  sim::Measurement frame;
+  frame.source_position_m = s.actuator.x_start;
+  frame.temperature = Eigen::VectorXd::Constant(4, 298.0);
+  sim::EstimatorState state = dekf.Initial(frame);
+  for (int k = 1; k <= 4000; ++k) {
+    frame.time_s = k * s.time.control_dt;
+    for (int j = 0; j < 4; ++j) frame.temperature[j] = 298.0 + 0.1 * std::sin(0.7 * k + j);
+    state = dekf.Update(state, frame);
+  }
+  const Eigen::MatrixXd dare =
+      testing::SolveFilterDareByDoubling(
+          Eigen::MatrixXd::Constant(1, 1, a), Eigen::MatrixXd::Ones(1, 1),
+          Eigen::MatrixXd::Constant(1, 1, q), Eigen::MatrixXd::Constant(1, 1, r))
+          .gain;
+  for (int j = 0; j < 4; ++j) {
+    const DekfCell cell = ReadDekfCell(state, j);
+    EXPECT_NEAR(cell.covariance(kTemperature, kTemperature) / r, dare(0, 0), 1e-8) << "cell " << j;
+    // Nothing reacts, so monomer and eta are untouched and eta is frozen (no random walk).
+    EXPECT_EQ(state.estimate.monomer[j], 1.0);
+    EXPECT_EQ(state.estimate.absorption[j], 1.0);
+    EXPECT_EQ(cell.absorption_variance, std::pow(s.estimator.dekf.absorption_initial_std, 2));
+  }
+}
+
+}  // namespace
+}  // namespace curesim::estimation
