@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/io/run_file.hpp"
 #include "curesim/sim/run_scenario.hpp"
@@ -19,21 +20,6 @@ namespace {
 
 std::atomic<bool> g_stop_requested{false};
 extern "C" void OnTerminate(int) { g_stop_requested.store(true); }
-
-std::string UtcNowIso8601() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
-
-std::string HostName() {
-  char name[256] = {};
-  if (gethostname(name, sizeof name - 1) != 0) return "unknown";
-  return name;
-}
 
 std::vector<config::Override> ToOverrides(const std::vector<std::string>& sets) {
   std::vector<config::Override> out;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/config/sweep_file.hpp"
 #include "curesim/sim/sweep.hpp"
@@ -41,21 +42,6 @@ struct SweepCommandOptions {
   bool collect = false;
   bool quiet = false;
 };
-
-std::string UtcNowIso8601() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
-
-std::string HostName() {
-  char name[256] = {};
-  if (gethostname(name, sizeof name - 1) != 0) return "unknown";
-  return name;
-}
 
 // The CPUs this process may run on (a Slurm allocation or taskset narrows them), at least 1.
 int AvailableCpus() {
@@ -234,7 +220,7 @@ Command AddSweepCommand(CLI::App& app) {
   CLI::Option* list =
       sweep->add_flag("--list", options->list, "print run_id<TAB>`curesim run` arguments per run");
   CLI::Option* index =
-      sweep->add_option("--index", options->index, "run run K alone (0-based, as in --list)");
+      sweep->add_option("--index", options->index, "run only run K (0-based, as in --list)");
   CLI::Option* collect = sweep->add_flag("--collect", options->collect,
                                          "build summary.csv from the run files in the directory");
   list->excludes(index)->excludes(collect);

@@ -208,14 +208,14 @@ TEST(SweepCli, FailingRunExitsOneIsInTheSummaryAndTheOthersFinish) {
   EXPECT_NE(job.err.find("curesim: run-0006: failed: non-finite"), std::string::npos) << job.err;
 }
 
-// A run long enough (several seconds) to be stopped half way.
+// Runs of about 15 s (an open-loop crawl over a fine grid), stopped after 1 s.
 TEST(SweepCli, SigtermStopsTheRunningRunsWithoutPartialFilesAndRecordsThem) {
   const fs::path dir = FreshDirectory("sweep-cli-sigterm");
   WriteSmallBase(dir);
   const fs::path sweep = dir / "s.yaml";
   WriteFile(sweep,
             "scenario: base.yaml\n"
-            "set: {time.t_end: 300, controller.velocity: 0.001, target.cells: 1400}\n"
+            "set: {time.t_end: 600, controller.velocity: 0.0005, target.cells: 1400}\n"
             "seeds: [1, 2, 3]\n");
   const fs::path out = dir / "out";
   const std::string command = std::string("timeout --preserve-status -s TERM 1 ") +
@@ -235,10 +235,10 @@ TEST(SweepCli, SigtermStopsTheRunningRunsWithoutPartialFilesAndRecordsThem) {
         << "left behind: " << name;
   }
   const std::string summary = ReadFile(out / "summary.csv");
-  EXPECT_NE(summary.find("run-0000,300,0.001,1400,1,stopped: interrupted by a signal at t = "),
+  EXPECT_NE(summary.find("run-0000,600,0.0005,1400,1,stopped: interrupted by a signal at t = "),
             std::string::npos)
       << summary;
-  EXPECT_NE(summary.find("run-0002,300,0.001,1400,3,stopped: not started"), std::string::npos)
+  EXPECT_NE(summary.find("run-0002,600,0.0005,1400,3,stopped: not started"), std::string::npos)
       << summary;
 }
 

@@ -219,10 +219,11 @@ fi
 cat >"$tmp/long.yaml" <<EOF
 name: slurm-cancel
 scenario: $root/scenarios/uniform-low.yaml
-set:   # open loop, so slow that the source is far from x_end when the job is cancelled
-  time.t_end: 300
+set:   # an open-loop crawl of about 15 s: far from x_end when the job is cancelled
+  time.t_end: 600
   target.cells: 1400
-  controller: {type: open_loop, velocity: 0.001, power: 300}
+  estimator: {type: perfect}
+  controller: {type: open_loop, velocity: 0.0005, power: 300}
 seeds: [1, 2]
 EOF
 read -r array collect < <(cd "$tmp" && CURESIM=$curesim "$root/scripts/slurm/submit.sh" "$tmp/long.yaml" -o "$tmp/cancel")

@@ -1,6 +1,6 @@
 #pragma once
 // The one process-wide lock around HDF5 calls, shared by every translation unit of lib/src/io that
-// calls HDF5 (the run-file writer and the comparison's reader). Internal: not a public header.
+// calls HDF5 (the run-file writer, the comparison's reader and the run-file info reader). Internal: not a public header.
 //
 // The Debian HDF5 happens to be built thread-safe, but that is not guaranteed by the package, and
 // the high-level dimension-scale calls (H5DSattach_scale, H5DSiterate_scales) are several library

@@ -1,6 +1,6 @@
 // The HDF5 output file of one run (layout: docs/interfaces.md, "Output file (HDF5)").
-// With io/compare.cpp, one of the two translation units that include hdf5.h; both hold
-// internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is checked and
+// With io/compare.cpp and io/run_file_info.cpp, one of the translation units that include hdf5.h;
+// all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is checked and
 // turned into an exception naming the object; handles are RAII, so an exception closes everything
 // before the temporary file is deleted. Object timestamps are off and the file format is pinned
 // (1.8 object formats), so equal content and provenance give byte-identical files.

@@ -65,7 +65,7 @@ struct Sweep {
 };
 
 // The most runs one sweep may have.
-inline constexpr std::size_t kMaxSweepRuns = 1000000;
+inline constexpr std::size_t kMaxSweepRuns = 100000;
 
 // Loads, expands and validates `path`. Throws InputError with every problem found.
 Sweep LoadSweepFile(const std::string& path);

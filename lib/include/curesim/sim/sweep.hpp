@@ -103,10 +103,12 @@ struct SweepSummary {
   std::size_t FinishedCount() const;
 };
 
-// The summary from DIR alone (the collect step): finished runs from their files, other runs from
-// their .status file, else `missing: no run file` (or `stale: ...` when the run file there was made
-// from another scenario). `outcomes` (from RunSweep) replaces the status of runs that are not
-// finished on disk, with what this process saw.
+// The summary from DIR (the collect step). Each run's status and metrics, the first that applies:
+// its run file when finished (status and /metrics from the file); its failed or stopped outcome in
+// `outcomes` (what RunSweep of this process saw; optional); its .status file; `stale: ...` when the
+// run file there was made from another scenario; `missing: no run file`. So the pool's summary
+// (with outcomes) and a later collect give the same table, except that runs an interrupted pool
+// never started read `stopped: not started` in the first and `missing: no run file` in the second.
 SweepSummary CollectSweep(const config::Sweep& sweep, const std::string& directory,
                           const std::vector<SweepRunOutcome>* outcomes = nullptr);
 
