@@ -25,6 +25,7 @@
 
 #include "curesim/config/load.hpp"
 #include "hdf5_lock.hpp"
+#include "hdf5_support.hpp"
 
 namespace curesim::io {
 
@@ -80,67 +81,10 @@ std::string ItemPath(const ItemKey& key) {
   return key.second.empty() ? key.first : key.first + "@" + key.second;
 }
 
-class ReadFailure : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// The most specific message on HDF5's error stack, then clears it.
-std::string TakeHdf5ErrorMessage() {
-  std::string message;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_UPWARD,
-      [](unsigned n, const H5E_error2_t* error, void* data) -> herr_t {
-        if (n == 0 && error != nullptr) {
-          *static_cast<std::string*>(data) =
-              std::string(error->func_name ? error->func_name : "?") + ": " +
-              (error->desc ? error->desc : "unknown error");
-        }
-        return 0;
-      },
-      &message);
-  H5Eclear2(H5E_DEFAULT);
-  return message;
-}
-
-[[noreturn]] void ThrowReadFailure(const std::string& what) {
-  const std::string detail = TakeHdf5ErrorMessage();
-  throw ReadFailure(what + " failed" + (detail.empty() ? "" : " (" + detail + ")"));
-}
-
-void Check(herr_t status, const std::string& what) {
-  if (status < 0) ThrowReadFailure(what);
-}
-
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*closer)(hid_t), const std::string& what) : id_(id), closer_(closer) {
-    if (id_ < 0) ThrowReadFailure(what);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() { closer_(id_); }
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*closer_)(hid_t);
-};
-
-class QuietHdf5Errors {
- public:
-  QuietHdf5Errors() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
+using ReadFailure = internal::Hdf5Failure;
+using internal::Check;
+using internal::Handle;
+using internal::QuietHdf5Errors;
 
 // "float64", "int32", "uint8", "string", "fixed-string(16)", or the class for anything else.
 std::pair<ValueKind, std::string> DescribeType(hid_t type) {
@@ -176,11 +120,11 @@ std::pair<ValueKind, std::string> DescribeType(hid_t type) {
 
 std::pair<std::vector<std::uint64_t>, std::uint64_t> ShapeOf(hid_t space, const std::string& what) {
   const int rank = H5Sget_simple_extent_ndims(space);
-  if (rank < 0) ThrowReadFailure("reading the rank of " + what);
+  if (rank < 0) internal::ThrowHdf5Failure("reading the rank of " + what);
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   if (rank > 0) Check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), "shape of " + what);
   const hssize_t points = H5Sget_simple_extent_npoints(space);
-  if (points < 0) ThrowReadFailure("size of " + what);
+  if (points < 0) internal::ThrowHdf5Failure("size of " + what);
   return {std::vector<std::uint64_t>(dims.begin(), dims.end()), static_cast<std::uint64_t>(points)};
 }
 

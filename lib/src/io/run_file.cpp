@@ -28,83 +28,17 @@
 
 #include "curesim/version.hpp"
 #include "hdf5_lock.hpp"
+#include "hdf5_support.hpp"
 
 namespace curesim::io {
 namespace {
 
 static_assert(sizeof(int) == 4, "/controller/status and /iterations are written as int32");
 
-// The most specific message on HDF5's error stack (where the failure was detected), then clears
-// the stack so the next failure starts clean.
-std::string TakeHdf5ErrorMessage() {
-  std::string message;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_UPWARD,
-      [](unsigned n, const H5E_error2_t* error, void* data) -> herr_t {
-        if (n == 0 && error != nullptr) {
-          auto& out = *static_cast<std::string*>(data);
-          out = std::string(error->func_name ? error->func_name : "?") + ": " +
-                (error->desc ? error->desc : "unknown error");
-        }
-        return 0;
-      },
-      &message);
-  H5Eclear2(H5E_DEFAULT);
-  return message;
-}
-
-[[noreturn]] void ThrowHdf5Failure(const std::string& what) {
-  const std::string detail = TakeHdf5ErrorMessage();
-  throw std::runtime_error(what + " failed" + (detail.empty() ? "" : " (" + detail + ")"));
-}
-
-void Check(herr_t status, const std::string& what) {
-  if (status < 0) ThrowHdf5Failure(what);
-}
-
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-
-  Handle(hid_t id, Closer closer, const std::string& what) : id_(id), closer_(closer) {
-    if (id_ < 0) ThrowHdf5Failure(what);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& other) noexcept
-      : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
-  Handle& operator=(Handle&&) = delete;
-  ~Handle() {
-    if (id_ >= 0) closer_(id_);  // error path only: a failed close cannot be reported here
-  }
-
-  hid_t get() const { return id_; }
-
-  // Closing the file is where buffered metadata and chunks are flushed: check it.
-  void Close(const std::string& what) { Check(closer_(std::exchange(id_, H5I_INVALID_HID)), what); }
-
- private:
-  hid_t id_;
-  Closer closer_;
-};
-
-// Saves HDF5's automatic error printing, switches it off, restores it on scope exit; errors are
-// reported through exceptions instead.
-class QuietHdf5Errors {
- public:
-  QuietHdf5Errors() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
+using internal::Check;
+using internal::Handle;
+using internal::QuietHdf5Errors;
+using internal::ThrowHdf5Failure;
 
 // Up to 16384 values (128 KiB of doubles) per chunk, at most 1024 cells wide, the rest along
 // time: large enough for deflate to work, small enough that one frame or one cell's history

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hdf5_lock.hpp"
+#include "hdf5_support.hpp"
 
 namespace curesim::io {
 namespace {
@@ -30,24 +31,6 @@ class Id {
  private:
   hid_t id_;
   herr_t (*close_)(hid_t);
-};
-
-class QuietErrors {
- public:
-  QuietErrors() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  QuietErrors(const QuietErrors&) = delete;
-  QuietErrors& operator=(const QuietErrors&) = delete;
-  ~QuietErrors() {
-    H5Eclear2(H5E_DEFAULT);
-    H5Eset_auto2(H5E_DEFAULT, function_, data_);
-  }
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
 };
 
 // A scalar string read as a variable-length UTF-8 string (how the writer stores every string).
@@ -81,7 +64,7 @@ std::optional<RunFileInfo> ReadRunFileInfo(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, error)) return std::nullopt;
 
   const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
-  const QuietErrors quiet;
+  const internal::QuietHdf5Errors quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0) return std::nullopt;
   const Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) return std::nullopt;
