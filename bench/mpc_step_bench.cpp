@@ -273,10 +273,13 @@ int main(int argc, char** argv) {
     bool warm;
     control::QpScaling scaling;
     bool polish;
+    bool active_set = false;
   };
   const Variant variants[] = {
       {"defaults (Cholesky scaling, polish), warm start", true, control::QpScaling::kCholesky,
        true},
+      {"active-set solve before SLSQP (active_set = true), warm start", true,
+       control::QpScaling::kCholesky, true, true},
       {"defaults (Cholesky scaling, polish), cold start", false, control::QpScaling::kCholesky,
        true},
       {"SLSQP only (Cholesky scaling), warm start", true, control::QpScaling::kCholesky, false},
@@ -287,6 +290,7 @@ int main(int argc, char** argv) {
     control::QpSolverOptions options;
     options.scaling = v.scaling;
     options.polish = v.polish;
+    options.active_set = v.active_set;
     Replay(bench, problems, v.name, v.warm, options);
   }
   ControllerBench(repeats);

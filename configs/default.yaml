@@ -68,13 +68,13 @@ controller:
     state_weight: 1.0           # [-], q on the predicted cure error, per cell and step
     under_cure_weight: 3.0      # [-], factor on q behind the source where under-cure is predicted
     power_increment_weight: 1.0e-3    # [-], r on (du_m / u_max)^2 (tracking: deviation from plan)
-    position_increment_weight: 1.0e-3 # [-], r on (dx_a / (v_max dt_c))^2 (tracking: from plan)
+    position_increment_weight: 1.0e-1 # [-], r on (dx_a / (v_max dt_c))^2 (tracking: from plan)
     progress_reward: 1.0e-4     # [-], reward per v_max * dt_c of position at the end of H_u
     power_floor: 0.2            # [-], fraction of u_max: floor of the power linearisation point
     need_correction: 1.0        # [-], share of each cell's need missed by the plan asked at once
     plan:                       # whole-scan plan (tracking formulation), re-fitted every step
       node_spacing: 0.02        # m, length of the plan's constant-density segments
-      smoothing: 1.0e-2         # [-], weight of the density's squared differences (relative)
+      smoothing: 1.0e-1         # [-], weight of the density's squared differences (relative)
     solver:                     # NLopt SLSQP on the QP
       max_iterations: 200       # cap on objective evaluations
       tolerance: 1.0e-10        # relative step tolerance (xtol_rel)

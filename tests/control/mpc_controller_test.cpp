@@ -53,6 +53,9 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
   // A realistic trigger: a hard cap of one SLSQP evaluation per step.
   config::Scenario s = MpcScenario();
   s.controller.mpc.solver.max_iterations = 1;
+  // A weak pull to the plan's speed, so that one evaluation rarely suffices: the default (0.1)
+  // makes the warm start (the plan) optimal on most steps, and the fallback would not be exercised.
+  s.controller.mpc.position_increment_weight = 1.0e-3;
   const MpcController controller(s);
   int fallbacks = 0, steps = 0;
   const plant::PlantState end = RunLoop(

@@ -194,7 +194,7 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
       }
       Eigen::VectorXd t_hat(n);
       for (Eigen::Index i = 0; i < n; ++i) t_hat[i] = ReadDekfCell(state, i).state[kTemperature];
-      const CellDrive drive{flux, 0.01, model.ConductionPerSubstep(t_hat, 0.01)[j]};
+      const CellDrive drive{flux, 0.01, model.ConductionPerSubstep(t_hat, 0.01, 5)[j]};
       const CellPrediction pred = model.Predict(z.head<3>(), z[3], drive);
       Mat<4> a = Mat<4>::Identity();
       a.topLeftCorner<3, 3>() = pred.jacobian;

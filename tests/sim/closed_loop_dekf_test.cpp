@@ -59,12 +59,10 @@ double Fraction(const RunHistory& h, double lo, double hi, Predicate keep) {
   return inside == 0 ? 0.0 : static_cast<double>(kept) / inside;
 }
 
-// The modes of paper Fig. 8 with the DEKF in the loop. Asserted: in the low zone the velocity drops
-// below its maximum, in the high zone the power drops below its maximum. Not yet met, and printed
-// for the issue note rather than asserted: issue 4 asks for power >= 95 % of max over the low zone
-// (measured 75-86 % of its steps over seeds 1-4) and velocity >= 95 % of max over the high zone
-// (measured 22-71 %): the absorption of a cell is learned only while the source cures it, so the
-// plan's power swings there and the slew limit takes speed off.
+// The modes of paper Fig. 8 with the DEKF in the loop, issue 4's targets: in the low zone power at
+// >= 95 % of max while the velocity drops below its maximum, in the high zone velocity at >= 95 % of
+// max while the power drops below its maximum (measured 1.00 on all four fractions, seeds 1-4, with
+// the defaults position_increment_weight 0.1, plan.smoothing 0.1; docs/mpc.md section 11).
 TEST(DekfClosedLoopUneven, LowZoneSlowsDownHighZoneTurnsThePowerDown) {
   const config::Scenario s = Shipped("uneven");
   const ScenarioRun run = RunScenario(s);
@@ -85,8 +83,8 @@ TEST(DekfClosedLoopUneven, LowZoneSlowsDownHighZoneTurnsThePowerDown) {
               low_full_power, low_slow, high_full_speed, high_low_power);
   EXPECT_GE(low_slow, 0.9);
   EXPECT_GE(high_low_power, 0.9);
-  EXPECT_GE(low_full_power, 0.7);   // a majority, short of the target (see above)
-  EXPECT_GE(high_full_speed, 0.2);  // likewise
+  EXPECT_GE(low_full_power, 0.95);
+  EXPECT_GE(high_full_speed, 0.95);
 }
 
 // Power of a full-speed open-loop scan whose mean final cure on a uniform (nominal) panel is the

@@ -157,7 +157,10 @@ TEST(MpcScenario, PaperFormulationStallsAtTheStart) {
 // A capped solver is data, not a failure: with one SLSQP evaluation per step many solves stop at
 // NLOPT_MAXEVAL_REACHED (5), the plan's own move is applied, and the scan still meets its targets.
 TEST(MpcScenario, IterationCapFallsBackToThePlanAndStillRegulates) {
-  const config::Scenario s = Load("uniform-low", {{"controller.mpc.solver.max_iterations=1"}});
+  // position_increment_weight 1e-3: a weak pull to the plan's speed, so that one evaluation rarely
+  // suffices (with the default 0.1 the warm start is optimal on most steps).
+  const config::Scenario s = Load("uniform-low", {{"controller.mpc.solver.max_iterations=1"},
+                                                  {"controller.mpc.position_increment_weight=1e-3"}});
   const ScenarioRun run = RunScenario(s);
   ASSERT_EQ(run.outcome.reason, EndReason::kReachedEnd);
   const auto capped = std::count(run.history.solver_status.begin(),

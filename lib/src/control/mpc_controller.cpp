@@ -135,7 +135,8 @@ plant::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double amp
   } else {
     if (prep.position_m <= x_start_ + kAtPosition_m && prep.walk.start_dwell_left.size() > 0 &&
         prep.walk.start_dwell_left(0) > 0.0) {
-      dx = 0.0;  // the start dwell first
+      dx = 0.0;                        // the start dwell first,
+      u = prep.walk.amplitude(0);      // at the plan's slew-limited ramp to full power
     }
     if (PowerFromAmplitude(u, distance_, photon_energy_) < kPowerOffFraction * power_max_) {
       dx = velocity_max_ * control_dt_;  // nothing is delivered: moving on costs nothing

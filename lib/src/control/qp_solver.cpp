@@ -2,6 +2,7 @@
 
 #include <nlopt.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -247,6 +248,120 @@ bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorX
   return true;
 }
 
+// A primal active-set method for a strictly convex QP (Nocedal & Wright, Algorithm 16.3), on the
+// rows of `rows`, from the feasible point `z`. Each iteration solves the equality-constrained QP of
+// the working set W by the range space of H = L L' (`llt`):
+//   (A_W H^-1 A_W') lambda = A_W H^-1 (-g) - b_W,   z* = H^-1 (-g - A_W' lambda),
+// then steps towards z* until a row outside W blocks (it joins W; it is independent of W because
+// the step lies in the null space of A_W), or drops the row of the most negative multiplier when z*
+// is reached. Returns false if `z` is infeasible or the iteration cap is hit; the result is only a
+// candidate, certified (or not) by Polish.
+bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
+                    const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::VectorXd z,
+                    double feasibility_tolerance, Eigen::VectorXd& result) {
+  const Eigen::Index n = q.num_variables();
+  const Eigen::Index m = rows.b.size();
+  Eigen::VectorXd slack = rows.b - rows.a * z;
+  if (m > 0 && slack.minCoeff() < -feasibility_tolerance) return false;
+  // Initial working set: the active rows, an independent subset (as in Polish).
+  std::vector<Eigen::Index> working;
+  std::vector<char> in_working(static_cast<std::size_t>(m), 0);
+  {
+    Eigen::MatrixXd basis(n, n);
+    for (Eigen::Index k = 0; k < m && static_cast<Eigen::Index>(working.size()) < n; ++k) {
+      if (slack(k) > kActiveSlack * (1.0 + std::abs(rows.b(k)))) continue;
+      const auto r = static_cast<Eigen::Index>(working.size());
+      Eigen::VectorXd v = rows.a.row(k).transpose();
+      const double norm = v.norm();
+      for (int pass = 0; pass < 2; ++pass) {
+        v -= basis.leftCols(r) * (basis.leftCols(r).transpose() * v);
+      }
+      if (v.norm() <= 1e-10 * norm) continue;
+      basis.col(r) = v.normalized();
+      working.push_back(k);
+      in_working[static_cast<std::size_t>(k)] = 1;
+    }
+  }
+  const auto lower = llt.matrixL();
+  const Eigen::VectorXd w = lower.solve(-q.gradient);  // L^-1 (-g)
+  Eigen::MatrixXd y(n, n);                              // L^-1 A_W'
+  Eigen::VectorXd lambda, target, step;
+  const int max_iterations = static_cast<int>(4 * (n + m)) + 10;
+  bool optimal = false;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    const auto r = static_cast<Eigen::Index>(working.size());
+    if (r > 0) {
+      Eigen::MatrixXd at(n, r);
+      Eigen::VectorXd bw(r);
+      for (Eigen::Index i = 0; i < r; ++i) {
+        at.col(i) = rows.a.row(working[static_cast<std::size_t>(i)]).transpose();
+        bw(i) = rows.b(working[static_cast<std::size_t>(i)]);
+      }
+      y.leftCols(r) = lower.solve(at);
+      // Small sizes: lazy (coefficient-wise) products instead of the blocked GEMM kernels.
+      const Eigen::MatrixXd schur = y.leftCols(r).transpose().lazyProduct(y.leftCols(r));
+      const Eigen::LLT<Eigen::MatrixXd> schur_llt(schur);
+      if (schur_llt.info() != Eigen::Success) return false;
+      lambda = schur_llt.solve(y.leftCols(r).transpose() * w - bw);
+      target = llt.matrixU().solve(w - y.leftCols(r) * lambda);
+    } else {
+      lambda.resize(0);
+      target = llt.matrixU().solve(w);
+    }
+    if (!target.allFinite() || !lambda.allFinite()) return false;
+    step = target - z;
+    const double scale = 1.0 + z.lpNorm<Eigen::Infinity>() + target.lpNorm<Eigen::Infinity>();
+    double alpha = 1.0;
+    Eigen::Index blocking = -1;
+    // With n rows in W (independent), z* is their vertex: no step is left.
+    if (r < n && step.lpNorm<Eigen::Infinity>() > 1e-14 * scale) {
+      const Eigen::VectorXd change = rows.a * step;
+      const double step_norm = step.lpNorm<Eigen::Infinity>();
+      for (Eigen::Index k = 0; k < m; ++k) {
+        // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
+        // on W, and adding it would make W singular.
+        if (in_working[static_cast<std::size_t>(k)] ||
+            change(k) <= 1e-12 * step_norm * rows.a.row(k).lpNorm<1>()) {
+          continue;
+        }
+        const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(z));
+        if (room < alpha * change(k)) {
+          alpha = room / change(k);
+          blocking = k;
+        }
+      }
+    }
+    if (blocking >= 0) {
+      z += alpha * step;
+      working.push_back(blocking);
+      in_working[static_cast<std::size_t>(blocking)] = 1;
+      continue;
+    }
+    z = target;
+    Eigen::Index drop = 0;
+    if (r == 0 || lambda.minCoeff(&drop) >= 0.0) {
+      // Certify as Polish does: stationarity and A_W z = b_W to round-off, feasibility.
+      const double check_scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
+                                 q.hessian.lpNorm<Eigen::Infinity>() * z.lpNorm<Eigen::Infinity>();
+      Eigen::VectorXd residual = q.hessian * z + q.gradient;
+      for (Eigen::Index i = 0; i < r; ++i) {
+        const Eigen::Index k = working[static_cast<std::size_t>(i)];
+        residual += lambda(i) * rows.a.row(k).transpose();
+        if (std::abs(rows.a.row(k).dot(z) - rows.b(k)) > feasibility_tolerance) return false;
+      }
+      if (residual.lpNorm<Eigen::Infinity>() > 1e-10 * check_scale) return false;
+      if (q.MaxViolation(z) > feasibility_tolerance) return false;
+      optimal = true;
+      break;
+    }
+    in_working[static_cast<std::size_t>(working[static_cast<std::size_t>(drop)])] = 0;
+    working.erase(working.begin() + drop);
+  }
+  if (!optimal) return false;
+  result = z;
+  return true;
+}
+
 void Finish(const QpProblem& q, const QpSolverOptions& options, QpSolution& s) {
   for (Eigen::Index j = 0; j < s.z.size(); ++j) {
     // Clip round-off (the box may be carried by rows of the scaled problem).
@@ -289,6 +404,32 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
   }
 
   const ConstraintRows rows = options.polish ? AllRows(problem) : ConstraintRows{};
+  if (options.polish && options.active_set) {
+    // A strictly convex QP: the exact active-set solve, which certifies its result as Polish
+    // does, replaces SLSQP. From the warm start (whose own polish is its first iteration), else
+    // from 0 clipped into the box.
+    const Eigen::LLT<Eigen::MatrixXd> llt(problem.hessian);
+    const double max_diagonal = problem.hessian.diagonal().maxCoeff();
+    bool usable = llt.info() == Eigen::Success && max_diagonal > 0.0;
+    if (usable) {
+      const double pivot = llt.matrixLLT().diagonal().minCoeff();
+      usable = pivot * pivot > kMinPivotRatio * max_diagonal;
+    }
+    if (usable) {
+      const Eigen::VectorXd origin = StartPoint(problem, Eigen::VectorXd());
+      const Eigen::VectorXd* const starts[] = {&solution.z, &origin};
+      for (const Eigen::VectorXd* start : starts) {
+        Eigen::VectorXd candidate;
+        if (ActiveSetSolve(problem, rows, llt, *start, options.feasibility_tolerance, candidate)) {
+          solution.z = candidate;
+          solution.polished = true;
+          solution.nlopt_status = NLOPT_SUCCESS;
+          Finish(problem, options, solution);
+          return solution;
+        }
+      }
+    }
+  }
   if (options.polish) {
     Eigen::VectorXd polished;
     if (Polish(problem, rows, solution.z, options.feasibility_tolerance, polished)) {

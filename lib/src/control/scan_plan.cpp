@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "curesim/control/plan_nonnegative_qp.hpp"
@@ -180,7 +181,13 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
     for (int s = 0; s < num_segments; ++s) mean_diagonal += h(seg_var0 + s, seg_var0 + s);
     mean_diagonal /= num_segments;
     const double lambda = st.smoothing * mean_diagonal;
+    // At x_start (while the start dwell is planned) the pairs within a kernel width (pi d0) of it
+    // are left free: there the dwell and the first densities resolve the half kernel the first
+    // cells see, and a smoothed density would take exposure from the dwell (the source would
+    // leave before reaching full power).
+    const double free_until = start_var >= 0 ? st.x_start_m + std::numbers::pi * d0 : -1.0;
     for (int s = 0; s + 1 < num_segments; ++s) {
+      if (plan.breaks(s + 1) < free_until) continue;
       const int i = seg_var0 + s;
       h(i, i) += lambda;
       h(i + 1, i + 1) += lambda;

@@ -39,16 +39,24 @@ Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double position_m, double power_w)
   return plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
 }
 
-Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t,
-                                                    double substep_s) const {
+Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s,
+                                                    int substeps) const {
   const Eigen::Index n = t.size();
-  Eigen::VectorXd u(n);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n);  // summed change over the substeps
   const double delta = diffusion_rate_ * substep_s;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double left = t[j > 0 ? j - 1 : 0];
-    const double right = t[j + 1 < n ? j + 1 : n - 1];
-    u[j] = delta * (left - 2.0 * t[j] + right);
+  if (delta == 0.0 || n == 0) return u;
+  Eigen::VectorXd field = t;
+  Eigen::VectorXd change(n);
+  for (int s = 0; s < substeps; ++s) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double left = field[j > 0 ? j - 1 : 0];
+      const double right = field[j + 1 < n ? j + 1 : n - 1];
+      change[j] = delta * (left - 2.0 * field[j] + right);
+    }
+    field += change;
+    u += change;
   }
+  if (substeps > 1) u /= substeps;
   return u;
 }
 

@@ -120,8 +120,10 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
       config_.temperature_noise_std * config_.temperature_noise_std * dt;
   const double q_eta = config_.absorption_noise_std * config_.absorption_noise_std * dt;
 
-  // Conduction: a known input per cell, from the posterior temperatures at t_(k-1).
-  const Eigen::VectorXd conduction = model_.ConductionPerSubstep(f0.segment(kBlockT * n, n), h);
+  // Conduction: a known input per cell, from the posterior temperatures at t_(k-1), sub-stepped
+  // over the interval (stable wherever the plant's FTCS is; held over it, it is not at 1 mm cells).
+  const Eigen::VectorXd conduction =
+      model_.ConductionPerSubstep(f0.segment(kBlockT * n, n), h, substeps);
 
   sim::EstimatorState post;
   post.filter_state = f0;

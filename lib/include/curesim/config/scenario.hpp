@@ -224,7 +224,7 @@ enum class MpcFormulation { kTracking, kPaper };
 // The whole-scan plan of the tracking formulation (docs/mpc.md section 8), re-fitted every step.
 struct MpcPlanConfig {
   double node_spacing = 0.02;  // m, segments of the planned delivery density
-  double smoothing = 1.0e-2;   // weight of the density's first differences (relative)
+  double smoothing = 1.0e-1;   // weight of the density's first differences (relative)
 
   template <class V>
   void Visit(V& v) {
@@ -253,7 +253,7 @@ struct MpcConfig {
   double state_weight = 1.0;         // q on the predicted cure error, per cell and step
   double under_cure_weight = 3.0;    // factor on q behind the source where under-cure is predicted
   double power_increment_weight = 1.0e-3;     // on (du_m / u_max)^2
-  double position_increment_weight = 1.0e-3;  // on (dx_a / (v_max dt_c))^2
+  double position_increment_weight = 1.0e-1;  // on (dx_a / (v_max dt_c))^2
   double progress_reward = 1.0e-4;   // per (v_max dt_c) of position at the end of H_u
   double power_floor = 0.2;          // fraction of u_max: floor of the linearisation point
   double need_correction = 1.0;      // share of the plan's misfit asked of the horizon, [0, 1]

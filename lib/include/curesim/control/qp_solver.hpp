@@ -55,6 +55,13 @@ struct QpSolverOptions {
   int max_iterations = 200;  // cap on objective evaluations (NLopt maxeval)
   QpScaling scaling = QpScaling::kCholesky;
   bool polish = true;
+  // With `polish` and a safely positive definite H (the kCholesky test): when the warm start's
+  // polish fails, a small dense primal active-set solve (range space of H = L L') runs first, from
+  // the warm start or else from 0 clipped into the box; if Polish certifies its result, SLSQP is not
+  // run (iterations = 0, NLOPT_SUCCESS, polished), otherwise SLSQP runs exactly as without it.
+  // Off by default: it changes the reported iterations (and the golden files), not the solutions
+  // beyond solver tolerance.
+  bool active_set = false;
 };
 
 struct QpSolution {

@@ -14,8 +14,8 @@
 //   T'  = T + u - l (T - T_inf) + c_h (m - m')                                       (Eqs. 3, 6)
 //
 // c_h = dH M_init / rho_c [K], l = h_loss h / rho_c. Conduction is a known input: u = delta
-// (T_(j-1) + T_(j+1) - 2 T_j) of the temperature *estimates* at the interval's start, held over it
-// (delta = lambda h / (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction`
+// (T_(j-1) + T_(j+1) - 2 T_j) of the temperature *estimates* at the interval's start, sub-stepped
+// over the interval like the plant's FTCS and taken as its mean per substep (delta = lambda h / (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction`
 // is off). Taking the Laplacian of the estimates, not of the state, means the errors the cells
 // share (all of a zone's estimates run low while its eta is learnt) cancel instead of reading as
 // heat from the neighbours. The cell is thus decoupled from the others, which keeps the filter's
@@ -66,9 +66,16 @@ class DekfCellModel {
   // Unit-absorption photon flux g at every cell for a source at `position_m` of `power_w`.
   Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;
 
-  // u of every cell over a substep of `substep_s` for the temperatures `t` (zero without
-  // conduction).
-  Eigen::VectorXd ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s) const;
+  // u of every cell, per substep of `substep_s`, over an interval of `substeps` substeps that
+  // starts at the temperatures `t` (zero without conduction): the plant's FTCS conduction term
+  // applied `substeps` times to `t` (conduction alone), the total change divided by `substeps`.
+  // With one substep it is the FTCS term of `t` itself. Sub-stepping gives the input the plant's
+  // stability limit, delta = lambda h / (rho_c dx^2) <= 1/2; the FTCS term of `t` held over the
+  // whole interval would be an explicit step of S h, unstable once S delta > 1/2 (1 mm cells at
+  // the default steps: S delta = 0.67; the estimates' checkerboard mode then grows ~1.65x per
+  // frame, docs/estimator.md section 2.1).
+  Eigen::VectorXd ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s,
+                                       int substeps = 1) const;
 
   // Irradiance at `power_w`, unit eta, as a fraction of the full-power peak phi_max / (pi d0^2).
   double PeakFraction(double unit_flux) const { return unit_flux / peak_unit_flux_; }
