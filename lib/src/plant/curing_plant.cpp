@@ -36,26 +36,24 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_pos
   return scale / r2.array().square();
 }
 
+double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
+                                  double at) {
+  if (at <= x.front()) return values.front();
+  if (at >= x.back()) return values.back();
+  const auto hi = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin());
+  const std::size_t lo = hi - 1;
+  const double s = (at - x[lo]) / (x[hi] - x[lo]);
+  return values[lo] + s * (values[hi] - values[lo]);
+}
+
 Eigen::VectorXd EvaluateProfile(const config::Profile& profile, const Eigen::VectorXd& x) {
   Eigen::VectorXd out(x.size());
   if (profile.x.empty()) {
     out.setConstant(profile.values.at(0));
     return out;
   }
-  const auto& px = profile.x;
-  const auto& pv = profile.values;
   for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double xi = x[i];
-    if (xi <= px.front()) {
-      out[i] = pv.front();
-    } else if (xi >= px.back()) {
-      out[i] = pv.back();
-    } else {
-      const auto hi = static_cast<std::size_t>(std::upper_bound(px.begin(), px.end(), xi) - px.begin());
-      const std::size_t lo = hi - 1;
-      const double s = (xi - px[lo]) / (px[hi] - px[lo]);
-      out[i] = pv[lo] + s * (pv[hi] - pv[lo]);
-    }
+    out[i] = InterpolatePiecewiseLinear(profile.x, profile.values, x[i]);
   }
   return out;
 }

@@ -23,8 +23,4 @@ class OpenLoopController : public sim::Controller {
   double x_end_;
 };
 
-// Linear interpolation of (t, values) at `t_s`, held constant beyond the table's ends.
-double InterpolateSchedule(const std::vector<double>& t, const std::vector<double>& values,
-                           double t_s);
-
 }  // namespace curesim::control

@@ -20,6 +20,7 @@
 //     FTCS is stable when dt (2 lambda / dx^2 + h) / rho_c <= 1 (checked by ValidateScenario).
 
 #include <Eigen/Dense>
+#include <vector>
 
 #include "curesim/config/scenario.hpp"
 
@@ -34,6 +35,10 @@ double KineticFactor(const config::MaterialConfig& material);
 // Lambertian irradiance of Eq. 1 (corrected) at the points `x`, for unit absorption [W/m^2].
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
                                      double power_w, double distance_m);
+
+// Linear interpolation of the table (x, values) at `at`, held constant beyond its ends; `x` sorted.
+double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
+                                  double at);
 
 // eta(x) of a profile at the points `x` (linear interpolation, constant beyond the table).
 Eigen::VectorXd EvaluateProfile(const config::Profile& profile, const Eigen::VectorXd& x);
