@@ -121,11 +121,14 @@ TEST(Dekf, InitialEstimateIsUncuredUnitAbsorptionAndTheFirstFrame) {
   EXPECT_TRUE(state.estimate.absorption.isOnes());
   EXPECT_TRUE(state.estimate.monomer_std.isZero());
   EXPECT_TRUE(state.estimate.absorption_std.isConstant(s.estimator.dekf.absorption_initial_std));
+  // Each cell's temperature: the prior N(frame mean, spread^2 + r/N) updated with its own pixel.
+  const double r = std::pow(s.estimator.dekf.measurement_noise_std, 2);
+  const double v0 = std::pow(s.estimator.dekf.initial_temperature_spread, 2) + r / s.target.cells;
   for (const Eigen::Index j : {0, 70, 139}) {
     const DekfCell cell = ReadDekfCell(state, j);
-    EXPECT_EQ(cell.state[kTemperature], frame.temperature[j]);
-    EXPECT_EQ(cell.covariance(kTemperature, kTemperature),
-              std::pow(s.estimator.dekf.measurement_noise_std, 2));
+    EXPECT_NEAR(cell.state[kTemperature], (frame.temperature[j] / r + 298.0 / v0) / (1 / r + 1 / v0),
+                1e-9);
+    EXPECT_NEAR(cell.covariance(kTemperature, kTemperature), 1.0 / (1.0 / r + 1.0 / v0), 1e-15);
     EXPECT_TRUE(cell.sensitivity.isZero());
   }
 }
@@ -182,8 +185,10 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
                            camera.Measure(truth, noise)};
     if (k == 0) {
       state = dekf.Initial(frame);
-      z << 1.0, 0.0, frame.temperature[j], 1.0;
-      p.diagonal() << 0.0, 0.0, r, c.absorption_initial_std * c.absorption_initial_std;
+      const DekfCell initial = ReadDekfCell(state, j);
+      z << 1.0, 0.0, initial.state[kTemperature], 1.0;
+      p.diagonal() << 0.0, 0.0, initial.covariance(kTemperature, kTemperature),
+          c.absorption_initial_std * c.absorption_initial_std;
     } else {
       // The joint EKF's time update on the same model, inputs and conduction input.
       const double x_prev = truth.source_position_m - input.velocity_mps * dt;

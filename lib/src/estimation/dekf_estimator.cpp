@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <vector>
 
+#include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/kalman_step.hpp"
 
 namespace curesim::estimation {
@@ -44,20 +46,37 @@ double At(const Eigen::VectorXd& f, Block block, Eigen::Index n, Eigen::Index j)
 }
 
 // The controller's view: m, eta and their standard deviations (total, eta's share included).
-void FillEstimate(sim::EstimatorState& state, Eigen::Index n) {
+// The eta estimates of the cells the source has passed (centre at or behind it) are fused across
+// neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's prior that
+// neighbours are alike is not extrapolated into cells the camera has not yet seen react. Each
+// cell's m follows its eta's change along the sensitivity psi_m, as in the filter's coupling term.
+void FillEstimate(sim::EstimatorState& state, const Eigen::VectorXd& cell_centres,
+                  double variation_weight) {
+  const Eigen::Index n = cell_centres.size();
+  const Eigen::VectorXd& f = state.filter_state;
+  const double source_position = f[kBlocks * n + 1];
+  const Eigen::Index passed = std::distance(
+      cell_centres.begin(),
+      std::upper_bound(cell_centres.begin(), cell_centres.end(), source_position));
+  FusedAbsorption fused{f.segment(kBlockEta * n, n), state.covariance.col(kPeta)};
+  if (passed > 0) {
+    const FusedAbsorption head =
+        FuseAbsorption(fused.absorption.head(passed), fused.variance.head(passed),
+                       variation_weight);
+    fused.absorption.head(passed) = head.absorption;
+    fused.variance.head(passed) = head.variance;
+  }
   sim::Estimate& e = state.estimate;
   e.monomer.resize(n);
-  e.absorption.resize(n);
+  e.absorption = fused.absorption;
   e.monomer_std.resize(n);
-  e.absorption_std.resize(n);
-  const Eigen::VectorXd& f = state.filter_state;
+  e.absorption_std = fused.variance.cwiseMax(0.0).cwiseSqrt();
   for (Eigen::Index j = 0; j < n; ++j) {
     const double psi_m = At(f, kBlockPsiM, n, j);
-    const double p_eta = state.covariance(j, kPeta);
-    e.monomer[j] = At(f, kBlockM, n, j);
-    e.absorption[j] = At(f, kBlockEta, n, j);
-    e.monomer_std[j] = std::sqrt(std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * p_eta));
-    e.absorption_std[j] = std::sqrt(std::max(0.0, p_eta));
+    const double shift = fused.absorption[j] - At(f, kBlockEta, n, j);
+    e.monomer[j] = std::clamp(At(f, kBlockM, n, j) + psi_m * shift, 0.0, 1.0);
+    e.monomer_std[j] = std::sqrt(
+        std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * fused.variance[j]));
   }
 }
 
@@ -77,16 +96,24 @@ sim::EstimatorState DekfEstimator::Initial(const sim::Measurement& first_frame) 
   sim::EstimatorState state;
   state.filter_state = Eigen::VectorXd::Zero(kBlocks * n + 2);
   state.filter_state.segment(kBlockM * n, n).setOnes();
-  state.filter_state.segment(kBlockT * n, n) = first_frame.temperature;
+  // The film starts at one temperature up to `initial_temperature_spread`: each cell's prior is
+  // the frame's mean over the panel, which the cell's own pixel then updates.
+  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
+  const double prior_variance =
+      config_.initial_temperature_spread * config_.initial_temperature_spread + r / n;
+  const double mean_temperature = first_frame.temperature.mean();
+  const double t_variance = prior_variance * r / (prior_variance + r);
+  state.filter_state.segment(kBlockT * n, n) =
+      (first_frame.temperature.array() * prior_variance + mean_temperature * r) /
+      (prior_variance + r);
   state.filter_state.segment(kBlockEta * n, n).setOnes();
   state.filter_state[kBlocks * n] = first_frame.time_s;
   state.filter_state[kBlocks * n + 1] = first_frame.source_position_m;
-  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
   const double p_eta = config_.absorption_initial_std * config_.absorption_initial_std;
   state.covariance = Eigen::MatrixXd::Zero(n, kColumns);
-  state.covariance.col(kSTT).setConstant(r);
+  state.covariance.col(kSTT).setConstant(t_variance);
   state.covariance.col(kPeta).setConstant(p_eta);
-  FillEstimate(state, n);
+  FillEstimate(state, model_.cell_centres(), config_.absorption_variation_weight);
   return state;
 }
 
@@ -184,7 +211,7 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
   }
   f[kBlocks * n] = frame.time_s;
   f[kBlocks * n + 1] = frame.source_position_m;
-  FillEstimate(post, n);
+  FillEstimate(post, model_.cell_centres(), config_.absorption_variation_weight);
   return post;
 }
 

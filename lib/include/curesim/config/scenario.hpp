@@ -150,6 +150,8 @@ struct DekfConfig {
   double absorption_noise_std = 0.003;    // 1/sqrt(s), random walk of eta while it is updated
   double measurement_noise_std = 0.1;     // K, camera noise the filter assumes
   double absorption_initial_std = 0.3;    // std of the initial eta = 1
+  double initial_temperature_spread = 0.02;  // K, std of T(x, 0) about its mean over the panel
+  double absorption_variation_weight = 0.0;  // lambda of the TV prior on ln eta between neighbours
   double freeze_irradiance = 1.0e-4;      // fraction of the full-power peak irradiance
   double absorption_min = 0.05;           // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
@@ -167,6 +169,11 @@ struct DekfConfig {
              "K: camera noise std assumed by the filter");
     v.Number("absorption_initial_std", absorption_initial_std, Positive(),
              "std of the initial absorption estimate eta = 1");
+    v.Number("initial_temperature_spread", initial_temperature_spread, NonNegative(),
+             "K: std of the initial film temperature about its mean over the panel");
+    v.Number("absorption_variation_weight", absorption_variation_weight, NonNegative(),
+             "weight of the total-variation prior on ln(eta) between neighbouring cells; "
+             "0: cells independent");
     v.Number("freeze_irradiance", freeze_irradiance, Closed(0.0, 1.0),
              "fraction of the full-power peak irradiance below which eta is frozen");
     v.Number("absorption_min", absorption_min, OpenClosed(0.0, 1.0),

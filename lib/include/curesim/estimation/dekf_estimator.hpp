@@ -16,8 +16,13 @@
 // cross-covariance is psi P, so on the linearised model the pair equals the joint EKF over
 // (m, D, T, eta). Where the cell's unit-absorption irradiance over the interval is below
 // `freeze_irradiance` of the full-power peak, eta is frozen: no random walk, K_eta = 0.
-// Initial: m = 1, D = 0, T = first frame, S = diag(0, 0, r), psi = 0, eta = 1,
+// Initial: m = 1, D = 0, T = the first frame's pixel fused with the frame's mean (prior variance
+// initial_temperature_spread^2 + r/N), S = diag(0, 0, that posterior variance), psi = 0, eta = 1,
 // P = absorption_initial_std^2. eta is kept in [absorption_min, absorption_max], m in [0, 1].
+//
+// `Estimate` is the filters' view for the controller: the eta of the cells the source has passed is
+// fused across neighbours (absorption_fusion.hpp), and m follows along psi_m; the filters
+// themselves keep their own per-cell estimates.
 //
 // The filter is immutable; EstimatorState carries, with N cells,
 //   filter_state = [m (N), D (N), T (N), eta (N), psi_m (N), psi_D (N), psi_T (N), t_k, x_a(t_k)]

@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""Closed loop (MPC on the DEKF estimate) against the open-loop scan tuned for nominal absorption,
+on the three shipped scenarios. Called by scripts/compare-controllers.sh, which documents it:
+
+    python3 scripts/compare_controllers.py --curesim BIN --root REPO --out DIR [--jobs N]
+
+For each scenario it runs
+  closed: the scenario as shipped;
+  open:   `controller.type=open_loop` at the scenario's `actuator.velocity_max`, with the power whose
+          scan of a nominal panel (`target.absorption=1.0`, `estimator.type=perfect`) ends with a mean
+          final cure (`/metrics@cure_mean`) at the set point, found by bisection on [0, power_max]
+          (as NominalOpenLoopPower() in tests/sim/closed_loop_dekf_test.cpp). When even power_max
+          falls short at full speed, the power is power_max and the velocity is bisected instead.
+          The tuned scan then runs on the scenario's real panel with its estimator as shipped.
+It writes DIR/<scenario>-closed.h5, DIR/<scenario>-open.h5 and DIR/table.md (the markdown printed
+on stdout). Needs Debian's python3-numpy, python3-h5py and python3-yaml.
+"""
+import argparse
+import concurrent.futures
+import os
+import subprocess
+import sys
+import tempfile
+
+try:
+    import h5py
+    import numpy as np
+    import yaml
+except ImportError:
+    # A python3 on PATH without Debian's packages (pyenv, venv): use the system interpreter.
+    if os.path.exists("/usr/bin/python3") and os.path.realpath(sys.executable) != os.path.realpath(
+            "/usr/bin/python3"):
+        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
+    raise
+
+SCENARIOS = ("uniform-low", "uniform-high", "uneven")
+ITERATIONS = 30          # bisection steps, as the test (300 W / 2^30 is below the 1e-6 printed)
+NOMINAL = ["target.absorption=1.0", "estimator.type=perfect"]
+INSET = 0.1              # m, the interior of the scan range: [x_start + INSET, x_end - INSET]
+
+
+class RunError(RuntimeError):
+    pass
+
+
+def num(value):
+    """A number as --set takes it: six decimals, like std::to_string in the test."""
+    return "%f" % value
+
+
+def run(curesim, scenario, out, sets):
+    cmd = [curesim, "run", scenario, "-o", out, "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if proc.returncode != 0:
+        raise RunError("%s\n  exit %d: %s" % (" ".join(cmd), proc.returncode,
+                                               proc.stderr.strip() or proc.stdout.strip()))
+    with h5py.File(out, "r") as f:
+        metrics = {k: float(v) for k, v in f["metrics"].attrs.items()}
+        status = f.attrs["status"]
+        status = status.decode() if isinstance(status, bytes) else str(status)
+        resolved = f["input/scenario"][()]
+        resolved = yaml.safe_load(resolved.decode() if isinstance(resolved, bytes) else resolved)
+        # The final cure over the interior, away from where the scan starts and stops. The cells
+        # are selected as the metrics select [x_start, x_end]: centre within the range, inclusive.
+        x, cure = f["x"][()], f["plant/cure"][-1]
+        act = resolved["actuator"]
+        inside = (x >= act["x_start"] + INSET) & (x <= act["x_end"] - INSET)
+        dev = cure[inside] - resolved["setpoint"]["cure"]
+        interior = {"rms": float(np.sqrt(np.mean(dev ** 2))), "max": float(np.max(np.abs(dev))),
+                    "range": (act["x_start"] + INSET, act["x_end"] - INSET)}
+        commit = f.attrs.get("git_commit", b"")
+        commit = commit.decode() if isinstance(commit, bytes) else str(commit)
+    return {"metrics": metrics, "status": status, "scenario": resolved, "commit": commit,
+            "interior": interior, "path": out, "sets": sets}
+
+
+def resolve(curesim, scenario):
+    """The scenario with every key resolved (`curesim check`)."""
+    proc = subprocess.run([curesim, "check", scenario], stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, text=True)
+    if proc.returncode != 0:
+        raise RunError("%s check %s\n  exit %d: %s" % (curesim, scenario, proc.returncode,
+                                                       proc.stderr.strip()))
+    return yaml.safe_load(proc.stdout)
+
+
+def bisect(evaluate, lo, hi, increasing):
+    """The x in [lo, hi] where evaluate(x) crosses the set point; evaluate returns cure - set point.
+    increasing: the cure grows with x (power) or falls with it (velocity)."""
+    for _ in range(ITERATIONS):
+        mid = 0.5 * (lo + hi)
+        below = evaluate(mid) < 0.0
+        if below == increasing:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def tune_open_loop(curesim, scenario, resolved, tmpdir, name):
+    """The open-loop scan (velocity, power, how) tuned on the nominal panel, and the tuning runs."""
+    setpoint = resolved["setpoint"]["cure"]
+    p_max = resolved["source"]["power_max"]
+    v_max = resolved["actuator"]["velocity_max"]
+    cache = {}
+
+    def nominal(velocity, power):
+        key = (num(velocity), num(power))
+        if key not in cache:
+            sets = NOMINAL + ["controller.type=open_loop", "controller.velocity=" + key[0],
+                              "controller.power=" + key[1]]
+            cache[key] = run(curesim, scenario, os.path.join(tmpdir, name + "-tune.h5"), sets)
+        return cache[key]
+
+    full = nominal(v_max, p_max)
+    if full["metrics"]["cure_mean"] >= setpoint:
+        power = bisect(lambda p: nominal(v_max, p)["metrics"]["cure_mean"] - setpoint,
+                       0.0, p_max, increasing=True)
+        return v_max, power, "power bisected at velocity_max", len(cache)
+    # Full power at full speed falls short of the set point: the line must slow down. Bisect the
+    # velocity at power_max, from a speed that still finishes the scan well within t_end.
+    span = resolved["actuator"]["x_end"] - resolved["actuator"]["x_start"]
+    v_lo = max(resolved["actuator"]["velocity_min"], 1.1 * span / resolved["time"]["t_end"])
+    slow = nominal(v_lo, p_max)
+    if slow["status"] != "complete" or slow["metrics"]["cure_mean"] < setpoint:
+        raise RunError("%s: no open-loop scan reaches the set point %g on the nominal panel "
+                       "(power_max at %g m/s: cure_mean %g, status %s)"
+                       % (name, setpoint, v_lo, slow["metrics"]["cure_mean"], slow["status"]))
+    velocity = bisect(lambda v: nominal(v, p_max)["metrics"]["cure_mean"] - setpoint,
+                      v_lo, v_max, increasing=False)
+    return velocity, p_max, ("power_max reaches only cure_mean %.4f at velocity_max: "
+                             "velocity bisected at power_max" % full["metrics"]["cure_mean"]), \
+        len(cache)
+
+
+def open_loop(curesim, root, out, name):
+    scenario = os.path.join(root, "scenarios", name + ".yaml")
+    with tempfile.TemporaryDirectory(dir=out, prefix=".tune-") as tmpdir:
+        velocity, power, how, runs = tune_open_loop(curesim, scenario, resolve(curesim, scenario),
+                                                    tmpdir, name)
+    result = run(curesim, scenario, os.path.join(out, name + "-open.h5"),
+                 ["controller.type=open_loop", "controller.velocity=" + num(velocity),
+                  "controller.power=" + num(power)])
+    result.update(velocity=float(num(velocity)), power=float(num(power)), how=how,
+                  tuning_runs=runs)
+    return result
+
+
+def closed_loop(curesim, root, out, name):
+    return run(curesim, os.path.join(root, "scenarios", name + ".yaml"),
+               os.path.join(out, name + "-closed.h5"), [])
+
+
+def g(value, digits=4):
+    return "%.*g" % (digits, value)
+
+
+def table(results):
+    any_run = results[(SCENARIOS[0], "closed")]
+    lines = ["Closed loop (MPC on the DEKF estimate, as shipped) against the open-loop scan tuned "
+             "for nominal absorption;",
+             "seed %s, curesim git %s. Deviations are of the final cure from the set point over "
+             "[x_start, x_end]." % (any_run["scenario"]["seed"], any_run["commit"] or "unknown"),
+             "",
+             "| scenario | set point | controller | scan | cure mean | RMS deviation "
+             "| max deviation | process time [s] | energy [J] | status |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for name in SCENARIOS:
+        for kind in ("closed", "open"):
+            r = results[(name, kind)]
+            m = r["metrics"]
+            if kind == "closed":
+                controller, scan = "closed loop (mpc + dekf)", "-"
+            else:
+                controller = "open loop, nominal tuning"
+                scan = "%s m/s, %s W" % (g(r["velocity"], 5), g(r["power"], 6))
+            lines.append("| %s | %s | %s | %s | %.4f | %s | %s | %.2f | %.1f | %s |" % (
+                name, g(r["scenario"]["setpoint"]["cure"]), controller, scan, m["cure_mean"],
+                g(m["cure_rms_deviation"]), g(m["cure_max_deviation"]), m["process_time"],
+                m["energy"], r["status"]))
+    lines += ["", "Open loop / closed loop:", "",
+              "| scenario | RMS deviation | max deviation | process time | energy |",
+              "|---|---|---|---|---|"]
+    for name in SCENARIOS:
+        o, c = results[(name, "open")]["metrics"], results[(name, "closed")]["metrics"]
+        lines.append("| %s | %.2f | %.2f | %.2f | %.2f |" % (
+            name, o["cure_rms_deviation"] / c["cure_rms_deviation"],
+            o["cure_max_deviation"] / c["cure_max_deviation"],
+            o["process_time"] / c["process_time"], o["energy"] / c["energy"]))
+    lo, hi = any_run["interior"]["range"]
+    lines += ["", "Final cure over the interior %g-%g m (%g m in from each end of the scan range; "
+              "not a /metrics value):" % (lo, hi, INSET), "",
+              "| scenario | controller | RMS deviation | max deviation |", "|---|---|---|---|"]
+    for name in SCENARIOS:
+        for kind, controller in (("closed", "closed loop"), ("open", "open loop")):
+            i = results[(name, kind)]["interior"]
+            lines.append("| %s | %s | %s | %s |" % (name, controller, g(i["rms"]), g(i["max"])))
+    lines += ["", "Open-loop tuning on the nominal panel (target.absorption=1.0, "
+              "estimator.type=perfect, mean final cure = set point):", ""]
+    for name in SCENARIOS:
+        r = results[(name, "open")]
+        lines.append("- %s: velocity %s m/s, power %s W (%s; %d tuning runs)" % (
+            name, num(r["velocity"]), num(r["power"]), r["how"], r["tuning_runs"]))
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--curesim", required=True)
+    parser.add_argument("--root", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--jobs", type=int, default=min(3, os.cpu_count() or 1))
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    table_path = os.path.join(args.out, "table.md")
+    if os.path.exists(table_path):
+        os.remove(table_path)          # a failed comparison leaves no table of an older one
+
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        # The open-loop chains (bisection, sequential within a scenario) first: they are longest.
+        futures = {pool.submit(open_loop, args.curesim, args.root, args.out, n): (n, "open")
+                   for n in SCENARIOS}
+        futures.update({pool.submit(closed_loop, args.curesim, args.root, args.out, n):
+                        (n, "closed") for n in SCENARIOS})
+        errors = []
+        for future in concurrent.futures.as_completed(futures):
+            try:
+                results[futures[future]] = future.result()
+            except RunError as e:
+                errors.append("%s/%s: %s" % (futures[future] + (e,)))
+    if errors:
+        for e in errors:
+            print("compare-controllers: " + e, file=sys.stderr)
+        return 1
+
+    text = table(results)
+    with open(table_path, "w") as f:
+        f.write(text)
+    sys.stdout.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
