@@ -27,10 +27,8 @@ try:
     import numpy as np
     import yaml
 except ImportError:
-    # A python3 on PATH without Debian's packages (pyenv, venv): use the system interpreter.
-    if os.path.exists("/usr/bin/python3") and os.path.realpath(sys.executable) != os.path.realpath(
-            "/usr/bin/python3"):
-        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
+    import system_python  # the interpreter on PATH lacks Debian's packages: use /usr/bin/python3
+    system_python.reexec_if_not_system()
     raise
 
 SCENARIOS = ("uniform-low", "uniform-high", "uneven")

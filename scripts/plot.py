@@ -12,7 +12,6 @@ Needs Debian's python3-numpy, python3-h5py, python3-matplotlib and python3-yaml.
 """
 import argparse
 import os
-import sys
 
 try:
     import h5py
@@ -20,10 +19,8 @@ try:
     import numpy as np
     import yaml
 except ImportError:
-    # A python3 on PATH without Debian's packages (pyenv, venv): use the system interpreter.
-    if os.path.exists("/usr/bin/python3") and os.path.realpath(sys.executable) != os.path.realpath(
-            "/usr/bin/python3"):
-        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
+    import system_python  # the interpreter on PATH lacks Debian's packages: use /usr/bin/python3
+    system_python.reexec_if_not_system()
     raise
 
 matplotlib.use("Agg")
