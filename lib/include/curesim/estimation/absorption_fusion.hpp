@@ -1,5 +1,5 @@
 #pragma once
-// Spatial fusion of the per-cell absorption estimates (docs/estimator.md, section 5).
+// Spatial fusion of the per-cell absorption estimates (docs/estimator.md, section 4.1).
 //
 // Each cell's filter gives a Gaussian posterior of its own eta_j, N(eta^_j, P_j), from that cell's
 // temperatures alone. The panel's absorption is piecewise smooth: neighbouring cells mostly share
