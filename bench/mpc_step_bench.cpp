@@ -13,11 +13,11 @@
 //
 // The problems come from a small closed loop on the reduced model itself (no plant, no estimator):
 // the source starts mid-scan at 60 % amplitude with the cells behind it half cured (m ~ 0.5) and
-// those ahead fresh (m = 1); the set point is m = 0.5 under the footprint (Q = 1 there, 0 elsewhere),
-// R = diag(1e-2, 1); the first move of each solution is applied and the reduced model stepped. The
-// loop restarts from x_a = 0.3 .. 1.1 every 100 steps, so the sequence covers the panel. The same
-// sequence of problems is replayed for every solver variant; "warm" variants start from the
-// previous step's solution shifted by one step (ShiftIncrements), the others from z = 0.
+// those ahead fresh (m = 1); the set point is m = 0.5 under the footprint (Q = 1 there, 0
+// elsewhere), R = diag(1e-2, 1); the first move of each solution is applied and the reduced model
+// stepped. The loop restarts from x_a = 0.3 .. 1.1 every 100 steps, so the sequence covers the
+// panel. The same sequence of problems is replayed for every solver variant; "warm" variants start
+// from the previous step's solution shifted by one step (ShiftIncrements), the others from z = 0.
 
 #include <algorithm>
 #include <chrono>
@@ -33,12 +33,14 @@
 #include "curesim/control/reduced_cure_model.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/sim/actuator_limits.hpp"
+#include "percentile.hpp"
 
 namespace {
 
 namespace control = curesim::control;
 using control::SourceInput;
 using Clock = std::chrono::steady_clock;
+using curesim::bench::Percentile;
 
 constexpr int kCells = 140;
 constexpr int kPredictionHorizon = 8;
@@ -129,12 +131,6 @@ std::vector<Problem> RecordProblems(Bench& b, int steps) {
   return problems;
 }
 
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(rank == 0 ? 0 : rank - 1, v.size() - 1)];
-}
-
 void Replay(Bench& b, const std::vector<Problem>& problems, const char* name, bool warm,
             const control::QpSolverOptions& options) {
   std::vector<double> linearise, condense, build, solve, total, evaluations;
@@ -156,11 +152,11 @@ void Replay(Bench& b, const std::vector<Problem>& problems, const char* name, bo
     polished += r.solution.polished ? 1 : 0;
     no_slsqp += r.solution.iterations == 0 ? 1 : 0;
   }
-  std::printf("%s\n  %zu steps: converged %d, polished %d, SLSQP skipped %d, evaluations median %.0f"
-              " p99 %.0f max %.0f\n",
-              name, problems.size(), converged, polished, no_slsqp, Percentile(evaluations, 0.5),
-              Percentile(evaluations, 0.99),
-              *std::max_element(evaluations.begin(), evaluations.end()));
+  std::printf(
+      "%s\n  %zu steps: converged %d, polished %d, SLSQP skipped %d, evaluations median %.0f"
+      " p99 %.0f max %.0f\n",
+      name, problems.size(), converged, polished, no_slsqp, Percentile(evaluations, 0.5),
+      Percentile(evaluations, 0.99), *std::max_element(evaluations.begin(), evaluations.end()));
   auto row = [](const char* phase, const std::vector<double>& v) {
     std::printf("  %-10s median %7.1f us   p99 %7.1f us   max %7.1f us\n", phase,
                 Percentile(v, 0.5), Percentile(v, 0.99), *std::max_element(v.begin(), v.end()));

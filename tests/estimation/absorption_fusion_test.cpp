@@ -1,7 +1,7 @@
-// The spatial fusion of the cells' absorption estimates: the tridiagonal algebra against dense
-// Eigen, the fused field as the minimiser of its objective (stationarity of the Huber-smoothed
-// objective), scale invariance, the maximum principle, and what it buys on a noisy piecewise
-// constant panel with ramps like scenario 3's.
+// The spatial fusion of the cells' absorption estimates: the tridiagonal inverse against dense
+// Eigen, the fused field as the exact minimiser of its objective (its optimality conditions), scale
+// invariance, the maximum principle, and what it buys on a noisy piecewise constant panel with
+// ramps like scenario 3's.
 #include "curesim/estimation/absorption_fusion.hpp"
 
 #include <gtest/gtest.h>
@@ -36,13 +36,10 @@ Tridiagonal RandomTridiagonal(Eigen::Index n, std::uint64_t seed) {
   return t;
 }
 
-TEST(AbsorptionFusion, TridiagonalSolveAndInverseDiagonalEqualDenseAlgebra) {
+TEST(AbsorptionFusion, TridiagonalInverseDiagonalEqualsDenseAlgebra) {
   for (const Eigen::Index n : {2, 3, 17, 140}) {
     const Tridiagonal t = RandomTridiagonal(n, 7 + n);
     const Eigen::MatrixXd a = t.Dense();
-    Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
-    const Eigen::VectorXd x = SolveTridiagonal(t.diagonal, t.off, rhs);
-    EXPECT_LT((a * x - rhs).norm(), 1e-12 * rhs.norm()) << n;
     const Eigen::VectorXd inverse = a.inverse().diagonal();
     const Eigen::VectorXd fast = TridiagonalInverseDiagonal(t.diagonal, t.off);
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -78,32 +75,44 @@ NoisyField Noisy(const Eigen::VectorXd& truth, double rel_std, std::uint64_t see
   return f;
 }
 
-// Gradient of J(l) = sum (l - ln eta^)^2 / (2 V) + lambda sum H(l_(j+1) - l_j), with Huber's H.
-Eigen::VectorXd ObjectiveGradient(const Eigen::VectorXd& l, const NoisyField& f, double lambda) {
-  const Eigen::Index n = l.size();
-  Eigen::VectorXd g(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    g[j] = (l[j] - std::log(f.local[j])) * f.local[j] * f.local[j] / f.variance[j];
+// J(l) = sum_j w_j (l_j - y_j)^2 / 2 + lambda sum_j |l_(j+1) - l_j| (w = 1 / V, y = ln eta^) is
+// convex, so l is its minimiser iff 0 is in its subdifferential: with the partial sums
+// s_k = sum_(j<=k) w_j (l_j - y_j), |s_k| <= lambda for every difference k, s_k = lambda sign(d_k)
+// where d_k = l_(k+1) - l_k != 0, and s_N = 0. Returns the largest violation, relative to lambda.
+double OptimalityViolation(const Eigen::VectorXd& l, const NoisyField& f, double lambda) {
+  double s = 0.0, violation = 0.0;
+  for (Eigen::Index k = 0; k < l.size(); ++k) {
+    const double w = f.local[k] * f.local[k] / f.variance[k];
+    s += w * (l[k] - std::log(f.local[k]));
+    if (k + 1 == l.size()) break;
+    const double d = l[k + 1] - l[k];
+    // A flat segment's differences are 0 up to the round trip through eta = exp(l).
+    violation =
+        std::max(violation, std::abs(d) < 1e-12 ? std::abs(s) - lambda
+                                                : std::abs(s - lambda * (d > 0.0 ? 1.0 : -1.0)));
   }
-  for (Eigen::Index j = 0; j + 1 < n; ++j) {
-    const double d = l[j + 1] - l[j];
-    const double slope = lambda * std::clamp(d / kHuberCorner, -1.0, 1.0);
-    g[j] -= slope;
-    g[j + 1] += slope;
-  }
-  return g;
+  return std::max(violation, std::abs(s)) / lambda;
 }
 
-TEST(AbsorptionFusion, FusedFieldIsTheStationaryPointOfItsObjective) {
+TEST(AbsorptionFusion, FusedFieldIsTheExactMinimiserOfItsObjective) {
+  // Scenario 3's shape, and random short fields of random weights and spread.
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     const NoisyField f = Noisy(RampedZones(), 0.025, seed);
-    const double lambda = 50.0;
-    const FusedAbsorption fused = FuseAbsorption(f.local, f.variance, lambda);
-    const Eigen::VectorXd l = fused.absorption.array().log();
-    // J is strongly convex with modulus mu = min_j 1/V_j, so |l - l*| <= |grad J(l)| / mu: the
-    // result is within 1e-4 in ln eta (0.01 %, a hundredth of the local std) of the minimiser.
-    const double mu = (f.local.array().square() / f.variance.array()).minCoeff();
-    EXPECT_LT(ObjectiveGradient(l, f, lambda).norm() / mu, 1e-4) << seed;
+    const Eigen::VectorXd l = FuseAbsorption(f.local, f.variance, 50.0).absorption.array().log();
+    EXPECT_LT(OptimalityViolation(l, f, 50.0), 1e-9) << seed;
+  }
+  sim::GaussianNoise noise(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Index n = 2 + trial % 29;
+    NoisyField f{Eigen::VectorXd(n), Eigen::VectorXd(n)};
+    const double spread = 0.01 + 0.1 * std::abs(noise.Next());
+    for (Eigen::Index j = 0; j < n; ++j) {
+      f.local[j] = std::exp(spread * noise.Next());
+      f.variance[j] = std::pow(spread * f.local[j], 2) * std::exp(noise.Next());
+    }
+    const double lambda = std::exp(2.0 * noise.Next()) * 10.0;
+    const Eigen::VectorXd l = FuseAbsorption(f.local, f.variance, lambda).absorption.array().log();
+    EXPECT_LT(OptimalityViolation(l, f, lambda), 1e-9) << "trial " << trial;
   }
 }
 
@@ -150,7 +159,7 @@ TEST(AbsorptionFusion, CutsTheErrorOnRampedZonesAndReportsItsVariance) {
   const double nees = normalised_sq / cells;
   std::printf("relative RMS error: local %.4f, fused %.4f; NEES %.2f; worst ramp cell %.4f\n",
               local_rms, fused_rms, nees, worst_ramp);
-  EXPECT_NEAR(local_rms, 0.025, 0.002);  // the noise is what it says
+  EXPECT_NEAR(local_rms, 0.025, 0.002);   // the noise is what it says
   EXPECT_LT(fused_rms, 0.6 * local_rms);  // measured 0.0131 against 0.0250
   // The reported variance is the posterior's to within a factor of two (Laplace approximation at
   // the IRLS weights; the TV prior makes the posterior non-Gaussian at the edges).

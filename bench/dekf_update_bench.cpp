@@ -1,0 +1,128 @@
+// Time of one DekfEstimator::Update at N = 140 on scenario 3's panel, with and without the fusion
+// of eta across neighbours, and of the fusion (FuseAbsorption) alone.
+//
+// The camera frames come from the plant scanned open loop at 0.1 m/s and 300 W (the slowest
+// operating point of docs/estimator.md, section 6: 240 frames, 0.05 s apart, camera noise 0.1 K,
+// seed 1). The same frames are filtered `repeats` times per variant; the figures are per Update,
+// median, 99th percentile and maximum over all of them.
+//
+//   curesim_dekf_update_bench [repeats=20]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "curesim/config/scenario.hpp"
+#include "curesim/estimation/absorption_fusion.hpp"
+#include "curesim/estimation/dekf_estimator.hpp"
+#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/ir_camera.hpp"
+#include "curesim/sim/gaussian_noise.hpp"
+#include "percentile.hpp"
+
+namespace {
+
+namespace config = curesim::config;
+namespace estimation = curesim::estimation;
+using Clock = std::chrono::steady_clock;
+using curesim::bench::Percentile;
+
+constexpr int kFrames = 240;
+
+config::Scenario UnevenPanel(double variation_weight) {
+  config::Scenario s;
+  s.estimator.type = config::EstimatorType::kDekf;
+  s.estimator.dekf.absorption_variation_weight = variation_weight;
+  s.target.absorption = {{0.0, 0.33, 0.35, 0.55, 0.57, 0.78, 0.8, 1.0, 1.02, 1.4},
+                         {1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0}};
+  return s;
+}
+
+std::vector<curesim::sim::Measurement> RecordFrames(const config::Scenario& s) {
+  const curesim::plant::CuringPlant plant(s);
+  const curesim::plant::IrCamera camera(s.sensor.noise_std);
+  curesim::sim::GaussianNoise noise(1);
+  curesim::plant::PlantState truth = plant.Initial();
+  const curesim::plant::ActuatorInput input{300.0, 0.1};
+  const int substeps = static_cast<int>(s.time.control_dt / s.time.plant_dt + 0.5);
+  std::vector<curesim::sim::Measurement> frames;
+  for (int k = 0; k <= kFrames; ++k) {
+    frames.push_back(
+        {k * s.time.control_dt, truth.source_position_m, input, camera.Measure(truth, noise)});
+    for (int sub = 0; sub < substeps; ++sub) truth = plant.Step(truth, input, s.time.plant_dt);
+  }
+  return frames;
+}
+
+double Microseconds(Clock::duration d) {
+  return std::chrono::duration<double, std::micro>(d).count();
+}
+
+void Print(const char* name, const std::vector<double>& us) {
+  std::printf("  %-36s median %7.1f us   p99 %7.1f us   max %7.1f us\n", name, Percentile(us, 0.5),
+              Percentile(us, 0.99), *std::max_element(us.begin(), us.end()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
+  const double default_weight = config::Scenario{}.estimator.dekf.absorption_variation_weight;
+  const std::vector<curesim::sim::Measurement> frames = RecordFrames(UnevenPanel(0.0));
+  std::printf("DekfEstimator::Update, N = %d, %d frames x %d repeats\n",
+              config::Scenario{}.target.cells, kFrames, repeats);
+
+  std::vector<Eigen::VectorXd> locals, local_variances;
+  for (const double weight : {0.0, default_weight}) {
+    const config::Scenario s = UnevenPanel(weight);
+    const estimation::DekfEstimator dekf(s);
+    std::vector<double> us;
+    for (int r = 0; r < repeats; ++r) {
+      curesim::sim::EstimatorState state = dekf.Initial(frames[0]);
+      for (std::size_t k = 1; k < frames.size(); ++k) {
+        const auto start = Clock::now();
+        state = dekf.Update(state, frames[k]);
+        us.push_back(Microseconds(Clock::now() - start));
+        if (r == 0 && weight == 0.0) {
+          locals.push_back(state.estimate.absorption);
+          local_variances.push_back(state.estimate.absorption_std.cwiseAbs2());
+        }
+      }
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "Update, absorption_variation_weight %g", weight);
+    Print(name, us);
+  }
+
+  // The fusion alone on each frame's unfused estimate: over the cells the source has passed, as
+  // Update does, and over the whole panel (the cells ahead still at their prior).
+  const double cell_width = config::Scenario{}.target.length / config::Scenario{}.target.cells;
+  double checksum = 0.0;
+  for (const bool whole_panel : {false, true}) {
+    std::vector<double> us;
+    for (int r = 0; r < repeats; ++r) {
+      for (std::size_t k = 0; k < locals.size(); ++k) {
+        const Eigen::Index passed =
+            whole_panel
+                ? locals[k].size()
+                : std::min<Eigen::Index>(locals[k].size(),
+                                         static_cast<Eigen::Index>(
+                                             frames[k + 1].source_position_m / cell_width + 0.5));
+        if (passed < 2) continue;
+        const auto start = Clock::now();
+        const estimation::FusedAbsorption fused = estimation::FuseAbsorption(
+            locals[k].head(passed), local_variances[k].head(passed), default_weight);
+        us.push_back(Microseconds(Clock::now() - start));
+        checksum += fused.absorption[0];
+      }
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "FuseAbsorption, %s",
+                  whole_panel ? "whole panel" : "passed cells");
+    Print(name, us);
+  }
+  std::printf("  (checksum %.9f)\n", checksum);
+  return 0;
+}
