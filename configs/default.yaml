@@ -42,12 +42,12 @@ estimator:
   type: perfect                 # perfect: the controller reads the plant truth; dekf: dual EKF
   dekf:                         # dual extended Kalman filter on the IR camera (docs/estimator.md)
     monomer_noise_std: 1.0e-4   # 1/sqrt(s), random-walk std of the normalised monomer M/M_init
-    temperature_noise_std: 0.008 # K/sqrt(s), random-walk std of the temperature (model error)
+    temperature_noise_std: 0.005 # K/sqrt(s), random-walk std of the temperature (model error)
     absorption_noise_std: 0.003 # 1/sqrt(s), random-walk std of eta while it is updated
     measurement_noise_std: 0.1  # K, camera noise std the filter assumes
     absorption_initial_std: 0.3 # [-], std of the initial estimate eta = 1
     initial_temperature_spread: 0.02  # K, std of T(x, 0) about its mean over the first frame
-    absorption_variation_weight: 0.0  # [-], lambda of the total-variation prior on ln(eta)
+    absorption_variation_weight: 50   # [-], lambda of the total-variation prior on ln(eta)
                                 #   between neighbouring cells; 0: each cell on its own (off)
     freeze_irradiance: 1.0e-4   # [-], eta frozen below this fraction of the peak irradiance
     absorption_min: 0.05        # [-], lower bound of the eta estimate, in (0, 1]

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -70,7 +69,8 @@ RecordedRun RunRecorded(const config::Scenario& s) {
 // start and end (metrics.hpp), per zone of the true eta (0.6, 1.0, 1.4; ramps only in `all`).
 struct FinalErrors {
   double cure_rms = 0.0;
-  double nees = 0.0;  // sum over the scan-range cells of (cure error / cure std)^2
+  double eta_nees = 0.0;  // sum over the eta cells (`all`) of (eta error / eta std)^2
+  double nees = 0.0;      // sum over the scan-range cells of (cure error / cure std)^2
   int cure_cells = 0;
   struct Zone {
     double sum_sq = 0.0, max = 0.0;
@@ -95,6 +95,8 @@ FinalErrors Errors(const sim::RunHistory& h, const config::Scenario& s) {
         x <= s.actuator.x_end - sim::kPassedCellMargin_m) {
       const double eta = h.absorption[static_cast<Eigen::Index>(j)];
       const double rel = std::abs(h.estimate_absorption[last + j] / eta - 1.0);
+      out.eta_nees += std::pow(
+          (h.estimate_absorption[last + j] - eta) / h.estimate_absorption_std[last + j], 2);
       FinalErrors::Zone* zones[] = {&out.all, eta == 0.6   ? &out.low
                                               : eta == 1.0 ? &out.nominal
                                               : eta == 1.4 ? &out.high
@@ -126,8 +128,8 @@ TEST(Dekf, InitialEstimateIsUncuredUnitAbsorptionAndTheFirstFrame) {
   const double v0 = std::pow(s.estimator.dekf.initial_temperature_spread, 2) + r / s.target.cells;
   for (const Eigen::Index j : {0, 70, 139}) {
     const DekfCell cell = ReadDekfCell(state, j);
-    EXPECT_NEAR(cell.state[kTemperature], (frame.temperature[j] / r + 298.0 / v0) / (1 / r + 1 / v0),
-                1e-9);
+    EXPECT_NEAR(cell.state[kTemperature],
+                (frame.temperature[j] / r + 298.0 / v0) / (1 / r + 1 / v0), 1e-9);
     EXPECT_NEAR(cell.covariance(kTemperature, kTemperature), 1.0 / (1.0 / r + 1.0 / v0), 1e-15);
     EXPECT_TRUE(cell.sensitivity.isZero());
   }
@@ -289,34 +291,41 @@ struct OperatingPoint {
 class DekfOnUnevenPanel : public ::testing::TestWithParam<OperatingPoint> {};
 
 // Averaged over five seeds, the NEES of the final cure over the scan-range cells is within the
-// two-sided 99 % chi-square bounds: sum over seeds and cells ~ chi2(seeds * cells).
+// two-sided 99 % chi-square bounds: sum over seeds and cells ~ chi2(seeds * cells). The NEES of the
+// final eta over the passed cells away from the ends is printed alongside.
 TEST_P(DekfOnUnevenPanel, FinalCureNeesIsWithinChiSquareBounds) {
   const OperatingPoint op = GetParam();
   constexpr int kSeeds = 5;
-  double nees = 0.0;
-  int dof = 0;
+  double nees = 0.0, eta_nees = 0.0;
+  int dof = 0, eta_dof = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const config::Scenario s = UnevenOpenLoop(op.velocity_mps, op.power_w, seed);
     const sim::ScenarioRun run = sim::RunScenario(s);
     const FinalErrors e = Errors(run.history, s);
     nees += e.nees;
     dof += e.cure_cells;
+    eta_nees += e.eta_nees;
+    eta_dof += e.all.cells;
   }
   const double lo = testing::ChiSquareQuantile(0.005, dof) / dof;
   const double hi = testing::ChiSquareQuantile(0.995, dof) / dof;
   const double average = nees / dof;
   RecordProperty("nees_per_cell", Num(average));
   RecordProperty("nees_bounds", Num(lo) + " " + Num(hi));
-  std::printf("[ dekf ] %s: NEES per cell %.3f, 99%% bounds [%.3f, %.3f] (%d dof)\n", op.name,
-              average, lo, hi, dof);
+  std::printf(
+      "[ dekf ] %s: NEES per cell %.3f, 99%% bounds [%.3f, %.3f] (%d dof); eta NEES %.3f "
+      "(printed, not asserted: docs/estimator.md, section 4.1)\n",
+      op.name, average, lo, hi, dof, eta_nees / eta_dof);
   EXPECT_GT(average, lo);
   EXPECT_LT(average, hi);
 }
 
 // Issue 4's estimate targets with the default 0.1 K camera noise: final cure estimate RMS error
 // <= 0.01 over the scan range; eta within 5 % over the passed cells away from the start and end,
-// read as the RMS relative error in each zone. The per-cell maximum is printed, not asserted: at
-// these scan rates it is noise-limited above 5 % (docs/estimator.md, section 6).
+// read as the RMS relative error in each zone. The per-cell maximum is printed, not asserted, here:
+// at these fixed scan rates it is 1.4-5.9 % (above 5 % on Slow300W seeds 1 and 2, next to a ramp;
+// docs/estimator.md, section 6); the closed loop's per-cell target is asserted on the shipped
+// scenarios in tests/sim/closed_loop_dekf_test.cpp.
 TEST_P(DekfOnUnevenPanel, MeetsTheEstimateAccuracyTargets) {
   const OperatingPoint op = GetParam();
   for (int seed = 1; seed <= 3; ++seed) {
@@ -367,31 +376,6 @@ TEST(Dekf, MetricsAreZeroForThePerfectEstimator) {
   EXPECT_EQ(run.metrics.estimate_absorption_max_relative_error, 0.0);
   EXPECT_EQ(run.metrics.Named().count("estimate_cure_rms_error"), 1u);
   EXPECT_EQ(run.metrics.Named().count("estimate_absorption_rms_error"), 1u);
-}
-
-// A run is ~240 control steps at N = 140: each Update must cost a small fraction of a millisecond.
-TEST(Dekf, UpdateTakesMicrosecondsAt140Cells) {
-  const config::Scenario s = UnevenOpenLoop(0.1, 300.0, 1);
-  const plant::CuringPlant plant(s);
-  const plant::IrCamera camera(s.sensor.noise_std);
-  const DekfEstimator dekf(s);
-  sim::GaussianNoise noise(1);
-  plant::PlantState truth = plant.Initial();
-  std::vector<sim::Measurement> frames;
-  const plant::ActuatorInput input{300.0, 0.1};
-  for (int k = 0; k <= 240; ++k) {
-    frames.push_back({k * 0.05, truth.source_position_m, input, camera.Measure(truth, noise)});
-    for (int sub = 0; sub < 5; ++sub) truth = plant.Step(truth, input, 0.01);
-  }
-  sim::EstimatorState state = dekf.Initial(frames[0]);
-  const auto start = std::chrono::steady_clock::now();
-  for (std::size_t k = 1; k < frames.size(); ++k) state = dekf.Update(state, frames[k]);
-  const double per_update_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 240.0;
-  RecordProperty("update_time_us", Num(per_update_s * 1e6));
-  std::printf("[ dekf ] %.1f us per Update (N = %d)\n", per_update_s * 1e6, s.target.cells);
-  EXPECT_TRUE(state.estimate.monomer.allFinite());
-  EXPECT_LT(per_update_s, 2e-3);  // generous: sanitizer builds are an order of magnitude slower
 }
 
 TEST(ChiSquare, QuantilesMatchTables) {

@@ -35,6 +35,7 @@ TEST_P(DekfClosedLoop, MeetsTheCureAndEstimateTargets) {
   EXPECT_LE(run.metrics.cure_rms_deviation, target.rms);
   EXPECT_LE(run.metrics.cure_max_deviation, target.max);
   EXPECT_LE(run.metrics.estimate_cure_rms_error, 0.01);
+  EXPECT_LE(run.metrics.estimate_absorption_max_relative_error, 0.05);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, DekfClosedLoop,
@@ -60,9 +61,9 @@ double Fraction(const RunHistory& h, double lo, double hi, Predicate keep) {
 }
 
 // The modes of paper Fig. 8 with the DEKF in the loop, issue 4's targets: in the low zone power at
-// >= 95 % of max while the velocity drops below its maximum, in the high zone velocity at >= 95 % of
-// max while the power drops below its maximum (measured 1.00 on all four fractions, seeds 1-4, with
-// the defaults position_increment_weight 0.1, plan.smoothing 0.1; docs/mpc.md section 11).
+// >= 95 % of max while the velocity drops below its maximum, in the high zone velocity at >= 95 %
+// of max while the power drops below its maximum (measured 1.00 on all four fractions, seeds 1-4,
+// with the defaults position_increment_weight 0.1, plan.smoothing 0.1; docs/mpc.md section 11).
 TEST(DekfClosedLoopUneven, LowZoneSlowsDownHighZoneTurnsThePowerDown) {
   const config::Scenario s = Shipped("uneven");
   const ScenarioRun run = RunScenario(s);
@@ -78,9 +79,10 @@ TEST(DekfClosedLoopUneven, LowZoneSlowsDownHighZoneTurnsThePowerDown) {
       Fraction(h, 0.82, 0.98, [&](std::size_t k) { return h.power[k] < 0.95 * p_max; });
   const double high_full_speed =
       Fraction(h, 0.82, 0.98, [&](std::size_t k) { return h.velocity[k] >= 0.95 * v_max; });
-  std::printf("low zone: power >= 95 %% on %.2f of steps, velocity < 95 %% on %.2f; high zone: "
-              "velocity >= 95 %% on %.2f, power < 95 %% on %.2f\n",
-              low_full_power, low_slow, high_full_speed, high_low_power);
+  std::printf(
+      "low zone: power >= 95 %% on %.2f of steps, velocity < 95 %% on %.2f; high zone: "
+      "velocity >= 95 %% on %.2f, power < 95 %% on %.2f\n",
+      low_full_power, low_slow, high_full_speed, high_low_power);
   EXPECT_GE(low_slow, 0.9);
   EXPECT_GE(high_low_power, 0.9);
   EXPECT_GE(low_full_power, 0.95);
@@ -93,9 +95,11 @@ std::string NominalOpenLoopPower() {
   double lo = 0.0, hi = 300.0;
   for (int i = 0; i < 30; ++i) {
     const double mid = 0.5 * (lo + hi);
-    const ScenarioRun run = RunScenario(Shipped(
-        "uneven", {{"target.absorption=1.0"}, {"estimator.type=perfect"},
-                   {"controller.type=open_loop"}, {"controller.power=" + std::to_string(mid)}}));
+    const ScenarioRun run =
+        RunScenario(Shipped("uneven", {{"target.absorption=1.0"},
+                                       {"estimator.type=perfect"},
+                                       {"controller.type=open_loop"},
+                                       {"controller.power=" + std::to_string(mid)}}));
     (run.metrics.cure_mean < 0.6 ? lo : hi) = mid;
   }
   return std::to_string(0.5 * (lo + hi));
@@ -104,9 +108,10 @@ std::string NominalOpenLoopPower() {
 // The open-loop baseline on the uneven panel: the closed loop is several times more uniform.
 TEST(DekfClosedLoopUneven, OpenLoopBaselineIsMuchWorse) {
   const ScenarioRun closed = RunScenario(Shipped("uneven"));
-  const ScenarioRun open = RunScenario(Shipped(
-      "uneven", {{"controller.type=open_loop"}, {"controller.velocity=0.2"},
-                 {"controller.power=" + NominalOpenLoopPower()}}));
+  const ScenarioRun open =
+      RunScenario(Shipped("uneven", {{"controller.type=open_loop"},
+                                     {"controller.velocity=0.2"},
+                                     {"controller.power=" + NominalOpenLoopPower()}}));
   std::printf("open loop: RMS %.4f max %.4f; closed loop: RMS %.4f max %.4f\n",
               open.metrics.cure_rms_deviation, open.metrics.cure_max_deviation,
               closed.metrics.cure_rms_deviation, closed.metrics.cure_max_deviation);

@@ -146,12 +146,12 @@ enum class EstimatorType { kPerfect, kDekf };
 // so a process-noise variance over an interval dt is std^2 dt.
 struct DekfConfig {
   double monomer_noise_std = 1.0e-4;      // 1/sqrt(s), random walk of m = M/M_init
-  double temperature_noise_std = 0.008;   // K/sqrt(s), random walk of T (model error)
+  double temperature_noise_std = 0.005;   // K/sqrt(s), random walk of T (model error)
   double absorption_noise_std = 0.003;    // 1/sqrt(s), random walk of eta while it is updated
   double measurement_noise_std = 0.1;     // K, camera noise the filter assumes
   double absorption_initial_std = 0.3;    // std of the initial eta = 1
   double initial_temperature_spread = 0.02;  // K, std of T(x, 0) about its mean over the panel
-  double absorption_variation_weight = 0.0;  // lambda of the TV prior on ln eta between neighbours
+  double absorption_variation_weight = 50.0;  // lambda of the TV prior on ln eta between neighbours
   double freeze_irradiance = 1.0e-4;      // fraction of the full-power peak irradiance
   double absorption_min = 0.05;           // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
