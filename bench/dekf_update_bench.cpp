@@ -4,7 +4,8 @@
 // The camera frames come from the plant scanned open loop at 0.1 m/s and 300 W (the slowest
 // operating point of docs/estimator.md, section 6: 240 frames, 0.05 s apart, camera noise 0.1 K,
 // seed 1). The same frames are filtered `repeats` times per variant; the figures are per Update,
-// median, 99th percentile and maximum over all of them.
+// median, 99th percentile and maximum over all of them. Last, Update at N = 140 .. 1400 (1 cm to
+// 1 mm cells), per Update and per cell.
 //
 //   curesim_dekf_update_bench [repeats=20]
 
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
@@ -31,8 +33,9 @@ using curesim::bench::Percentile;
 
 constexpr int kFrames = 240;
 
-config::Scenario UnevenPanel(double variation_weight) {
+config::Scenario UnevenPanel(double variation_weight, int cells = config::Scenario{}.target.cells) {
   config::Scenario s;
+  s.target.cells = cells;
   s.estimator.type = config::EstimatorType::kDekf;
   s.estimator.dekf.absorption_variation_weight = variation_weight;
   s.target.absorption = {{0.0, 0.33, 0.35, 0.55, 0.57, 0.78, 0.8, 1.0, 1.02, 1.4},
@@ -124,5 +127,26 @@ int main(int argc, char** argv) {
     Print(name, us);
   }
   std::printf("  (checksum %.9f)\n", checksum);
+
+  // The cost against the number of cells, default settings: linear if the per-cell figure holds.
+  std::printf("Update against N (defaults, fusion on), %d frames x %d repeats\n", kFrames,
+              std::max(1, repeats / 4));
+  for (const int cells : {140, 280, 700, 1400}) {
+    config::Scenario s = UnevenPanel(default_weight, cells);
+    const std::vector<curesim::sim::Measurement> grid_frames = RecordFrames(s);
+    const estimation::DekfEstimator dekf(s);
+    std::vector<double> us;
+    for (int r = 0; r < std::max(1, repeats / 4); ++r) {
+      curesim::sim::EstimatorState state = dekf.Initial(grid_frames[0]);
+      for (std::size_t k = 1; k < grid_frames.size(); ++k) {
+        const auto start = Clock::now();
+        state = dekf.Update(state, grid_frames[k]);
+        us.push_back(Microseconds(Clock::now() - start));
+      }
+    }
+    const double median = Percentile(us, 0.5);
+    std::printf("  N = %4d: median %8.1f us, %.3f us per cell; p99 %8.1f us\n", cells, median,
+                median / cells, Percentile(us, 0.99));
+  }
   return 0;
 }
