@@ -1,8 +1,8 @@
 // Time of one MPC step at the defaults (N = 140, H_p = 8, H_u = 6), in two parts.
 //
 // Part 1, the numerical core: linearise the reduced model, condense the prediction, build the QP
-// and solve it with SLSQP. Prints the median, 99th percentile and maximum over the steps, per phase
-// and in total, for several solver options.
+// and solve it (active set, SLSQP as its fallback; or SLSQP alone). Prints the median, 99th
+// percentile and maximum over the steps, per phase and in total, for several solver options.
 //
 // Part 2, the whole controller: MpcController::Compute (dose, plan fit and walk, reference, QP,
 // guards) in closed loop with the plant and the perfect estimator, on the paper's three scenarios
@@ -269,18 +269,20 @@ int main(int argc, char** argv) {
     bool warm;
     control::QpScaling scaling;
     bool polish;
-    bool active_set = false;
+    bool active_set;
   };
   const Variant variants[] = {
-      {"defaults (Cholesky scaling, polish), warm start", true, control::QpScaling::kCholesky,
-       true},
-      {"active-set solve before SLSQP (active_set = true), warm start", true,
+      {"defaults (active set, Cholesky scaling, polish), warm start", true,
        control::QpScaling::kCholesky, true, true},
-      {"defaults (Cholesky scaling, polish), cold start", false, control::QpScaling::kCholesky,
-       true},
-      {"SLSQP only (Cholesky scaling), warm start", true, control::QpScaling::kCholesky, false},
-      {"diagonal scaling, polish, warm start", true, control::QpScaling::kDiagonal, true},
-      {"SLSQP only, no scaling, cold start", false, control::QpScaling::kNone, false},
+      {"SLSQP with polish, no active set (active_set = false), warm start", true,
+       control::QpScaling::kCholesky, true, false},
+      {"defaults (active set, Cholesky scaling, polish), cold start", false,
+       control::QpScaling::kCholesky, true, true},
+      {"SLSQP only (Cholesky scaling), warm start", true, control::QpScaling::kCholesky, false,
+       false},
+      {"diagonal scaling, polish, no active set, warm start", true, control::QpScaling::kDiagonal,
+       true, false},
+      {"SLSQP only, no scaling, cold start", false, control::QpScaling::kNone, false, false},
   };
   for (const Variant& v : variants) {
     control::QpSolverOptions options;

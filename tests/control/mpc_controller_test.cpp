@@ -1,11 +1,12 @@
 // The MPC controller as a block: the safe input when a solve fails, non-finite estimates, the dose
 // it integrates for itself, and that it acts on the estimate it is given (never on the plant).
+#include "curesim/control/mpc_controller.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "curesim/control/mpc_controller.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/sim/actuator_limits.hpp"
 
@@ -40,7 +41,8 @@ plant::PlantState RunLoop(const config::Scenario& s, const MpcController& contro
     const sim::ControlContext context{k * s.time.control_dt, state.source_position_m};
     const sim::ControllerStep step = controller.Compute(cs, estimate, context);
     on_step(cs, estimate, context, step, state);
-    const plant::ActuatorInput command = limits.Saturate(step.input, applied, state.source_position_m);
+    const plant::ActuatorInput command =
+        limits.Saturate(step.input, applied, state.source_position_m);
     if (limits.Finished(command, state.source_position_m)) break;
     for (int i = 0; i < 5; ++i) state = plant.Step(state, command, s.time.plant_dt);
     applied = command;
@@ -50,35 +52,38 @@ plant::PlantState RunLoop(const config::Scenario& s, const MpcController& contro
 }
 
 TEST(Mpc, HoldsSafeInputWhenSolverFails) {
-  // A realistic trigger: a hard cap of one SLSQP evaluation per step.
+  // A realistic trigger: a hard cap of one iteration per step. It caps both methods of SolveQp, so
+  // the active set only certifies a warm start whose own active set is optimal, and otherwise
+  // SLSQP, its fallback, stops after one evaluation (NLOPT_MAXEVAL_REACHED): a genuinely failed
+  // solve.
   config::Scenario s = MpcScenario();
   s.controller.mpc.solver.max_iterations = 1;
-  // A weak pull to the plan's speed, so that one evaluation rarely suffices: the default (0.1)
+  // A weak pull to the plan's speed, so that one iteration rarely suffices: the default (0.1)
   // makes the warm start (the plan) optimal on most steps, and the fallback would not be exercised.
   s.controller.mpc.position_increment_weight = 1.0e-3;
   const MpcController controller(s);
   int fallbacks = 0, steps = 0;
-  const plant::PlantState end = RunLoop(
-      s, controller, 300,
-      [&](const sim::ControllerState& cs, const sim::Estimate& estimate,
-          const sim::ControlContext& context, const sim::ControllerStep& step,
-          const plant::PlantState&) {
-        ++steps;
-        if (!step.report.fallback) {
-          EXPECT_GE(step.report.status, 1);
-          EXPECT_LE(step.report.status, 4);
-          return;
-        }
-        ++fallbacks;
-        EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
-        EXPECT_EQ(step.report.iterations, 1);
-        // The safe input is the plan's own first move, guards applied.
-        const plant::ActuatorInput safe =
-            controller.PlannedInput(controller.Prepare(cs, estimate, context));
-        EXPECT_EQ(step.input.power_w, safe.power_w);
-        EXPECT_EQ(step.input.velocity_mps, safe.velocity_mps);
-        EXPECT_TRUE(std::isfinite(step.report.cost));
-      });
+  const plant::PlantState end =
+      RunLoop(s, controller, 300,
+              [&](const sim::ControllerState& cs, const sim::Estimate& estimate,
+                  const sim::ControlContext& context, const sim::ControllerStep& step,
+                  const plant::PlantState&) {
+                ++steps;
+                if (!step.report.fallback) {
+                  EXPECT_GE(step.report.status, 1);
+                  EXPECT_LE(step.report.status, 4);
+                  return;
+                }
+                ++fallbacks;
+                EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
+                EXPECT_EQ(step.report.iterations, 1);
+                // The safe input is the plan's own first move, guards applied.
+                const plant::ActuatorInput safe =
+                    controller.PlannedInput(controller.Prepare(cs, estimate, context));
+                EXPECT_EQ(step.input.power_w, safe.power_w);
+                EXPECT_EQ(step.input.velocity_mps, safe.velocity_mps);
+                EXPECT_TRUE(std::isfinite(step.report.cost));
+              });
   EXPECT_GT(fallbacks, 10) << "of " << steps;
   EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
 }
@@ -119,8 +124,8 @@ TEST(Mpc, ActsOnTheEstimateNotThePlant) {
   const MpcController controller(s);
   sim::ControllerState cs = controller.Initial();
   cs.previous_input = {60.0, 0.2};
-  const sim::Estimate cured{Eigen::VectorXd::Constant(140, 0.5), Eigen::VectorXd::Ones(140), {},
-                            {}};
+  const sim::Estimate cured{
+      Eigen::VectorXd::Constant(140, 0.5), Eigen::VectorXd::Ones(140), {}, {}};
   const sim::ControllerStep step = controller.Compute(cs, cured, {3.0, 0.7});
   EXPECT_FALSE(step.report.fallback);
   EXPECT_EQ(step.input.power_w, 0.0);

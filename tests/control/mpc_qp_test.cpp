@@ -87,14 +87,27 @@ TEST(MpcQp, CostIsTheHorizonCostOfThePrediction) {
 }
 
 TEST(MpcQp, HessianAndGradientAreTheDenseFormulaOfEq29) {
-  const MpcCase s = DefaultCase();
+  MpcCase s = DefaultCase();
+  // Weights that vary with the cell and the step, and vanish on part of the footprint, as the
+  // plan-following controller's do (BuildMpcQp sums only where they enter).
+  testing::TestRandom random(2);
+  int vanishing = 0;
+  for (const Eigen::Index j : s.prediction.rows) {
+    for (int i = 0; i < kHp; ++i) {
+      const bool zero = random.Uniform(0.0, 1.0) < 0.3;
+      s.spec.state_weight(j, i) = zero ? 0.0 : random.Uniform(0.1, 2.0);
+      vanishing += zero ? 1 : 0;
+    }
+  }
+  ASSERT_GT(vanishing, 0);
   const QpProblem qp = BuildMpcQp(s.prediction, s.spec);
   const Eigen::MatrixXd xi = s.prediction.DenseSensitivity();
   const Eigen::VectorXd q = s.spec.state_weight.reshaped();
   const Eigen::VectorXd e = (s.prediction.free_response - s.spec.reference).reshaped();
   Eigen::VectorXd r(2 * kHu);
   for (int l = 0; l < kHu; ++l) r.segment<2>(2 * l) = s.spec.increment_weight;
-  const Eigen::MatrixXd h = 2.0 * (xi.transpose() * q.asDiagonal() * xi + Eigen::MatrixXd(r.asDiagonal()));
+  const Eigen::MatrixXd h =
+      2.0 * (xi.transpose() * q.asDiagonal() * xi + Eigen::MatrixXd(r.asDiagonal()));
   const Eigen::VectorXd g = 2.0 * xi.transpose() * q.asDiagonal() * e;
   EXPECT_LE((qp.hessian - h).lpNorm<Eigen::Infinity>(), 1e-13 * h.lpNorm<Eigen::Infinity>());
   EXPECT_LE((qp.gradient - g).lpNorm<Eigen::Infinity>(), 1e-13 * g.lpNorm<Eigen::Infinity>());
@@ -146,7 +159,7 @@ TEST(MpcQp, ConstraintsEncodeTheInputAndIncrementBounds) {
     EXPECT_EQ(qp.MaxViolation(z) <= 0.0, direct) << "trial " << trial;
     feasible += direct ? 1 : 0;
   }
-  EXPECT_GT(feasible, 5);    // both outcomes are exercised
+  EXPECT_GT(feasible, 5);  // both outcomes are exercised
   EXPECT_LT(feasible, 395);
   // Input bounds from i = 1 on are rows (the first step's are in the box): at most 4 per step.
   EXPECT_LE(qp.num_inequalities(), 4 * (kHu - 1));

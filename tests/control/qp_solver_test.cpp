@@ -1,5 +1,5 @@
-// SolveQp (NLopt SLSQP) against closed forms, the KKT conditions and an exact active-set
-// enumeration (tests/support/qp_reference.hpp); outcomes of bad problems are data.
+// SolveQp (the active set, NLopt SLSQP) against closed forms, the KKT conditions and an exact
+// active-set enumeration (tests/support/qp_reference.hpp); outcomes of bad problems are data.
 
 #include "curesim/control/qp_solver.hpp"
 
@@ -17,34 +17,55 @@ namespace curesim::control {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kFtolReached = 3;        // NLOPT_FTOL_REACHED
-constexpr int kMaxevalReached = 5;     // NLOPT_MAXEVAL_REACHED
-constexpr int kInvalidArgs = -2;       // NLOPT_INVALID_ARGS
+constexpr int kFtolReached = 3;     // NLOPT_FTOL_REACHED
+constexpr int kMaxevalReached = 5;  // NLOPT_MAXEVAL_REACHED
+constexpr int kInvalidArgs = -2;    // NLOPT_INVALID_ARGS
 
 std::string Name(QpScaling scaling) {
   switch (scaling) {
-    case QpScaling::kNone: return "None";
-    case QpScaling::kDiagonal: return "Diagonal";
-    case QpScaling::kCholesky: return "Cholesky";
+    case QpScaling::kNone:
+      return "None";
+    case QpScaling::kDiagonal:
+      return "Diagonal";
+    case QpScaling::kCholesky:
+      return "Cholesky";
   }
   return "?";
 }
 
-QpSolverOptions Options(QpScaling scaling, bool polish = true) {
+QpSolverOptions Options(QpScaling scaling, bool polish = true, bool active_set = true) {
   QpSolverOptions options;
   options.scaling = scaling;
   options.polish = polish;
+  options.active_set = active_set;
   options.max_iterations = 1000;
   return options;
 }
 
-// Every scaling, with and without polishing: without it the tests check SLSQP's own solution.
-class QpSolverVariants : public ::testing::TestWithParam<std::tuple<QpScaling, bool>> {
+// How a problem is solved: SLSQP alone, SLSQP with polishing, or (the default) the active set
+// first, SLSQP with polishing as its fallback.
+enum class Method { kSlsqp, kPolishedSlsqp, kActiveSet };
+
+std::string Name(Method method) {
+  switch (method) {
+    case Method::kSlsqp:
+      return "Slsqp";
+    case Method::kPolishedSlsqp:
+      return "Polished";
+    case Method::kActiveSet:
+      return "ActiveSet";
+  }
+  return "?";
+}
+
+// Every scaling and method: without polishing the tests check SLSQP's own solution.
+class QpSolverVariants : public ::testing::TestWithParam<std::tuple<QpScaling, Method>> {
  protected:
   QpSolverOptions VariantOptions() const {
-    return Options(std::get<0>(GetParam()), std::get<1>(GetParam()));
+    return Options(std::get<0>(GetParam()), Polishes(),
+                   std::get<1>(GetParam()) == Method::kActiveSet);
   }
-  bool Polishes() const { return std::get<1>(GetParam()); }
+  bool Polishes() const { return std::get<1>(GetParam()) != Method::kSlsqp; }
 };
 
 TEST_P(QpSolverVariants, UnconstrainedProblemEqualsTheClosedForm) {
@@ -77,8 +98,8 @@ TEST_P(QpSolverVariants, ConstrainedSolutionSatisfiesKktAndMatchesActiveSetEnume
   int with_two_active = 0;
   for (int trial = 0; trial < 60; ++trial) {
     SCOPED_TRACE(::testing::Message() << "trial " << trial);
-    const Eigen::Index n = 2 + trial % 5;   // 2 .. 6
-    const Eigen::Index rows = trial % 4;    // 0 .. 3 general rows
+    const Eigen::Index n = 2 + trial % 5;  // 2 .. 6
+    const Eigen::Index rows = trial % 4;   // 0 .. 3 general rows
     const control::QpProblem q = testing::RandomStrictlyConvexQp(random, n, rows);
     const testing::ReferenceSolution reference = testing::SolveByEnumeration(q);
     ASSERT_TRUE(reference.found);
@@ -140,12 +161,75 @@ TEST(QpSolver, WarmStartFromTheSolutionNeedsNoIterations) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllScalings, QpSolverVariants,
-    ::testing::Combine(::testing::Values(QpScaling::kNone, QpScaling::kDiagonal,
-                                         QpScaling::kCholesky),
-                       ::testing::Bool()),
-    [](const auto& info) {
-      return Name(std::get<0>(info.param)) + (std::get<1>(info.param) ? "Polished" : "Slsqp");
-    });
+    ::testing::Combine(
+        ::testing::Values(QpScaling::kNone, QpScaling::kDiagonal, QpScaling::kCholesky),
+        ::testing::Values(Method::kSlsqp, Method::kPolishedSlsqp, Method::kActiveSet)),
+    [](const auto& info) { return Name(std::get<0>(info.param)) + Name(std::get<1>(info.param)); });
+
+// The MPC's size (n = 2 H_u = 12, a box and 10 general rows; warm starts at 0 and at random points
+// of the box, infeasible for some rows, where the active set restarts from 0): the active set's
+// solution satisfies the KKT conditions to 1e-9 and equals SLSQP's with polishing, to round-off
+// where that was polished too.
+TEST(QpSolver, ActiveSetSatisfiesKktAndMatchesPolishedSlsqpAtTheMpcSize) {
+  testing::TestRandom random(606);
+  int without_slsqp = 0;
+  int with_three_active = 0;
+  int both_polished = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "trial " << trial);
+    const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 12, 10);
+    Eigen::VectorXd start = Eigen::VectorXd::Zero(12);
+    if (trial % 2 == 1) {
+      for (Eigen::Index j = 0; j < 12; ++j) start(j) = random.Uniform(q.lower(j), q.upper(j));
+    }
+    const QpSolution active = SolveQp(q, start, Options(QpScaling::kCholesky));
+    const QpSolution slsqp =
+        SolveQp(q, start, Options(QpScaling::kCholesky, /*polish=*/true, /*active_set=*/false));
+    ASSERT_TRUE(active.converged) << NloptStatusName(active.nlopt_status);
+    ASSERT_TRUE(slsqp.converged) << NloptStatusName(slsqp.nlopt_status);
+    EXPECT_TRUE(active.polished);
+    without_slsqp += active.iterations == 0 ? 1 : 0;
+
+    const testing::KktReport kkt = testing::CheckKkt(q, active.z, 1e-9);
+    EXPECT_LE(kkt.stationarity, 1e-9);
+    EXPECT_LE(kkt.primal_violation, 1e-9);
+    EXPECT_LE(kkt.complementarity, 1e-9);
+    with_three_active += kkt.active >= 3 ? 1 : 0;
+
+    const double difference = (active.z - slsqp.z).lpNorm<Eigen::Infinity>();
+    EXPECT_LE(difference, slsqp.polished ? 1e-12 : 1e-6);
+    EXPECT_LE(active.cost, slsqp.cost + 1e-12 * (1.0 + std::abs(slsqp.cost)));
+    both_polished += slsqp.polished ? 1 : 0;
+  }
+  // The active set solved every problem itself, and the ensemble has active constraints.
+  EXPECT_EQ(without_slsqp, 40);
+  EXPECT_GE(with_three_active, 20);
+  EXPECT_GE(both_polished, 30);
+}
+
+TEST(QpSolver, IterationCapAppliesToTheActiveSetToo) {
+  // 0 is strictly feasible, so an optimum with active constraints needs at least two active-set
+  // iterations from it (a step that is blocked, then the solve on the new working set); with a cap
+  // of one, the active set gives up and SLSQP, after its one evaluation, too.
+  testing::TestRandom random(707);
+  int capped = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "trial " << trial);
+    const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 3);
+    const testing::ReferenceSolution reference = testing::SolveByEnumeration(q);
+    ASSERT_TRUE(reference.found);
+    if (reference.active.empty()) continue;
+    QpSolverOptions options;
+    options.max_iterations = 1;
+    const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(6), options);
+    EXPECT_EQ(s.nlopt_status, kMaxevalReached);
+    EXPECT_EQ(s.iterations, 1);
+    EXPECT_FALSE(s.converged);
+    EXPECT_FALSE(s.polished);
+    ++capped;
+  }
+  EXPECT_GE(capped, 5);
+}
 
 control::QpProblem TwoVariableProblem() {
   control::QpProblem q;
@@ -200,11 +284,21 @@ TEST(QpSolver, NonFiniteDataIsReportedAsInvalidWithoutThrowing) {
     q.inequality_matrix = Eigen::RowVector2d(1.0, 1.0);
     q.inequality_bound = Eigen::VectorXd::Constant(1, 1.0);
     switch (which) {
-      case 0: q.hessian(0, 1) = q.hessian(1, 0) = nan; break;
-      case 1: q.gradient(1) = nan; break;
-      case 2: q.lower(0) = nan; break;
-      case 3: q.inequality_matrix(0, 1) = kInf; break;
-      case 4: q.inequality_bound(0) = nan; break;
+      case 0:
+        q.hessian(0, 1) = q.hessian(1, 0) = nan;
+        break;
+      case 1:
+        q.gradient(1) = nan;
+        break;
+      case 2:
+        q.lower(0) = nan;
+        break;
+      case 3:
+        q.inequality_matrix(0, 1) = kInf;
+        break;
+      case 4:
+        q.inequality_bound(0) = nan;
+        break;
     }
     QpSolution s;
     EXPECT_NO_THROW(s = SolveQp(q, Eigen::Vector2d::Zero())) << "case " << which;

@@ -23,11 +23,11 @@ config::Scenario Load(const std::string& name, std::vector<config::Override> ove
 // Fractions of the moving steps (v > 0) with the source in [lo, hi] that satisfy a predicate.
 struct Modes {
   int moving = 0;
-  double fast = 0.0;        // v >= 0.9 v_max
-  double fastest = 0.0;     // v >= 0.95 v_max
+  double fast = 0.0;             // v >= 0.9 v_max
+  double fastest = 0.0;          // v >= 0.95 v_max
   double below_max_speed = 0.0;  // v < 0.99 v_max
-  double full_power = 0.0;  // phi >= 0.95 phi_max
-  double inner_power = 0.0;  // 0 < phi < phi_max
+  double full_power = 0.0;       // phi >= 0.95 phi_max
+  double inner_power = 0.0;      // 0 < phi < phi_max
   double below_max_power = 0.0;  // phi < phi_max
   double median_velocity = 0.0;
 };
@@ -56,7 +56,8 @@ Modes OperatingModes(const RunHistory& h, const config::Scenario& s, double lo, 
   m.full_power = full / n;
   m.inner_power = inner / n;
   m.below_max_power = below_power / n;
-  std::nth_element(velocities.begin(), velocities.begin() + velocities.size() / 2, velocities.end());
+  std::nth_element(velocities.begin(), velocities.begin() + velocities.size() / 2,
+                   velocities.end());
   m.median_velocity = velocities[velocities.size() / 2];
   return m;
 }
@@ -125,8 +126,8 @@ class MpcSetpointSweep : public testing::TestWithParam<double> {};
 
 TEST_P(MpcSetpointSweep, ReachesTheEndAndRegulates) {
   const double setpoint = GetParam();
-  const config::Scenario s = Load(
-      "uniform-low", {{"setpoint.cure=" + std::to_string(setpoint)}, {"time.t_end=18"}});
+  const config::Scenario s =
+      Load("uniform-low", {{"setpoint.cure=" + std::to_string(setpoint)}, {"time.t_end=18"}});
   const ScenarioRun run = RunScenario(s);
   ASSERT_EQ(run.outcome.reason, EndReason::kReachedEnd) << "stalled";
   EXPECT_LE(run.metrics.cure_rms_deviation, 0.02);
@@ -139,8 +140,8 @@ TEST_P(MpcSetpointSweep, ReachesTheEndAndRegulates) {
 INSTANTIATE_TEST_SUITE_P(UniformAbsorption, MpcSetpointSweep,
                          testing::Values(0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
                          [](const testing::TestParamInfo<double>& info) {
-                           return "Setpoint0" + std::to_string(static_cast<int>(
-                                                    info.param * 10.0 + 0.5));
+                           return "Setpoint0" +
+                                  std::to_string(static_cast<int>(info.param * 10.0 + 0.5));
                          });
 
 // The paper's formulation taken literally (docs/mpc.md section 10) is kept as an option; this pins
@@ -154,17 +155,19 @@ TEST(MpcScenario, PaperFormulationStallsAtTheStart) {
   EXPECT_GT(run.metrics.cure_rms_deviation, 0.3);
 }
 
-// A capped solver is data, not a failure: with one SLSQP evaluation per step many solves stop at
-// NLOPT_MAXEVAL_REACHED (5), the plan's own move is applied, and the scan still meets its targets.
+// A capped solver is data, not a failure: with one iteration per step (of the active set, then of
+// SLSQP) many solves stop at NLOPT_MAXEVAL_REACHED (5), the plan's own move is applied, and the
+// scan still meets its targets.
 TEST(MpcScenario, IterationCapFallsBackToThePlanAndStillRegulates) {
-  // position_increment_weight 1e-3: a weak pull to the plan's speed, so that one evaluation rarely
+  // position_increment_weight 1e-3: a weak pull to the plan's speed, so that one iteration rarely
   // suffices (with the default 0.1 the warm start is optimal on most steps).
-  const config::Scenario s = Load("uniform-low", {{"controller.mpc.solver.max_iterations=1"},
-                                                  {"controller.mpc.position_increment_weight=1e-3"}});
+  const config::Scenario s =
+      Load("uniform-low", {{"controller.mpc.solver.max_iterations=1"},
+                           {"controller.mpc.position_increment_weight=1e-3"}});
   const ScenarioRun run = RunScenario(s);
   ASSERT_EQ(run.outcome.reason, EndReason::kReachedEnd);
-  const auto capped = std::count(run.history.solver_status.begin(),
-                                 run.history.solver_status.end(), 5);
+  const auto capped =
+      std::count(run.history.solver_status.begin(), run.history.solver_status.end(), 5);
   EXPECT_GT(capped, 10);
   EXPECT_LE(run.metrics.cure_rms_deviation, 0.01);
   EXPECT_LE(run.metrics.cure_max_deviation, 0.04);

@@ -35,24 +35,37 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
   QpProblem qp;
   qp.hessian = Eigen::MatrixXd::Zero(n, n);
   qp.gradient = Eigen::VectorXd::Zero(n);
-  for (int l = 0; l < hu; ++l) qp.hessian.diagonal().segment(2 * l, 2) = 2.0 * spec.increment_weight;
+  for (int l = 0; l < hu; ++l)
+    qp.hessian.diagonal().segment(2 * l, 2) = 2.0 * spec.increment_weight;
 
+  // On the footprint F only (X_i and Q_i vanish elsewhere), and with the structure of X_i: its
+  // block columns l > i are zero (condensed_prediction.hpp), so step i adds to the leading
+  // c_i = 2 min(i + 1, H_u) variables only; H is symmetric, so only its lower triangle is summed,
+  // column by column from W_i = 2 Q_i X_i and X_i.
   const auto f = static_cast<Eigen::Index>(prediction.rows.size());
   Eigen::VectorXd q_f(f);
   Eigen::VectorXd e_f(f);
+  Eigen::MatrixXd weighted(f, n);
   for (int i = 0; i < hp; ++i) {
-    const Eigen::VectorXd error = prediction.free_response.col(i) - spec.reference.col(i);
     const auto weight = spec.state_weight.col(i);
-    qp.constant += weight.dot(error.cwiseProduct(error));
+    qp.constant +=
+        weight.dot((prediction.free_response.col(i) - spec.reference.col(i)).cwiseAbs2());
     for (Eigen::Index r = 0; r < f; ++r) {
-      q_f(r) = weight(prediction.rows[r]);
-      e_f(r) = error(prediction.rows[r]);
+      const Eigen::Index j = prediction.rows[r];
+      q_f(r) = 2.0 * weight(j);
+      e_f(r) = prediction.free_response(j, i) - spec.reference(j, i);
     }
-    const Eigen::MatrixXd& x = prediction.sensitivity[i];
-    qp.hessian.noalias() += 2.0 * x.transpose() * q_f.asDiagonal() * x;
-    qp.gradient.noalias() += 2.0 * x.transpose() * q_f.cwiseProduct(e_f);
+    const Eigen::Index c = std::min<Eigen::Index>(2 * (i + 1), n);
+    const auto x = prediction.sensitivity[i].leftCols(c);
+    auto w = weighted.leftCols(c);
+    w.noalias() = q_f.asDiagonal() * x;
+    for (Eigen::Index col = 0; col < c; ++col) {
+      qp.hessian.col(col).segment(col, c - col).noalias() +=
+          w.middleCols(col, c - col).transpose() * x.col(col);
+    }
+    qp.gradient.head(c).noalias() += w.transpose() * e_f;
   }
-  qp.hessian = 0.5 * (qp.hessian + qp.hessian.transpose()).eval();
+  qp.hessian = qp.hessian.selfadjointView<Eigen::Lower>();
 
   // Input bounds, widened to contain U(k-1) (see the header).
   const SourceInput& previous = prediction.previous_input;
@@ -83,7 +96,8 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
       const double upper_room = input_upper(c) - previous(c);
       const double lower_room = previous(c) - input_lower(c);
       if (std::isfinite(upper_room) && !(box_max <= upper_room)) rows.emplace_back(sum, upper_room);
-      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) rows.emplace_back(-sum, lower_room);
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room))
+        rows.emplace_back(-sum, lower_room);
     }
   }
   qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), n);

@@ -26,7 +26,7 @@ struct ScaledProblem {
   Eigen::VectorXd gradient;  // T' g
   Eigen::VectorXd lower;     // box of y (infinite when the box is carried by `rows`)
   Eigen::VectorXd upper;
-  RowMajorMatrix rows;       // R y <= r: C T, plus the box rows under kCholesky
+  RowMajorMatrix rows;  // R y <= r: C T, plus the box rows under kCholesky
   Eigen::VectorXd bound;
   Eigen::MatrixXd transform;  // T
   Eigen::MatrixXd inverse;    // T^-1
@@ -70,13 +70,23 @@ bool IsWellPosed(const QpProblem& q) {
 Eigen::VectorXd StartPoint(const QpProblem& q, const Eigen::VectorXd& warm_start) {
   const Eigen::Index n = q.num_variables();
   Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
-  if (warm_start.size() == n) z = warm_start.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
+  if (warm_start.size() == n)
+    z = warm_start.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
   for (Eigen::Index j = 0; j < n; ++j) {
     // Written so that a NaN bound leaves the entry alone instead of propagating.
     if (z(j) < q.lower(j)) z(j) = q.lower(j);
     if (z(j) > q.upper(j)) z(j) = q.upper(j);
   }
   return z;
+}
+
+// H = L L' with its smallest pivot not too small against its largest diagonal entry (n >= 1).
+bool IsSafelyPositiveDefinite(const Eigen::MatrixXd& hessian,
+                              const Eigen::LLT<Eigen::MatrixXd>& llt) {
+  const double max_diagonal = hessian.diagonal().maxCoeff();
+  if (llt.info() != Eigen::Success || !(max_diagonal > 0.0)) return false;
+  const double pivot = llt.matrixLLT().diagonal().minCoeff();
+  return pivot * pivot > kMinPivotRatio * max_diagonal;
 }
 
 ScaledProblem Scale(const QpProblem& q, QpScaling scaling) {
@@ -88,14 +98,8 @@ ScaledProblem Scale(const QpProblem& q, QpScaling scaling) {
 
   if (scaling == QpScaling::kCholesky) {
     const Eigen::LLT<Eigen::MatrixXd> llt(q.hessian);
-    const double max_diagonal = n > 0 ? q.hessian.diagonal().maxCoeff() : 0.0;
-    bool usable = llt.info() == Eigen::Success && max_diagonal > 0.0;
-    if (usable) {
-      const Eigen::VectorXd pivots = Eigen::MatrixXd(llt.matrixL()).diagonal();
-      usable = pivots.minCoeff() * pivots.minCoeff() > kMinPivotRatio * max_diagonal;
-    }
-    if (usable) {
-      p.inverse = llt.matrixU();  // L'
+    if (IsSafelyPositiveDefinite(q.hessian, llt)) {
+      p.inverse = llt.matrixU();                                           // L'
       p.transform = llt.matrixU().solve(Eigen::MatrixXd::Identity(n, n));  // L^-T
       box_as_rows = true;
     } else {
@@ -157,9 +161,12 @@ struct ConstraintRows {
 
 ConstraintRows AllRows(const QpProblem& q) {
   const Eigen::Index n = q.num_variables();
-  Eigen::Index m = q.num_inequalities();
+  Eigen::Index m = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
     m += (std::isfinite(q.upper(j)) ? 1 : 0) + (std::isfinite(q.lower(j)) ? 1 : 0);
+  }
+  for (Eigen::Index k = 0; k < q.num_inequalities(); ++k) {
+    m += std::isfinite(q.inequality_bound(k)) ? 1 : 0;
   }
   ConstraintRows rows;
   rows.a = Eigen::MatrixXd::Zero(m, n);
@@ -180,39 +187,56 @@ ConstraintRows AllRows(const QpProblem& q) {
     rows.a.row(r) = q.inequality_matrix.row(k);
     rows.b(r++) = q.inequality_bound(k);
   }
-  rows.a.conservativeResize(r, n);
-  rows.b.conservativeResize(r);
   return rows;
 }
 
-// Polishing (as OSQP does): take the constraints within kActiveSlack of equality at `z` as the
-// working set W, keep a linearly independent subset, and solve the equality-constrained KKT system
+// Constraints within kActiveSlack (1 + |b_k|) of equality are taken as active.
+constexpr double kActiveSlack = 1e-7;
+
+// Scratch storage of IndependentActiveRows for n variables.
+struct GramSchmidtWorkspace {
+  explicit GramSchmidtWorkspace(Eigen::Index n) : basis(n, n), v(n), coefficients(n) {}
+  Eigen::MatrixXd basis;  // orthonormal basis of the rows kept so far, in its leading columns
+  Eigen::VectorXd v;
+  Eigen::VectorXd coefficients;
+};
+
+// The active rows at `slack` (= b - A z), a linearly independent subset of at most n of them, in
+// order, into `kept`: Gram-Schmidt (twice, for stability) against the rows kept so far.
+void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& slack,
+                           GramSchmidtWorkspace& ws, std::vector<Eigen::Index>& kept) {
+  const Eigen::Index n = rows.a.cols();
+  kept.clear();
+  for (Eigen::Index k = 0; k < slack.size() && static_cast<Eigen::Index>(kept.size()) < n; ++k) {
+    if (slack(k) > kActiveSlack * (1.0 + std::abs(rows.b(k)))) continue;
+    const auto r = static_cast<Eigen::Index>(kept.size());
+    const auto basis = ws.basis.leftCols(r);
+    auto coefficients = ws.coefficients.head(r);
+    ws.v = rows.a.row(k).transpose();
+    const double norm = ws.v.norm();
+    for (int pass = 0; pass < 2; ++pass) {
+      coefficients.noalias() = basis.transpose() * ws.v;
+      ws.v.noalias() -= basis * coefficients;
+    }
+    if (ws.v.norm() <= 1e-10 * norm) continue;  // dependent on the rows kept
+    ws.basis.col(r) = ws.v / ws.v.norm();
+    kept.push_back(k);
+  }
+}
+
+// Polishing (as OSQP does): take the active constraints at `z` as the working set W (an
+// independent subset) and solve the equality-constrained KKT system
 //   [H A_W'; A_W 0] [z*; lambda] = [-g; b_W].
 // z* is accepted only if it is certified: stationary and on A_W z = b_W to round-off, feasible, and
 // lambda >= 0. Those are the KKT conditions of the QP (rows outside W with zero multipliers), which
 // are sufficient for a convex QP: z* is then an exact minimiser. Returns false otherwise.
-constexpr double kActiveSlack = 1e-7;
-
 bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorXd& z,
             double feasibility_tolerance, Eigen::VectorXd& polished) {
   const Eigen::Index n = q.num_variables();
   const Eigen::VectorXd slack = rows.b - rows.a * z;
-  // Independent subset of the active rows by Gram-Schmidt (twice, for stability) against an
-  // orthonormal basis of the rows kept so far.
-  Eigen::MatrixXd basis(n, n);
+  GramSchmidtWorkspace gram_schmidt(n);
   std::vector<Eigen::Index> kept;
-  for (Eigen::Index k = 0; k < slack.size() && static_cast<Eigen::Index>(kept.size()) < n; ++k) {
-    if (slack(k) > kActiveSlack * (1.0 + std::abs(rows.b(k)))) continue;
-    const auto r = static_cast<Eigen::Index>(kept.size());
-    Eigen::VectorXd v = rows.a.row(k).transpose();
-    const double norm = v.norm();
-    for (int pass = 0; pass < 2; ++pass) {
-      v -= basis.leftCols(r) * (basis.leftCols(r).transpose() * v);
-    }
-    if (v.norm() <= 1e-10 * norm) continue;  // dependent on the rows kept
-    basis.col(r) = v.normalized();
-    kept.push_back(k);
-  }
+  IndependentActiveRows(rows, slack, gram_schmidt, kept);
   const auto rank = static_cast<Eigen::Index>(kept.size());
   Eigen::MatrixXd active(rank, n);
   Eigen::VectorXd bound(rank);
@@ -227,7 +251,8 @@ bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorX
   Eigen::VectorXd rhs(n + rank);
   rhs << -q.gradient, bound;
   // Partial pivoting is enough: a singular or ill-conditioned system shows in the checks below,
-  // which together certify the KKT conditions (stationarity, A_W z = b_W, feasibility, lambda >= 0).
+  // which together certify the KKT conditions (stationarity, A_W z = b_W, feasibility, lambda >=
+  // 0).
   const Eigen::VectorXd solution = kkt.partialPivLu().solve(rhs);
   if (!solution.allFinite()) return false;
   const Eigen::VectorXd candidate = solution.head(n);
@@ -239,8 +264,7 @@ bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorX
       (q.hessian * candidate + q.gradient + active.transpose() * multipliers)
           .lpNorm<Eigen::Infinity>();
   if (stationarity > 1e-10 * scale) return false;
-  if (rank > 0 &&
-      (active * candidate - bound).lpNorm<Eigen::Infinity>() > feasibility_tolerance) {
+  if (rank > 0 && (active * candidate - bound).lpNorm<Eigen::Infinity>() > feasibility_tolerance) {
     return false;
   }
   if (q.MaxViolation(candidate) > feasibility_tolerance) return false;
@@ -248,117 +272,175 @@ bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorX
   return true;
 }
 
+// Storage of ActiveSetSolve for n variables and m rows, sized once per SolveQp and shared by its
+// starts, so that the iterations allocate nothing. W = (W_0, ..., W_(r-1)) is the working set.
+struct ActiveSetWorkspace {
+  explicit ActiveSetWorkspace(const ConstraintRows& rows)
+      : n(rows.a.cols()),
+        row_l1_norm(rows.a.rowwise().lpNorm<1>()),
+        z(n),
+        target(n),
+        step(n),
+        w(n),
+        residual(n),
+        slack(rows.b.size()),
+        change(rows.b.size()),
+        y(n, n),
+        bound(n),
+        schur(n, n),
+        lambda(n),
+        gram_schmidt(n),
+        in_working(static_cast<std::size_t>(rows.b.size()), 0) {
+    initial.reserve(static_cast<std::size_t>(n));
+    working.reserve(static_cast<std::size_t>(n));
+  }
+  Eigen::Index n;
+  Eigen::VectorXd row_l1_norm;  // ||a_k||_1
+  Eigen::VectorXd z, target, step, w, residual;
+  Eigen::VectorXd slack, change;  // per row
+  Eigen::MatrixXd y;              // column i: L^-1 a_(W_i)
+  Eigen::VectorXd bound;          // entry i: b_(W_i)
+  Eigen::MatrixXd schur;          // leading r x r block: Y' Y = A_W H^-1 A_W' (lower triangle)
+  Eigen::VectorXd lambda;
+  GramSchmidtWorkspace gram_schmidt;
+  std::vector<Eigen::Index> initial;  // the active rows at the start, an independent subset
+  std::vector<Eigen::Index> working;
+  std::vector<char> in_working;
+};
+
+// Appends row k to the working set.
+void AddToWorkingSet(const ConstraintRows& rows, const Eigen::LLT<Eigen::MatrixXd>& llt,
+                     Eigen::Index k, ActiveSetWorkspace& ws) {
+  const auto r = static_cast<Eigen::Index>(ws.working.size());
+  ws.y.col(r) = rows.a.row(k).transpose();
+  llt.matrixL().solveInPlace(ws.y.col(r));
+  ws.bound(r) = rows.b(k);
+  ws.working.push_back(k);
+  ws.in_working[static_cast<std::size_t>(k)] = 1;
+}
+
+// Removes the i-th member of the working set, keeping the order of the others.
+void DropFromWorkingSet(Eigen::Index i, ActiveSetWorkspace& ws) {
+  const auto r = static_cast<Eigen::Index>(ws.working.size());
+  for (Eigen::Index c = i; c + 1 < r; ++c) {
+    ws.y.col(c) = ws.y.col(c + 1);
+    ws.bound(c) = ws.bound(c + 1);
+  }
+  ws.in_working[static_cast<std::size_t>(ws.working[static_cast<std::size_t>(i)])] = 0;
+  ws.working.erase(ws.working.begin() + i);
+}
+
 // A primal active-set method for a strictly convex QP (Nocedal & Wright, Algorithm 16.3), on the
-// rows of `rows`, from the feasible point `z`. Each iteration solves the equality-constrained QP of
-// the working set W by the range space of H = L L' (`llt`):
-//   (A_W H^-1 A_W') lambda = A_W H^-1 (-g) - b_W,   z* = H^-1 (-g - A_W' lambda),
+// rows of `rows`, from the feasible point `start`, for at most `max_iterations` iterations. Each
+// iteration solves the equality-constrained QP of the working set W by the range space of
+// H = L L' (`llt`), with Y = L^-1 A_W' kept column by column as W changes:
+//   (Y' Y) lambda = Y' w - b_W,   z* = L^-T (w - Y lambda),   w = L^-1 (-g),
 // then steps towards z* until a row outside W blocks (it joins W; it is independent of W because
 // the step lies in the null space of A_W), or drops the row of the most negative multiplier when z*
-// is reached. Returns false if `z` is infeasible or the iteration cap is hit; the result is only a
-// candidate, certified (or not) by Polish.
+// is reached. Returns false if `start` is infeasible or the iteration cap is hit; otherwise the
+// result, in ws.z, is only a candidate, certified (or not) as Polish certifies.
 bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
-                    const Eigen::LLT<Eigen::MatrixXd>& llt, Eigen::VectorXd z,
-                    double feasibility_tolerance, Eigen::VectorXd& result) {
-  const Eigen::Index n = q.num_variables();
+                    const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& start,
+                    double feasibility_tolerance, int max_iterations, ActiveSetWorkspace& ws) {
+  const Eigen::Index n = ws.n;
   const Eigen::Index m = rows.b.size();
-  Eigen::VectorXd slack = rows.b - rows.a * z;
-  if (m > 0 && slack.minCoeff() < -feasibility_tolerance) return false;
-  // Initial working set: the active rows, an independent subset (as in Polish).
-  std::vector<Eigen::Index> working;
-  std::vector<char> in_working(static_cast<std::size_t>(m), 0);
-  {
-    Eigen::MatrixXd basis(n, n);
-    for (Eigen::Index k = 0; k < m && static_cast<Eigen::Index>(working.size()) < n; ++k) {
-      if (slack(k) > kActiveSlack * (1.0 + std::abs(rows.b(k)))) continue;
-      const auto r = static_cast<Eigen::Index>(working.size());
-      Eigen::VectorXd v = rows.a.row(k).transpose();
-      const double norm = v.norm();
-      for (int pass = 0; pass < 2; ++pass) {
-        v -= basis.leftCols(r) * (basis.leftCols(r).transpose() * v);
-      }
-      if (v.norm() <= 1e-10 * norm) continue;
-      basis.col(r) = v.normalized();
-      working.push_back(k);
-      in_working[static_cast<std::size_t>(k)] = 1;
-    }
-  }
-  const auto lower = llt.matrixL();
-  const Eigen::VectorXd w = lower.solve(-q.gradient);  // L^-1 (-g)
-  Eigen::MatrixXd y(n, n);                              // L^-1 A_W'
-  Eigen::VectorXd lambda, target, step;
-  const int max_iterations = static_cast<int>(4 * (n + m)) + 10;
-  bool optimal = false;
+  ws.z = start;
+  ws.change.noalias() = rows.a * ws.z;
+  ws.slack = rows.b - ws.change;
+  if (m > 0 && ws.slack.minCoeff() < -feasibility_tolerance) return false;
+  std::fill(ws.in_working.begin(), ws.in_working.end(), 0);
+  ws.working.clear();
+  IndependentActiveRows(rows, ws.slack, ws.gram_schmidt, ws.initial);
+  for (const Eigen::Index k : ws.initial) AddToWorkingSet(rows, llt, k, ws);
+
+  ws.w = -q.gradient;
+  llt.matrixL().solveInPlace(ws.w);
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    const auto r = static_cast<Eigen::Index>(working.size());
+    const auto r = static_cast<Eigen::Index>(ws.working.size());
+    const auto y = ws.y.leftCols(r);
+    auto lambda = ws.lambda.head(r);
+    ws.target = ws.w;
     if (r > 0) {
-      Eigen::MatrixXd at(n, r);
-      Eigen::VectorXd bw(r);
-      for (Eigen::Index i = 0; i < r; ++i) {
-        at.col(i) = rows.a.row(working[static_cast<std::size_t>(i)]).transpose();
-        bw(i) = rows.b(working[static_cast<std::size_t>(i)]);
-      }
-      y.leftCols(r) = lower.solve(at);
-      // Small sizes: lazy (coefficient-wise) products instead of the blocked GEMM kernels.
-      const Eigen::MatrixXd schur = y.leftCols(r).transpose().lazyProduct(y.leftCols(r));
-      const Eigen::LLT<Eigen::MatrixXd> schur_llt(schur);
+      Eigen::Ref<Eigen::MatrixXd> schur = ws.schur.topLeftCorner(r, r);
+      // Small sizes: a lazy (coefficient-wise) product instead of the blocked GEMM kernels, and
+      // only the lower triangle, the one LLT reads.
+      schur.triangularView<Eigen::Lower>() = y.transpose().lazyProduct(y);
+      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> schur_llt(schur);
       if (schur_llt.info() != Eigen::Success) return false;
-      lambda = schur_llt.solve(y.leftCols(r).transpose() * w - bw);
-      target = llt.matrixU().solve(w - y.leftCols(r) * lambda);
-    } else {
-      lambda.resize(0);
-      target = llt.matrixU().solve(w);
+      lambda.noalias() = y.transpose() * ws.w;
+      lambda -= ws.bound.head(r);
+      schur_llt.solveInPlace(lambda);
+      ws.target.noalias() -= y * lambda;
     }
-    if (!target.allFinite() || !lambda.allFinite()) return false;
-    step = target - z;
-    const double scale = 1.0 + z.lpNorm<Eigen::Infinity>() + target.lpNorm<Eigen::Infinity>();
+    llt.matrixU().solveInPlace(ws.target);
+    if (!ws.target.allFinite() || !lambda.allFinite()) return false;
+    ws.step = ws.target - ws.z;
+    const double step_norm = ws.step.lpNorm<Eigen::Infinity>();
+    const double scale = 1.0 + ws.z.lpNorm<Eigen::Infinity>() + ws.target.lpNorm<Eigen::Infinity>();
     double alpha = 1.0;
     Eigen::Index blocking = -1;
     // With n rows in W (independent), z* is their vertex: no step is left.
-    if (r < n && step.lpNorm<Eigen::Infinity>() > 1e-14 * scale) {
-      const Eigen::VectorXd change = rows.a * step;
-      const double step_norm = step.lpNorm<Eigen::Infinity>();
+    if (r < n && step_norm > 1e-14 * scale) {
+      ws.change.noalias() = rows.a * ws.step;
       for (Eigen::Index k = 0; k < m; ++k) {
         // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
         // on W, and adding it would make W singular.
-        if (in_working[static_cast<std::size_t>(k)] ||
-            change(k) <= 1e-12 * step_norm * rows.a.row(k).lpNorm<1>()) {
+        if (ws.in_working[static_cast<std::size_t>(k)] ||
+            ws.change(k) <= 1e-12 * step_norm * ws.row_l1_norm(k)) {
           continue;
         }
-        const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(z));
-        if (room < alpha * change(k)) {
-          alpha = room / change(k);
+        const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
+        if (room < alpha * ws.change(k)) {
+          alpha = room / ws.change(k);
           blocking = k;
         }
       }
     }
     if (blocking >= 0) {
-      z += alpha * step;
-      working.push_back(blocking);
-      in_working[static_cast<std::size_t>(blocking)] = 1;
+      ws.z += alpha * ws.step;
+      AddToWorkingSet(rows, llt, blocking, ws);
       continue;
     }
-    z = target;
+    ws.z = ws.target;
     Eigen::Index drop = 0;
-    if (r == 0 || lambda.minCoeff(&drop) >= 0.0) {
-      // Certify as Polish does: stationarity and A_W z = b_W to round-off, feasibility.
-      const double check_scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
-                                 q.hessian.lpNorm<Eigen::Infinity>() * z.lpNorm<Eigen::Infinity>();
-      Eigen::VectorXd residual = q.hessian * z + q.gradient;
-      for (Eigen::Index i = 0; i < r; ++i) {
-        const Eigen::Index k = working[static_cast<std::size_t>(i)];
-        residual += lambda(i) * rows.a.row(k).transpose();
-        if (std::abs(rows.a.row(k).dot(z) - rows.b(k)) > feasibility_tolerance) return false;
-      }
-      if (residual.lpNorm<Eigen::Infinity>() > 1e-10 * check_scale) return false;
-      if (q.MaxViolation(z) > feasibility_tolerance) return false;
-      optimal = true;
-      break;
+    if (r > 0 && lambda.minCoeff(&drop) < 0.0) {
+      DropFromWorkingSet(drop, ws);
+      continue;
     }
-    in_working[static_cast<std::size_t>(working[static_cast<std::size_t>(drop)])] = 0;
-    working.erase(working.begin() + drop);
+    // Certify as Polish does: stationarity and A_W z = b_W to round-off, feasibility.
+    const double check_scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
+                               q.hessian.lpNorm<Eigen::Infinity>() * ws.z.lpNorm<Eigen::Infinity>();
+    ws.residual.noalias() = q.hessian * ws.z;
+    ws.residual += q.gradient;
+    for (Eigen::Index i = 0; i < r; ++i) {
+      const Eigen::Index k = ws.working[static_cast<std::size_t>(i)];
+      ws.residual += lambda(i) * rows.a.row(k).transpose();
+      if (std::abs(rows.a.row(k).dot(ws.z) - rows.b(k)) > feasibility_tolerance) return false;
+    }
+    if (ws.residual.lpNorm<Eigen::Infinity>() > 1e-10 * check_scale) return false;
+    return q.MaxViolation(ws.z) <= feasibility_tolerance;
   }
-  if (!optimal) return false;
-  result = z;
+  return false;
+}
+
+// With a safely positive definite H: the active-set solve from the warm start `solution.z` (whose
+// own polish is its first iteration), else from 0 clipped into the box. On success `solution` is
+// the certified minimiser (SLSQP not needed).
+bool TryActiveSet(const QpProblem& q, const ConstraintRows& rows, const QpSolverOptions& options,
+                  QpSolution& solution) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(q.hessian);
+  if (!IsSafelyPositiveDefinite(q.hessian, llt)) return false;
+  const Eigen::Index n = q.num_variables();
+  const int max_iterations =
+      std::min(options.max_iterations, static_cast<int>(4 * (n + rows.b.size())) + 10);
+  ActiveSetWorkspace ws(rows);
+  const auto solve_from = [&](const Eigen::VectorXd& start) {
+    return ActiveSetSolve(q, rows, llt, start, options.feasibility_tolerance, max_iterations, ws);
+  };
+  if (!solve_from(solution.z) && !solve_from(StartPoint(q, Eigen::VectorXd()))) return false;
+  solution.z = ws.z;
+  solution.polished = true;
+  solution.nlopt_status = NLOPT_SUCCESS;
   return true;
 }
 
@@ -404,31 +486,9 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
   }
 
   const ConstraintRows rows = options.polish ? AllRows(problem) : ConstraintRows{};
-  if (options.polish && options.active_set) {
-    // A strictly convex QP: the exact active-set solve, which certifies its result as Polish
-    // does, replaces SLSQP. From the warm start (whose own polish is its first iteration), else
-    // from 0 clipped into the box.
-    const Eigen::LLT<Eigen::MatrixXd> llt(problem.hessian);
-    const double max_diagonal = problem.hessian.diagonal().maxCoeff();
-    bool usable = llt.info() == Eigen::Success && max_diagonal > 0.0;
-    if (usable) {
-      const double pivot = llt.matrixLLT().diagonal().minCoeff();
-      usable = pivot * pivot > kMinPivotRatio * max_diagonal;
-    }
-    if (usable) {
-      const Eigen::VectorXd origin = StartPoint(problem, Eigen::VectorXd());
-      const Eigen::VectorXd* const starts[] = {&solution.z, &origin};
-      for (const Eigen::VectorXd* start : starts) {
-        Eigen::VectorXd candidate;
-        if (ActiveSetSolve(problem, rows, llt, *start, options.feasibility_tolerance, candidate)) {
-          solution.z = candidate;
-          solution.polished = true;
-          solution.nlopt_status = NLOPT_SUCCESS;
-          Finish(problem, options, solution);
-          return solution;
-        }
-      }
-    }
+  if (options.polish && options.active_set && TryActiveSet(problem, rows, options, solution)) {
+    Finish(problem, options, solution);
+    return solution;
   }
   if (options.polish) {
     Eigen::VectorXd polished;
@@ -485,18 +545,30 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
 
 const char* NloptStatusName(int nlopt_status) {
   switch (nlopt_status) {
-    case NLOPT_FAILURE: return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    default: return "unknown";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    default:
+      return "unknown";
   }
 }
 

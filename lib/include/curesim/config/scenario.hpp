@@ -3,8 +3,8 @@
 //
 // Each aggregate lists its fields once, in `Visit`, with the YAML key, the bounds a value must
 // satisfy and a one-line description. Loading, validation, `--set` overrides and printing of the
-// resolved scenario all walk that one list, so a key cannot exist in one of them and not the others.
-// Units are SI throughout (s, m, W, K, mol, J); the description names them.
+// resolved scenario all walk that one list, so a key cannot exist in one of them and not the
+// others. Units are SI throughout (s, m, W, K, mol, J); the description names them.
 //
 // Cross-field rules (control_dt a multiple of plant_dt, x_start < x_end, sorted tables, FTCS
 // stability) live in `ValidateScenario`.
@@ -51,9 +51,9 @@ struct TimeConfig {
 };
 
 struct TargetConfig {
-  double length = 1.4;                   // m, panel length L
-  int cells = 140;                       // N, x_j at cell centres
-  Profile absorption{{}, {1.0}};         // eta(x), dimensionless
+  double length = 1.4;            // m, panel length L
+  int cells = 140;                // N, x_j at cell centres
+  Profile absorption{{}, {1.0}};  // eta(x), dimensionless
 
   template <class V>
   void Visit(V& v) {
@@ -81,12 +81,15 @@ struct MaterialConfig {
   template <class V>
   void Visit(V& v) {
     v.Number("kp_over_sqrt_kt", kp_over_sqrt_kt, Positive(), "(m^3/(mol s))^0.5: k_p / sqrt(k_t)");
-    v.Number("quantum_yield", quantum_yield, OpenClosed(0.0, 1.0), "phi_q: quantum yield of initiation");
-    v.Number("absorptivity", absorptivity, Positive(), "m^2/mol: molar absorptivity eps (napierian)");
+    v.Number("quantum_yield", quantum_yield, OpenClosed(0.0, 1.0),
+             "phi_q: quantum yield of initiation");
+    v.Number("absorptivity", absorptivity, Positive(),
+             "m^2/mol: molar absorptivity eps (napierian)");
     v.Number("photoinitiator", photoinitiator, Positive(), "mol/m^3: initial photoinitiator P0");
     v.Number("monomer_initial", monomer_initial, Positive(), "mol/m^3: initial C=C concentration");
     v.Number("enthalpy", enthalpy, NonNegative(), "J/mol: polymerisation enthalpy dH");
-    v.Number("heat_capacity", heat_capacity, Positive(), "J/(m^3 K): volumetric heat capacity rho*c");
+    v.Number("heat_capacity", heat_capacity, Positive(),
+             "J/(m^3 K): volumetric heat capacity rho*c");
     v.Number("conductivity", conductivity, NonNegative(), "W/(m K): conductivity lambda along x");
     v.Number("heat_loss", heat_loss, NonNegative(), "W/(m^3 K): convective loss coefficient h");
     v.Number("ambient_temperature", ambient_temperature, Positive(), "K: ambient T_inf");
@@ -96,9 +99,9 @@ struct MaterialConfig {
 };
 
 struct SourceConfig {
-  double distance = 0.05;       // d0, m
-  double power_max = 300.0;     // phi_max, W
-  double wavelength = 365.0e-9; // m
+  double distance = 0.05;        // d0, m
+  double power_max = 300.0;      // phi_max, W
+  double wavelength = 365.0e-9;  // m
 
   template <class V>
   void Visit(V& v) {
@@ -130,14 +133,18 @@ struct SetpointConfig {
   double cure = 0.6;  // target conversion alpha
 
   template <class V>
-  void Visit(V& v) { v.Number("cure", cure, Closed(0.0, 0.99), "target cure conversion alpha"); }
+  void Visit(V& v) {
+    v.Number("cure", cure, Closed(0.0, 0.99), "target cure conversion alpha");
+  }
 };
 
 struct SensorConfig {
   double noise_std = 0.1;  // K, IR camera white noise per cell and frame
 
   template <class V>
-  void Visit(V& v) { v.Number("noise_std", noise_std, NonNegative(), "K: IR camera noise std"); }
+  void Visit(V& v) {
+    v.Number("noise_std", noise_std, NonNegative(), "K: IR camera noise std");
+  }
 };
 
 enum class EstimatorType { kPerfect, kDekf };
@@ -145,17 +152,17 @@ enum class EstimatorType { kPerfect, kDekf };
 // Dual extended Kalman filter (docs/estimator.md). Random-walk intensities are per sqrt(second),
 // so a process-noise variance over an interval dt is std^2 dt.
 struct DekfConfig {
-  double monomer_noise_std = 1.0e-4;      // 1/sqrt(s), random walk of m = M/M_init
-  double temperature_noise_std = 0.005;   // K/sqrt(s), random walk of T (model error)
-  double absorption_noise_std = 0.003;    // 1/sqrt(s), random walk of eta while it is updated
-  double measurement_noise_std = 0.1;     // K, camera noise the filter assumes
-  double absorption_initial_std = 0.3;    // std of the initial eta = 1
-  double initial_temperature_spread = 0.02;  // K, std of T(x, 0) about its mean over the panel
+  double monomer_noise_std = 1.0e-4;          // 1/sqrt(s), random walk of m = M/M_init
+  double temperature_noise_std = 0.005;       // K/sqrt(s), random walk of T (model error)
+  double absorption_noise_std = 0.003;        // 1/sqrt(s), random walk of eta while it is updated
+  double measurement_noise_std = 0.1;         // K, camera noise the filter assumes
+  double absorption_initial_std = 0.3;        // std of the initial eta = 1
+  double initial_temperature_spread = 0.02;   // K, std of T(x, 0) about its mean over the panel
   double absorption_variation_weight = 50.0;  // lambda of the TV prior on ln eta between neighbours
-  double freeze_irradiance = 1.0e-4;      // fraction of the full-power peak irradiance
-  double absorption_min = 0.05;           // eta estimates are kept in [min, max]
+  double freeze_irradiance = 1.0e-4;          // fraction of the full-power peak irradiance
+  double absorption_min = 0.05;               // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
-  bool conduction = true;                 // neighbours' estimated T as a known conduction input
+  bool conduction = true;  // neighbours' estimated T as a known conduction input
 
   template <class V>
   void Visit(V& v) {
@@ -244,26 +251,27 @@ struct MpcPlanConfig {
 
 // NLopt SLSQP settings of the MPC's QP (control/qp_solver.hpp).
 struct MpcSolverConfig {
-  int max_iterations = 200;  // objective evaluations
+  int max_iterations = 200;    // SLSQP objective evaluations and active-set iterations
   double tolerance = 1.0e-10;  // relative step tolerance (xtol_rel); ftol_rel is 1e-2 of it
 
   template <class V>
   void Visit(V& v) {
-    v.Integer("max_iterations", max_iterations, 1, 100000, "cap on SLSQP objective evaluations");
+    v.Integer("max_iterations", max_iterations, 1, 100000,
+              "cap on the QP solver's iterations (active set, SLSQP evaluations)");
     v.Number("tolerance", tolerance, Positive(), "relative step tolerance of SLSQP");
   }
 };
 
 struct MpcConfig {
   MpcFormulation formulation = MpcFormulation::kTracking;
-  double half_width = 0.0;           // m, triangle half width w; 0: area matched, pi d0
-  double state_weight = 1.0;         // q on the predicted cure error, per cell and step
-  double under_cure_weight = 3.0;    // factor on q behind the source where under-cure is predicted
+  double half_width = 0.0;         // m, triangle half width w; 0: area matched, pi d0
+  double state_weight = 1.0;       // q on the predicted cure error, per cell and step
+  double under_cure_weight = 3.0;  // factor on q behind the source where under-cure is predicted
   double power_increment_weight = 1.0e-3;     // on (du_m / u_max)^2
   double position_increment_weight = 1.0e-1;  // on (dx_a / (v_max dt_c))^2
-  double progress_reward = 1.0e-4;   // per (v_max dt_c) of position at the end of H_u
-  double power_floor = 0.2;          // fraction of u_max: floor of the linearisation point
-  double need_correction = 1.0;      // share of the plan's misfit asked of the horizon, [0, 1]
+  double progress_reward = 1.0e-4;            // per (v_max dt_c) of position at the end of H_u
+  double power_floor = 0.2;                   // fraction of u_max: floor of the linearisation point
+  double need_correction = 1.0;  // share of the plan's misfit asked of the horizon, [0, 1]
   MpcPlanConfig plan;
   MpcSolverConfig solver;
 
@@ -295,14 +303,15 @@ struct MpcConfig {
 struct ControllerConfig {
   ControllerType type = ControllerType::kOpenLoop;
   HorizonConfig horizon;
-  double velocity = 0.2;   // m/s, open loop
-  double power = 300.0;    // W, open loop
+  double velocity = 0.2;  // m/s, open loop
+  double power = 300.0;   // W, open loop
   ScheduleConfig schedule;
   MpcConfig mpc;
 
   template <class V>
   void Visit(V& v) {
-    v.Choice("type", type, {{"open_loop", ControllerType::kOpenLoop}, {"mpc", ControllerType::kMpc}},
+    v.Choice("type", type,
+             {{"open_loop", ControllerType::kOpenLoop}, {"mpc", ControllerType::kMpc}},
              "open_loop: constant (or scheduled) velocity and power; mpc: model predictive");
     v.Section("horizon", horizon);
     v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
@@ -316,7 +325,9 @@ struct OutputConfig {
   std::string path;  // empty: results/<name>.h5
 
   template <class V>
-  void Visit(V& v) { v.String("path", path, "HDF5 output file (default results/<name>.h5)"); }
+  void Visit(V& v) {
+    v.String("path", path, "HDF5 output file (default results/<name>.h5)");
+  }
 };
 
 struct Scenario {
