@@ -7,7 +7,8 @@ Writes PNGs into DIR (default: next to the run file, in RUN_plots/):
   cure_profiles.png  cure along x at three times with the source marked   (paper Fig. 3)
   final_cure.png     final cure with the set point and the absorption     (paper Figs. 5, 7)
   actuator.png       normalised power and velocity histories              (paper Figs. 4, 6, 8)
-  estimate.png       estimate against truth, cure and absorption (runs with an estimator)
+  estimate.png       estimate against truth, cure and absorption, with the estimate's +-2 std
+                     band (runs with an estimator)
 Needs Debian's python3-numpy, python3-h5py, python3-matplotlib and python3-yaml.
 """
 import argparse
@@ -31,7 +32,8 @@ def load(path):
     with h5py.File(path, "r") as f:
         run = {name: f[name][()] for name in (
             "x", "time", "plant/cure", "plant/absorption", "actuator/position",
-            "actuator/velocity", "actuator/power", "estimate/cure", "estimate/absorption")}
+            "actuator/velocity", "actuator/power", "estimate/cure", "estimate/absorption",
+            "estimate/cure_std", "estimate/absorption_std")}
         scenario = yaml.safe_load(f["input/scenario"][()].decode())
         run["metrics"] = dict(f["metrics"].attrs)
     run["scenario"] = scenario
@@ -103,16 +105,20 @@ def plot_actuator(run, out):
 
 
 def plot_estimate(run, out):
+    """Final estimate against truth, with the estimate's reported +-2 std band."""
     x = run["x"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    a1.plot(x, run["plant/cure"][-1], "b-", label="true final cure")
-    a1.plot(x, run["estimate/cure"][-1], "r--", label="estimated")
+    for ax, truth, name, label, corner in (
+            (a1, run["plant/cure"][-1], "cure", "true final cure", "upper right"),
+            (a2, run["plant/absorption"], "absorption", "true eta", "lower right")):
+        estimate, std = run["estimate/" + name][-1], run["estimate/" + name + "_std"][-1]
+        ax.fill_between(x, estimate - 2 * std, estimate + 2 * std, color="r", alpha=0.2,
+                        linewidth=0, label="estimate +- 2 std")
+        ax.plot(x, truth, "b-", label=label)
+        ax.plot(x, estimate, "r--", label="estimated")
+        ax.legend(loc=corner)
     a1.set(ylabel="cure [-]", ylim=(0, 1))
-    a1.legend()
-    a2.plot(x, run["plant/absorption"], "b-", label="true eta")
-    a2.plot(x, run["estimate/absorption"][-1], "r--", label="estimated")
     a2.set(xlabel="x [m]", ylabel="absorption eta [-]")
-    a2.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(out, "estimate.png"), dpi=120)
     plt.close(fig)
