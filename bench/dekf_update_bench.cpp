@@ -128,11 +128,13 @@ int main(int argc, char** argv) {
   }
   std::printf("  (checksum %.9f)\n", checksum);
 
-  // The cost against the number of cells, default settings: linear if the per-cell figure holds.
-  std::printf("Update against N (defaults, fusion on), %d frames x %d repeats\n", kFrames,
-              std::max(1, repeats / 4));
+  // The cost against the number of filter cells (each plant cell its own, whatever its size):
+  // linear if the per-cell figure holds.
+  std::printf("Update against N (filter on the plant's cells, fusion on), %d frames x %d repeats\n",
+              kFrames, std::max(1, repeats / 4));
   for (const int cells : {140, 280, 700, 1400}) {
     config::Scenario s = UnevenPanel(default_weight, cells);
+    s.estimator.dekf.cell_size = s.target.length / cells;  // the filter on the plant's cells
     const std::vector<curesim::sim::Measurement> grid_frames = RecordFrames(s);
     const estimation::DekfEstimator dekf(s);
     std::vector<double> us;

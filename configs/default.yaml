@@ -53,6 +53,8 @@ estimator:
     absorption_min: 0.05        # [-], lower bound of the eta estimate, in (0, 1]
     absorption_max: 5.0         # [-], upper bound of the eta estimate, >= 1
     conduction: true            # true: neighbours' estimated T enter as a known conduction input
+    cell_size: 0.01             # m, the filter's cells: groups of round(cell_size / dx) >= 1 plant
+                                #   cells, their pixels averaged; must divide target.cells
 controller:
   type: open_loop               # open_loop: constant (or scheduled) velocity and power
   horizon:

@@ -52,6 +52,25 @@ TEST(ValidateScenario, ScanRunsForwardInsideThePanel) {
   EXPECT_EQ(Issues(s), "");
 }
 
+TEST(ValidateScenario, DekfCellsGroupWholePlantCells) {
+  Scenario s;
+  s.estimator.type = EstimatorType::kDekf;
+  EXPECT_EQ(DekfCellGroup(s), 1);  // 1 cm cells, 1 cm filter cells
+  s.target.cells = 1400;           // 1 mm
+  EXPECT_EQ(DekfCellGroup(s), 10);
+  EXPECT_EQ(Issues(s), "");
+  s.target.cells = 70;  // 2 cm: never coarser than one filter cell per plant cell
+  EXPECT_EQ(DekfCellGroup(s), 1);
+  s.target.cells = 700;                // 2 mm, in groups of 5
+  s.estimator.dekf.cell_size = 0.006;  // 3 plant cells: 700 is not a multiple
+  EXPECT_EQ(DekfCellGroup(s), 3);
+  EXPECT_EQ(Issues(s),
+            "estimator.dekf.cell_size = 0.006 groups 3 plant cells per filter cell (dx = "
+            "target.length / target.cells = 0.002), which must divide target.cells = 700");
+  s.estimator.type = EstimatorType::kPerfect;  // no filter, no rule
+  EXPECT_EQ(Issues(s), "");
+}
+
 TEST(ValidateScenario, MinimumVelocityAtMostMaximum) {
   Scenario s;
   s.actuator.velocity_min = 0.3;

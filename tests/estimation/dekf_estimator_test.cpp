@@ -248,6 +248,51 @@ Mat<4> JointCovariance(const DekfCell& cell) {
 // Over whole scenario-3 runs (as shipped, and with a far stronger contrast) every cell's covariance
 // is finite, symmetric and positive semi-definite at every step. S is stored as its upper triangle,
 // so its symmetry holds by construction; the assembled joint covariance is checked in full.
+// On a grid finer than `cell_size` the filter runs on groups of plant cells: each measured by its
+// pixels' mean, the estimate interpolated back to the plant's cells.
+TEST(Dekf, GroupsFinePlantCellsIntoFilterCells) {
+  config::Scenario s;
+  s.estimator.type = config::EstimatorType::kDekf;
+  s.target.cells = 700;                               // 2 mm
+  s.estimator.dekf.initial_temperature_spread = 1e3;  // T prior: each filter cell's own pixels
+  const DekfEstimator dekf(s);
+  ASSERT_EQ(dekf.model().cell_centres().size(), 140);
+  sim::Measurement frame;
+  frame.source_position_m = s.actuator.x_start;
+  frame.temperature = Eigen::VectorXd::LinSpaced(700, 298.0, 299.0);
+  frame.temperature[7] += 0.5;  // in the second group
+  const sim::EstimatorState state = dekf.Initial(frame);
+  for (const int g : {0, 1, 139}) {
+    EXPECT_NEAR(ReadDekfCell(state, g).state[kTemperature],
+                frame.temperature.segment(5 * g, 5).mean(), 1e-9)
+        << g;
+  }
+  EXPECT_EQ(state.estimate.monomer.size(), 700);
+  EXPECT_EQ(state.estimate.absorption.size(), 700);
+  EXPECT_EQ(state.estimate.absorption_std.size(), 700);
+  EXPECT_EQ(state.estimate.monomer, Eigen::VectorXd::Ones(700));
+  EXPECT_NEAR(state.estimate.absorption_std[350], s.estimator.dekf.absorption_initial_std, 1e-15);
+}
+
+// The estimate targets hold on a 2 mm grid too (filter on 1 cm cells): scenario 1 scanned
+// open loop at 0.2 m/s, 160 W. (On its own 2 mm cells the filter gave a cure error of 0.015, eta
+// 9.5 % RMS and a cure NEES of 22: docs/estimator.md section 2.1.)
+TEST(Dekf, MeetsTheEstimateTargetsOnAFineGrid) {
+  const config::Scenario s = config::LoadScenarioFile(SourcePath("scenarios/uniform-low.yaml"),
+                                                      {{"target.cells=700"},
+                                                       {"controller.type=open_loop"},
+                                                       {"controller.velocity=0.2"},
+                                                       {"controller.power=160"}});
+  ASSERT_EQ(config::DekfCellGroup(s), 5);
+  const sim::ScenarioRun run = sim::RunScenario(s);
+  ASSERT_EQ(run.outcome.reason, sim::EndReason::kReachedEnd);
+  EXPECT_LE(run.metrics.estimate_cure_rms_error, 0.01);
+  EXPECT_LE(run.metrics.estimate_absorption_max_relative_error, 0.05);
+  std::printf("[ dekf ] 700 cells: cure estimate RMS error %.4f, worst eta cell %.4f\n",
+              run.metrics.estimate_cure_rms_error,
+              run.metrics.estimate_absorption_max_relative_error);
+}
+
 TEST(Dekf, CovariancesStaySymmetricPsdAndFiniteOverAWholeUnevenRun) {
   for (const auto& extra : std::vector<std::vector<config::Override>>{
            {},

@@ -43,8 +43,7 @@ class WatchingEstimator : public sim::Estimator {
     ++frames_;
     finite_ = finite_ && state.filter_state.allFinite() && state.covariance.allFinite();
     for (Eigen::Index j = 0; j < frame.temperature.size(); ++j) {
-      const double error =
-          ReadDekfCell(state, j).state[kTemperature] - frame.truth->temperature[j];
+      const double error = ReadDekfCell(state, j).state[kTemperature] - frame.truth->temperature[j];
       worst_ = std::isfinite(error) ? std::max(worst_, std::abs(error)) : INFINITY;
     }
     return state;
@@ -56,15 +55,22 @@ class WatchingEstimator : public sim::Estimator {
 };
 
 // The failure at small cost: 100 cells of 1 mm (the bug report's width) on a 0.1 m panel, the
-// source crawling at 1 mm/s, 5 s (100 frames; before the fix the estimates' error had grown by
-// ~1.65^100 by then). Every temperature estimate stays within a few camera sigmas of the truth.
+// filter on the same 1 mm cells (estimator.dekf.cell_size; by default it would group them into
+// 1 cm cells), the source crawling at 1 mm/s, 5 s (100 frames; before the fix the estimates' error
+// had grown by ~1.65^100 by then). Every temperature estimate stays within a few camera sigmas of
+// the truth.
 TEST(DekfRobustness, TemperatureEstimatesStayBoundedOnOneMillimetreCells) {
-  const config::Scenario s = config::LoadScenarioFile(
-      SourcePath("scenarios/uniform-low.yaml"),
-      {{"target.length=0.1"}, {"target.cells=100"}, {"actuator.x_start=0.02"},
-       {"actuator.x_end=0.08"}, {"controller.type=open_loop"}, {"controller.velocity=0.001"},
-       {"time.t_end=5"}});
+  const config::Scenario s = config::LoadScenarioFile(SourcePath("scenarios/uniform-low.yaml"),
+                                                      {{"target.length=0.1"},
+                                                       {"target.cells=100"},
+                                                       {"actuator.x_start=0.02"},
+                                                       {"actuator.x_end=0.08"},
+                                                       {"controller.type=open_loop"},
+                                                       {"controller.velocity=0.001"},
+                                                       {"time.t_end=5"},
+                                                       {"estimator.dekf.cell_size=0.001"}});
   ASSERT_EQ(s.estimator.type, config::EstimatorType::kDekf);
+  ASSERT_EQ(config::DekfCellGroup(s), 1);
   const plant::CuringPlant plant(s);
   const plant::IrCamera camera(s.sensor.noise_std);
   const DekfEstimator dekf(s);

@@ -2,6 +2,7 @@
 // the resolved output path. Messages read `= value must ...` after the key path, like the loader's.
 #include "curesim/config/scenario.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
@@ -117,9 +118,9 @@ void CheckController(const ControllerConfig& c, double power_max, IssueList& iss
   }
   for (std::size_t i = 0; i < c.schedule.power.size(); ++i) {
     if (c.schedule.power[i] > power_max) {
-      issues.Add(Indexed("controller.schedule.power", i), "= " + Num(c.schedule.power[i]) +
-                                                              " must be <= source.power_max = " +
-                                                              Num(power_max));
+      issues.Add(
+          Indexed("controller.schedule.power", i),
+          "= " + Num(c.schedule.power[i]) + " must be <= source.power_max = " + Num(power_max));
     }
   }
   if (c.horizon.control > c.horizon.prediction) {
@@ -138,7 +139,24 @@ void CheckController(const ControllerConfig& c, double power_max, IssueList& iss
   issues.StrictlyIncreasing(s.t, "controller.schedule.t");
 }
 
+void CheckDekfGrid(const Scenario& s, IssueList& issues) {
+  if (s.estimator.type != EstimatorType::kDekf) return;
+  const int group = DekfCellGroup(s);
+  if (s.target.cells % group != 0) {
+    issues.Add("estimator.dekf.cell_size",
+               "= " + Num(s.estimator.dekf.cell_size) + " groups " + std::to_string(group) +
+                   " plant cells per filter cell (dx = target.length / target.cells = " +
+                   Num(s.target.length / s.target.cells) +
+                   "), which must divide target.cells = " + std::to_string(s.target.cells));
+  }
+}
+
 }  // namespace
+
+int DekfCellGroup(const Scenario& s) {
+  const double dx = s.target.length / s.target.cells;
+  return std::max(1, static_cast<int>(std::lround(s.estimator.dekf.cell_size / dx)));
+}
 
 std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   IssueList issues;
@@ -147,6 +165,7 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   CheckAbsorption(scenario.target, issues);
   CheckActuator(scenario, issues);
   CheckController(scenario.controller, scenario.source.power_max, issues);
+  CheckDekfGrid(scenario, issues);
   return issues.Take();
 }
 

@@ -9,6 +9,7 @@
 
 #include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/kalman_step.hpp"
+#include "curesim/plant/curing_plant.hpp"
 
 namespace curesim::estimation {
 namespace {
@@ -55,14 +56,13 @@ void FillEstimate(sim::EstimatorState& state, const Eigen::VectorXd& cell_centre
   const Eigen::Index n = cell_centres.size();
   const Eigen::VectorXd& f = state.filter_state;
   const double source_position = f[kBlocks * n + 1];
-  const Eigen::Index passed = std::distance(
-      cell_centres.begin(),
-      std::upper_bound(cell_centres.begin(), cell_centres.end(), source_position));
+  const Eigen::Index passed =
+      std::distance(cell_centres.begin(),
+                    std::upper_bound(cell_centres.begin(), cell_centres.end(), source_position));
   FusedAbsorption fused{f.segment(kBlockEta * n, n), state.covariance.col(kPeta)};
   if (passed > 0) {
-    const FusedAbsorption head =
-        FuseAbsorption(fused.absorption.head(passed), fused.variance.head(passed),
-                       variation_weight);
+    const FusedAbsorption head = FuseAbsorption(fused.absorption.head(passed),
+                                                fused.variance.head(passed), variation_weight);
     fused.absorption.head(passed) = head.absorption;
     fused.variance.head(passed) = head.variance;
   }
@@ -75,37 +75,93 @@ void FillEstimate(sim::EstimatorState& state, const Eigen::VectorXd& cell_centre
     const double psi_m = At(f, kBlockPsiM, n, j);
     const double shift = fused.absorption[j] - At(f, kBlockEta, n, j);
     e.monomer[j] = std::clamp(At(f, kBlockM, n, j) + psi_m * shift, 0.0, 1.0);
-    e.monomer_std[j] = std::sqrt(
-        std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * fused.variance[j]));
+    e.monomer_std[j] =
+        std::sqrt(std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * fused.variance[j]));
   }
 }
 
 }  // namespace
 
+namespace {
+
+// The scenario as the filter sees it: its own cells, each a group of the plant's.
+config::Scenario FilterGrid(const config::Scenario& scenario) {
+  const int group = config::DekfCellGroup(scenario);
+  if (scenario.target.cells % group != 0) {
+    throw std::logic_error("dekf: estimator.dekf.cell_size does not divide the plant's cells");
+  }
+  config::Scenario filter = scenario;
+  filter.target.cells = scenario.target.cells / group;
+  return filter;
+}
+
+}  // namespace
+
 DekfEstimator::DekfEstimator(const config::Scenario& scenario)
-    : model_(scenario),
+    : model_(FilterGrid(scenario)),
       config_(scenario.estimator.dekf),
       model_step_s_(scenario.time.plant_dt),
-      cells_(scenario.target.cells) {}
+      cells_(static_cast<int>(model_.cell_centres().size())),
+      group_(config::DekfCellGroup(scenario)) {
+  // Linear interpolation from the filter's cell centres to the plant's, constant beyond the ends.
+  const Eigen::VectorXd plant = plant::CellCentres(scenario.target.length, scenario.target.cells);
+  const Eigen::VectorXd& filter = model_.cell_centres();
+  expand_left_.resize(plant.size());
+  expand_weight_.resize(plant.size());
+  for (Eigen::Index i = 0; i < plant.size(); ++i) {
+    const Eigen::Index right =
+        std::upper_bound(filter.begin(), filter.end(), plant[i]) - filter.begin();
+    const Eigen::Index left = std::clamp<Eigen::Index>(right - 1, 0, cells_ - 1);
+    const Eigen::Index next = std::min<Eigen::Index>(left + 1, cells_ - 1);
+    const double span = filter[next] - filter[left];
+    expand_left_[i] = left;
+    expand_weight_[i] = span > 0.0 ? std::clamp((plant[i] - filter[left]) / span, 0.0, 1.0) : 0.0;
+  }
+}
+
+Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const {
+  if (pixels.size() != static_cast<Eigen::Index>(cells_) * group_) {
+    throw std::logic_error("dekf: frame size differs from the number of cells");
+  }
+  if (group_ == 1) return pixels;
+  return pixels.reshaped(group_, cells_).colwise().mean().transpose();
+}
+
+Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const {
+  if (group_ == 1) return filter;
+  Eigen::VectorXd plant(expand_left_.size());
+  for (Eigen::Index i = 0; i < plant.size(); ++i) {
+    const Eigen::Index left = expand_left_[i];
+    const Eigen::Index next = std::min<Eigen::Index>(left + 1, cells_ - 1);
+    plant[i] = (1.0 - expand_weight_[i]) * filter[left] + expand_weight_[i] * filter[next];
+  }
+  return plant;
+}
+
+void DekfEstimator::PublishEstimate(sim::EstimatorState& state) const {
+  FillEstimate(state, model_.cell_centres(), config_.absorption_variation_weight);
+  sim::Estimate& e = state.estimate;
+  e.monomer = ToPlantCells(e.monomer);
+  e.absorption = ToPlantCells(e.absorption);
+  e.monomer_std = ToPlantCells(e.monomer_std);
+  e.absorption_std = ToPlantCells(e.absorption_std);
+}
 
 sim::EstimatorState DekfEstimator::Initial(const sim::Measurement& first_frame) const {
   const Eigen::Index n = cells_;
-  if (first_frame.temperature.size() != n) {
-    throw std::logic_error("dekf: frame size differs from the number of cells");
-  }
+  const Eigen::VectorXd pixels = FilterPixels(first_frame.temperature);
   sim::EstimatorState state;
   state.filter_state = Eigen::VectorXd::Zero(kBlocks * n + 2);
   state.filter_state.segment(kBlockM * n, n).setOnes();
   // The film starts at one temperature up to `initial_temperature_spread`: each cell's prior is
   // the frame's mean over the panel, which the cell's own pixel then updates.
-  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
+  const double r = PixelVariance();
   const double prior_variance =
       config_.initial_temperature_spread * config_.initial_temperature_spread + r / n;
-  const double mean_temperature = first_frame.temperature.mean();
+  const double mean_temperature = pixels.mean();
   const double t_variance = prior_variance * r / (prior_variance + r);
   state.filter_state.segment(kBlockT * n, n) =
-      (first_frame.temperature.array() * prior_variance + mean_temperature * r) /
-      (prior_variance + r);
+      (pixels.array() * prior_variance + mean_temperature * r) / (prior_variance + r);
   state.filter_state.segment(kBlockEta * n, n).setOnes();
   state.filter_state[kBlocks * n] = first_frame.time_s;
   state.filter_state[kBlocks * n + 1] = first_frame.source_position_m;
@@ -113,7 +169,7 @@ sim::EstimatorState DekfEstimator::Initial(const sim::Measurement& first_frame) 
   state.covariance = Eigen::MatrixXd::Zero(n, kColumns);
   state.covariance.col(kSTT).setConstant(t_variance);
   state.covariance.col(kPeta).setConstant(p_eta);
-  FillEstimate(state, model_.cell_centres(), config_.absorption_variation_weight);
+  PublishEstimate(state);
   return state;
 }
 
@@ -121,10 +177,10 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
                                           const sim::Measurement& frame) const {
   const Eigen::Index n = cells_;
   const Eigen::VectorXd& f0 = prior.filter_state;
-  if (f0.size() != kBlocks * n + 2 || prior.covariance.rows() != n ||
-      frame.temperature.size() != n) {
-    throw std::logic_error("dekf: state or frame of the wrong size");
+  if (f0.size() != kBlocks * n + 2 || prior.covariance.rows() != n) {
+    throw std::logic_error("dekf: state of the wrong size");
   }
+  const Eigen::VectorXd pixels = FilterPixels(frame.temperature);
   const double t_prev = f0[kBlocks * n];
   const double x_prev = f0[kBlocks * n + 1];
   const double dt = frame.time_s - t_prev;
@@ -140,7 +196,7 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
     flux.row(s) = model_.UnitPhotonFlux(position, power).transpose();
   }
 
-  const double r = config_.measurement_noise_std * config_.measurement_noise_std;
+  const double r = PixelVariance();
   Eigen::Matrix3d q = Eigen::Matrix3d::Zero();
   q(kMonomer, kMonomer) = config_.monomer_noise_std * config_.monomer_noise_std * dt;
   q(kTemperature, kTemperature) =
@@ -182,7 +238,7 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
     }
 
     // Measurement update: the state filter given eta, then eta through the sensitivity.
-    const double innovation = frame.temperature[j] - pred.state[kTemperature];
+    const double innovation = pixels[j] - pred.state[kTemperature];
     double s_x = 0.0;
     const Eigen::Vector3d gain = ScalarGain<3>(sigma_prior, kMeasureT, r, &s_x);
     const Eigen::Matrix3d sigma_post = UpdateCovariance<3>(sigma_prior, kMeasureT, r, gain);
@@ -211,7 +267,7 @@ sim::EstimatorState DekfEstimator::Update(const sim::EstimatorState& prior,
   }
   f[kBlocks * n] = frame.time_s;
   f[kBlocks * n + 1] = frame.source_position_m;
-  FillEstimate(post, model_.cell_centres(), config_.absorption_variation_weight);
+  PublishEstimate(post);
   return post;
 }
 

@@ -162,7 +162,8 @@ struct DekfConfig {
   double freeze_irradiance = 1.0e-4;          // fraction of the full-power peak irradiance
   double absorption_min = 0.05;               // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
-  bool conduction = true;  // neighbours' estimated T as a known conduction input
+  bool conduction = true;   // neighbours' estimated T as a known conduction input
+  double cell_size = 0.01;  // m, the filter's cells: the plant's in groups (DekfCellGroup)
 
   template <class V>
   void Visit(V& v) {
@@ -189,6 +190,9 @@ struct DekfConfig {
              "upper bound of the eta estimate");
     v.Boolean("conduction", conduction,
               "model conduction with the neighbours' estimated temperatures as a known input");
+    v.Number("cell_size", cell_size, Positive(),
+             "m: size of the filter's cells, each a group of round(cell_size / dx) >= 1 plant "
+             "cells (their pixels averaged)");
   }
 };
 
@@ -372,5 +376,9 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario);
 
 // The output path: `output.path`, or results/<name>.h5 when empty.
 std::string ResolvedOutputPath(const Scenario& scenario);
+
+// How many plant cells make one DEKF cell: round(estimator.dekf.cell_size / dx), at least 1
+// (ValidateScenario requires it to divide target.cells when the estimator is the DEKF).
+int DekfCellGroup(const Scenario& scenario);
 
 }  // namespace curesim::config

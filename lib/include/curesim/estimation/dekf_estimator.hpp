@@ -24,7 +24,13 @@
 // fused across neighbours (absorption_fusion.hpp), and m follows along psi_m; the filters
 // themselves keep their own per-cell estimates.
 //
-// The filter is immutable; EstimatorState carries, with N cells,
+// The filter runs on its own cells: the plant's in groups of round(cell_size / dx) (1 at the
+// default 1 cm grid), each measured by its pixels' mean (noise variance r / group); `Estimate` is
+// interpolated linearly to the plant's cells. Below ~1 cm the cells' eta is barely identifiable
+// from their own pixels, conduction spreading a cell's heat over several within a frame
+// (docs/estimator.md section 2.1).
+//
+// The filter is immutable; EstimatorState carries, with N filter cells,
 //   filter_state = [m (N), D (N), T (N), eta (N), psi_m (N), psi_D (N), psi_T (N), t_k, x_a(t_k)]
 //   covariance   = N x 7, row j = (S_mm, S_mD, S_mT, S_DD, S_DT, S_TT, P_eta) of cell j.
 // The accessors below read them back.
@@ -45,13 +51,28 @@ class DekfEstimator : public sim::Estimator {
   sim::EstimatorState Update(const sim::EstimatorState& state,
                              const sim::Measurement& frame) const override;
 
+  // The filter's own cells (`estimator.dekf.cell_size`), whose state EstimatorState carries.
   const DekfCellModel& model() const { return model_; }
 
  private:
+  // The frame averaged over each filter cell's group of pixels.
+  Eigen::VectorXd FilterPixels(const Eigen::VectorXd& pixels) const;
+  // A per-filter-cell field at the plant's cells (linear between the filter's centres).
+  Eigen::VectorXd ToPlantCells(const Eigen::VectorXd& filter) const;
+  // Fills state.estimate (at the plant's cells) from the filter state.
+  void PublishEstimate(sim::EstimatorState& state) const;
+  // Noise variance of a filter cell's averaged pixel.
+  double PixelVariance() const {
+    return config_.measurement_noise_std * config_.measurement_noise_std / group_;
+  }
+
   DekfCellModel model_;
   config::DekfConfig config_;
   double model_step_s_;  // substep of the reduced model (the scenario's plant step)
-  int cells_;
+  int cells_;            // the filter's
+  int group_;            // plant cells per filter cell
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> expand_left_;  // per plant cell
+  Eigen::VectorXd expand_weight_;
 };
 
 // Readers of a DEKF EstimatorState (layout above).
