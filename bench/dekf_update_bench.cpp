@@ -101,18 +101,19 @@ int main(int argc, char** argv) {
 
   // The fusion alone on each frame's unfused estimate: over the cells the source has passed, as
   // Update does, and over the whole panel (the cells ahead still at their prior).
-  const double cell_width = config::Scenario{}.target.length / config::Scenario{}.target.cells;
+  const Eigen::VectorXd centres =
+      estimation::DekfEstimator(UnevenPanel(default_weight)).model().cell_centres();
   double checksum = 0.0;
   for (const bool whole_panel : {false, true}) {
     std::vector<double> us;
     for (int r = 0; r < repeats; ++r) {
       for (std::size_t k = 0; k < locals.size(); ++k) {
-        const Eigen::Index passed =
-            whole_panel
-                ? locals[k].size()
-                : std::min<Eigen::Index>(locals[k].size(),
-                                         static_cast<Eigen::Index>(
-                                             frames[k + 1].source_position_m / cell_width + 0.5));
+        // Passed: centre at or behind the source, as in Update.
+        const Eigen::Index passed = whole_panel
+                                        ? locals[k].size()
+                                        : std::upper_bound(centres.begin(), centres.end(),
+                                                           frames[k + 1].source_position_m) -
+                                              centres.begin();
         if (passed < 2) continue;
         const auto start = Clock::now();
         const estimation::FusedAbsorption fused = estimation::FuseAbsorption(

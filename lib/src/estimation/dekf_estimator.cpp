@@ -80,10 +80,6 @@ void FillEstimate(sim::EstimatorState& state, const Eigen::VectorXd& cell_centre
   }
 }
 
-}  // namespace
-
-namespace {
-
 // The scenario as the filter sees it: its own cells, each a group of the plant's.
 config::Scenario FilterGrid(const config::Scenario& scenario) {
   const int group = config::DekfCellGroup(scenario);
@@ -102,22 +98,8 @@ DekfEstimator::DekfEstimator(const config::Scenario& scenario)
       config_(scenario.estimator.dekf),
       model_step_s_(scenario.time.plant_dt),
       cells_(static_cast<int>(model_.cell_centres().size())),
-      group_(config::DekfCellGroup(scenario)) {
-  // Linear interpolation from the filter's cell centres to the plant's, constant beyond the ends.
-  const Eigen::VectorXd plant = plant::CellCentres(scenario.target.length, scenario.target.cells);
-  const Eigen::VectorXd& filter = model_.cell_centres();
-  expand_left_.resize(plant.size());
-  expand_weight_.resize(plant.size());
-  for (Eigen::Index i = 0; i < plant.size(); ++i) {
-    const Eigen::Index right =
-        std::upper_bound(filter.begin(), filter.end(), plant[i]) - filter.begin();
-    const Eigen::Index left = std::clamp<Eigen::Index>(right - 1, 0, cells_ - 1);
-    const Eigen::Index next = std::min<Eigen::Index>(left + 1, cells_ - 1);
-    const double span = filter[next] - filter[left];
-    expand_left_[i] = left;
-    expand_weight_[i] = span > 0.0 ? std::clamp((plant[i] - filter[left]) / span, 0.0, 1.0) : 0.0;
-  }
-}
+      group_(config::DekfCellGroup(scenario)),
+      plant_centres_(plant::CellCentres(scenario.target.length, scenario.target.cells)) {}
 
 Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const {
   if (pixels.size() != static_cast<Eigen::Index>(cells_) * group_) {
@@ -129,11 +111,12 @@ Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const
 
 Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const {
   if (group_ == 1) return filter;
-  Eigen::VectorXd plant(expand_left_.size());
+  const Eigen::VectorXd& centres = model_.cell_centres();
+  const std::vector<double> x(centres.begin(), centres.end());
+  const std::vector<double> values(filter.begin(), filter.end());
+  Eigen::VectorXd plant(plant_centres_.size());
   for (Eigen::Index i = 0; i < plant.size(); ++i) {
-    const Eigen::Index left = expand_left_[i];
-    const Eigen::Index next = std::min<Eigen::Index>(left + 1, cells_ - 1);
-    plant[i] = (1.0 - expand_weight_[i]) * filter[left] + expand_weight_[i] * filter[next];
+    plant[i] = plant::InterpolatePiecewiseLinear(x, values, plant_centres_[i]);
   }
   return plant;
 }

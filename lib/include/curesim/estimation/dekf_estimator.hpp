@@ -57,7 +57,8 @@ class DekfEstimator : public sim::Estimator {
  private:
   // The frame averaged over each filter cell's group of pixels.
   Eigen::VectorXd FilterPixels(const Eigen::VectorXd& pixels) const;
-  // A per-filter-cell field at the plant's cells (linear between the filter's centres).
+  // A per-filter-cell field at the plant's cells (linear between the filter's centres, constant
+  // beyond the end ones).
   Eigen::VectorXd ToPlantCells(const Eigen::VectorXd& filter) const;
   // Fills state.estimate (at the plant's cells) from the filter state.
   void PublishEstimate(sim::EstimatorState& state) const;
@@ -71,8 +72,7 @@ class DekfEstimator : public sim::Estimator {
   double model_step_s_;  // substep of the reduced model (the scenario's plant step)
   int cells_;            // the filter's
   int group_;            // plant cells per filter cell
-  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> expand_left_;  // per plant cell
-  Eigen::VectorXd expand_weight_;
+  Eigen::VectorXd plant_centres_;
 };
 
 // Readers of a DEKF EstimatorState (layout above).
