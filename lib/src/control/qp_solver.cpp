@@ -224,6 +224,26 @@ void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& sl
   }
 }
 
+// The KKT conditions of the QP at `z`, with multipliers `lambda` on the rows `working` and zero on
+// the others: lambda >= 0, stationarity H z + g + A_W' lambda = 0 and A_W z = b_W to round-off, and
+// feasibility. They are sufficient for a convex QP: `z` is then an exact minimiser.
+bool IsCertifiedMinimiser(const QpProblem& q, const ConstraintRows& rows,
+                          const std::vector<Eigen::Index>& working,
+                          const Eigen::Ref<const Eigen::VectorXd>& lambda, const Eigen::VectorXd& z,
+                          double feasibility_tolerance) {
+  const double scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
+                       q.hessian.lpNorm<Eigen::Infinity>() * z.lpNorm<Eigen::Infinity>();
+  if (!working.empty() && lambda.minCoeff() < -1e-10 * scale) return false;
+  Eigen::VectorXd residual = q.hessian * z + q.gradient;
+  for (std::size_t i = 0; i < working.size(); ++i) {
+    const Eigen::Index k = working[i];
+    residual += lambda(static_cast<Eigen::Index>(i)) * rows.a.row(k).transpose();
+    if (std::abs(rows.a.row(k).dot(z) - rows.b(k)) > feasibility_tolerance) return false;
+  }
+  if (residual.lpNorm<Eigen::Infinity>() > 1e-10 * scale) return false;
+  return q.MaxViolation(z) <= feasibility_tolerance;
+}
+
 // Polishing (as OSQP does): take the active constraints at `z` as the working set W (an
 // independent subset) and solve the equality-constrained KKT system
 //   [H A_W'; A_W 0] [z*; lambda] = [-g; b_W].
@@ -250,24 +270,13 @@ bool Polish(const QpProblem& q, const ConstraintRows& rows, const Eigen::VectorX
   kkt.bottomLeftCorner(rank, n) = active;
   Eigen::VectorXd rhs(n + rank);
   rhs << -q.gradient, bound;
-  // Partial pivoting is enough: a singular or ill-conditioned system shows in the checks below,
-  // which together certify the KKT conditions (stationarity, A_W z = b_W, feasibility, lambda >=
-  // 0).
+  // Partial pivoting is enough: a singular or ill-conditioned system fails the certification.
   const Eigen::VectorXd solution = kkt.partialPivLu().solve(rhs);
   if (!solution.allFinite()) return false;
   const Eigen::VectorXd candidate = solution.head(n);
-  const Eigen::VectorXd multipliers = solution.tail(rank);
-  const double scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
-                       q.hessian.lpNorm<Eigen::Infinity>() * candidate.lpNorm<Eigen::Infinity>();
-  if (rank > 0 && multipliers.minCoeff() < -1e-10 * scale) return false;
-  const double stationarity =
-      (q.hessian * candidate + q.gradient + active.transpose() * multipliers)
-          .lpNorm<Eigen::Infinity>();
-  if (stationarity > 1e-10 * scale) return false;
-  if (rank > 0 && (active * candidate - bound).lpNorm<Eigen::Infinity>() > feasibility_tolerance) {
+  if (!IsCertifiedMinimiser(q, rows, kept, solution.tail(rank), candidate, feasibility_tolerance)) {
     return false;
   }
-  if (q.MaxViolation(candidate) > feasibility_tolerance) return false;
   polished = candidate;
   return true;
 }
@@ -282,7 +291,6 @@ struct ActiveSetWorkspace {
         target(n),
         step(n),
         w(n),
-        residual(n),
         slack(rows.b.size()),
         change(rows.b.size()),
         y(n, n),
@@ -296,7 +304,7 @@ struct ActiveSetWorkspace {
   }
   Eigen::Index n;
   Eigen::VectorXd row_l1_norm;  // ||a_k||_1
-  Eigen::VectorXd z, target, step, w, residual;
+  Eigen::VectorXd z, target, step, w;
   Eigen::VectorXd slack, change;  // per row
   Eigen::MatrixXd y;              // column i: L^-1 a_(W_i)
   Eigen::VectorXd bound;          // entry i: b_(W_i)
@@ -407,18 +415,7 @@ bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
       DropFromWorkingSet(drop, ws);
       continue;
     }
-    // Certify as Polish does: stationarity and A_W z = b_W to round-off, feasibility.
-    const double check_scale = 1.0 + q.gradient.lpNorm<Eigen::Infinity>() +
-                               q.hessian.lpNorm<Eigen::Infinity>() * ws.z.lpNorm<Eigen::Infinity>();
-    ws.residual.noalias() = q.hessian * ws.z;
-    ws.residual += q.gradient;
-    for (Eigen::Index i = 0; i < r; ++i) {
-      const Eigen::Index k = ws.working[static_cast<std::size_t>(i)];
-      ws.residual += lambda(i) * rows.a.row(k).transpose();
-      if (std::abs(rows.a.row(k).dot(ws.z) - rows.b(k)) > feasibility_tolerance) return false;
-    }
-    if (ws.residual.lpNorm<Eigen::Infinity>() > 1e-10 * check_scale) return false;
-    return q.MaxViolation(ws.z) <= feasibility_tolerance;
+    return IsCertifiedMinimiser(q, rows, ws.working, lambda, ws.z, feasibility_tolerance);
   }
   return false;
 }
