@@ -2,7 +2,7 @@
 //
 // Exit codes follow diff and h5diff: 0 within tolerance, 1 the files differ (a result, not an
 // exception), 2 an error (usage, a missing or unreadable file, a bad tolerance file). Every error
-// reaches main.cpp as config::InputError, which it maps to 2; main.cpp's other mapping (any other
+// reaches main.cpp as common::InputError, which it maps to 2; main.cpp's other mapping (any other
 // exception -> 1) would make an error look like "differs", so none escapes from here.
 #include <cmath>
 #include <cstdio>
@@ -36,7 +36,7 @@ std::string Shortest(double value) {
 
 void RequireTolerance(const char* option, const std::optional<double>& value) {
   if (value && !(std::isfinite(*value) && *value >= 0.0)) {
-    throw config::InputError(
+    throw common::InputError(
         {{"compare", 0, 0, option, "= " + Shortest(*value) + " must be finite and >= 0"}});
   }
 }
@@ -55,10 +55,10 @@ int Compare(const CompareCommandOptions& options) {
         io::CompareRunFiles(options.golden_path, options.result_path, compare);
     std::cout << (options.json ? io::FormatCompareJson(report) : io::FormatCompareTable(report));
     return report.Differs() ? kExitRunFailed : kExitOk;
-  } catch (const config::InputError&) {
+  } catch (const common::InputError&) {
     throw;
   } catch (const std::exception& e) {
-    throw config::InputError({{"compare", 0, 0, "", e.what()}});
+    throw common::InputError({{"compare", 0, 0, "", e.what()}});
   }
 }
 

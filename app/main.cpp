@@ -6,7 +6,7 @@
 
 #include "commands.hpp"
 #include "curesim/config/load.hpp"
-#include "curesim/sim/closed_loop.hpp"
+#include "curesim/loop/closed_loop.hpp"
 
 namespace curesim::app {
 namespace {
@@ -46,10 +46,10 @@ int main(int argc, char** argv) {
     for (const Command& command : commands) {
       if (command.subcommand->parsed()) return command.run();
     }
-  } catch (const curesim::config::InputError& e) {
+  } catch (const curesim::common::InputError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << "curesim: " << d.Format() << "\n";
     return kExitBadInput;
-  } catch (const curesim::sim::NumericalError& e) {
+  } catch (const curesim::common::NumericalError& e) {
     std::cerr << "curesim: run failed: " << e.what() << "\n";
     return kExitRunFailed;
   } catch (const std::exception& e) {

@@ -10,10 +10,10 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "provenance.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/io/run_file.hpp"
-#include "curesim/sim/run_scenario.hpp"
+#include "curesim/runner/run_scenario.hpp"
+#include "provenance.hpp"
 
 namespace curesim::app {
 namespace {
@@ -44,10 +44,11 @@ int Run(const RunOptions& options) {
 
   std::signal(SIGTERM, OnTerminate);
   std::signal(SIGINT, OnTerminate);
-  const sim::ScenarioRun run = sim::RunScenario(scenario, &g_stop_requested);
-  if (run.outcome.reason == sim::EndReason::kStopped) {
-    std::cerr << "curesim: " << options.scenario_path << ": run stopped by a signal at t = "
-              << run.history.time.back() << " s; no output written\n";
+  const runner::ScenarioRun run = runner::RunScenario(scenario, &g_stop_requested);
+  if (run.outcome.reason == loop::EndReason::kStopped) {
+    std::cerr << "curesim: " << options.scenario_path
+              << ": run stopped by a signal at t = " << run.history.time.back()
+              << " s; no output written\n";
     return kExitRunFailed;
   }
 
@@ -63,7 +64,7 @@ int Run(const RunOptions& options) {
 
   if (!options.quiet) {
     std::printf("%s: %s, %d control steps, status: %s\n", path.c_str(),
-                sim::ToString(run.outcome.reason).c_str(), run.outcome.control_steps,
+                loop::ToString(run.outcome.reason).c_str(), run.outcome.control_steps,
                 provenance.status.c_str());
     for (const auto& [name, value] : metrics) std::printf("  %-30s %.6g\n", name.c_str(), value);
   }
@@ -89,10 +90,11 @@ Command AddCheckCommand(CLI::App& app) {
   CLI::App* check = app.add_subcommand("check", "validate a scenario and print it resolved");
   check->add_option("scenario", *path, "scenario YAML file")->required();
   check->add_option("--set", *sets, "override KEY=VALUE (dotted key; repeatable)");
-  return {check, [path, sets] {
-            std::cout << config::ScenarioToYaml(config::LoadScenarioFile(*path, ToOverrides(*sets)));
-            return kExitOk;
-          }};
+  return {
+      check, [path, sets] {
+        std::cout << config::ScenarioToYaml(config::LoadScenarioFile(*path, ToOverrides(*sets)));
+        return kExitOk;
+      }};
 }
 
 }  // namespace curesim::app

@@ -21,10 +21,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "provenance.hpp"
+#include "curesim/common/text.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/config/sweep_file.hpp"
-#include "curesim/sim/sweep.hpp"
+#include "curesim/runner/sweep.hpp"
+#include "provenance.hpp"
 
 namespace curesim::app {
 namespace {
@@ -51,17 +52,6 @@ int AvailableCpus() {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-std::string ShellQuote(const std::string& word) {
-  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) != 0 ||
-           std::string_view("_-+=./,:@%").find(c) != std::string_view::npos;
-  });
-  if (plain) return word;
-  std::string out = "'";
-  for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 std::string Fixed(double value) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", value);
@@ -73,7 +63,7 @@ class TerminalProgress {
  public:
   TerminalProgress(const std::string& name, bool enabled) : name_(name), enabled_(enabled) {}
 
-  void Update(const sim::SweepProgress& p) {
+  void Update(const runner::SweepProgress& p) {
     if (!enabled_) return;
     std::fprintf(stderr, "\rcuresim: sweep %s: %zu/%zu runs, %zu failed", name_.c_str(), p.done,
                  p.total, p.failed);
@@ -94,20 +84,21 @@ class TerminalProgress {
 
 // Failed and stopped runs on stderr; returns whether any requested run did not finish.
 bool ReportUnfinished(const config::Sweep& sweep,
-                      const std::vector<sim::SweepRunOutcome>& outcomes) {
+                      const std::vector<runner::SweepRunOutcome>& outcomes) {
   bool any = false;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     const auto state = outcomes[i].state;
-    if (state == sim::SweepRunState::kFinished || state == sim::SweepRunState::kNotRequested) {
+    if (state == runner::SweepRunState::kFinished ||
+        state == runner::SweepRunState::kNotRequested) {
       continue;
     }
     any = true;
-    std::cerr << "curesim: " << sim::SweepRunId(sweep, i) << ": " << outcomes[i].status << "\n";
+    std::cerr << "curesim: " << runner::SweepRunId(sweep, i) << ": " << outcomes[i].status << "\n";
   }
   return any;
 }
 
-void PrintSummary(const config::Sweep& sweep, const sim::SweepSummary& summary,
+void PrintSummary(const config::Sweep& sweep, const runner::SweepSummary& summary,
                   const std::string& directory) {
   const std::size_t finished = summary.FinishedCount();
   std::printf("%s/summary.csv: %zu runs, %zu finished, %zu failed, stopped or missing\n",
@@ -115,8 +106,8 @@ void PrintSummary(const config::Sweep& sweep, const sim::SweepSummary& summary,
   if (sweep.seeds_per_point <= 1) return;
   std::printf("%s/summary-stats.csv: mean +- sample std over %zu seeds per point\n",
               directory.c_str(), sweep.seeds_per_point);
-  for (const sim::ReplicateStats& stats : sim::ComputeReplicateStats(sweep, summary)) {
-    std::string line = "  " + sim::SweepRunId(sweep, stats.first_run);
+  for (const runner::ReplicateStats& stats : runner::ComputeReplicateStats(sweep, summary)) {
+    std::string line = "  " + runner::SweepRunId(sweep, stats.first_run);
     for (const config::SweepOverride& o : sweep.runs[stats.first_run].overrides) {
       line += "  " + o.Assignment();
     }
@@ -139,11 +130,11 @@ int Sweep(const SweepCommandOptions& options) {
 
   if (options.list) {
     for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
-      std::string line = sim::SweepRunId(sweep, i) + "\t";
-      const auto arguments = sim::SweepRunArguments(sweep, i, directory);
+      std::string line = runner::SweepRunId(sweep, i) + "\t";
+      const auto arguments = runner::SweepRunArguments(sweep, i, directory);
       for (std::size_t a = 0; a < arguments.size(); ++a) {
         if (a > 0) line += ' ';
-        line += ShellQuote(arguments[a]);
+        line += curesim::common::ShellQuote(arguments[a]);
       }
       std::cout << line << "\n";
     }
@@ -151,12 +142,12 @@ int Sweep(const SweepCommandOptions& options) {
   }
 
   if (options.collect) {
-    const sim::SweepSummary summary = sim::CollectSweep(sweep, directory);
-    sim::WriteSweepSummary(sweep, summary, directory);
+    const runner::SweepSummary summary = runner::CollectSweep(sweep, directory);
+    runner::WriteSweepSummary(sweep, summary, directory);
     if (!options.quiet) PrintSummary(sweep, summary, directory);
     for (std::size_t i = 0; i < summary.rows.size(); ++i) {
       if (!summary.rows[i].finished) {
-        std::cerr << "curesim: " << sim::SweepRunId(sweep, i) << ": " << summary.rows[i].status
+        std::cerr << "curesim: " << runner::SweepRunId(sweep, i) << ": " << summary.rows[i].status
                   << "\n";
       }
     }
@@ -166,7 +157,7 @@ int Sweep(const SweepCommandOptions& options) {
   std::vector<std::size_t> indices;
   if (options.index) {
     if (*options.index >= sweep.runs.size()) {
-      throw config::InputError(
+      throw common::InputError(
           {{options.sweep_path, 0, 0, "--index",
             "= " + std::to_string(*options.index) + " must be < " +
                 std::to_string(sweep.runs.size()) + ", the number of runs of the sweep"}});
@@ -174,32 +165,32 @@ int Sweep(const SweepCommandOptions& options) {
     indices.push_back(*options.index);
   }
 
-  sim::SweepOptions run_options;
+  runner::SweepOptions run_options;
   run_options.directory = directory;
   run_options.workers = options.workers.value_or(AvailableCpus());
   run_options.resume = options.resume;
   run_options.host = HostName();
   run_options.clock = UtcNowIso8601;
   TerminalProgress progress(sweep.name, !options.index && isatty(STDERR_FILENO) != 0);
-  run_options.on_progress = [&progress](const sim::SweepProgress& p) { progress.Update(p); };
+  run_options.on_progress = [&progress](const runner::SweepProgress& p) { progress.Update(p); };
 
   std::signal(SIGTERM, OnSweepStopSignal);
   std::signal(SIGINT, OnSweepStopSignal);
-  const auto outcomes = sim::RunSweep(sweep, indices, run_options, &g_sweep_stop_requested);
+  const auto outcomes = runner::RunSweep(sweep, indices, run_options, &g_sweep_stop_requested);
   progress.Finish();
   const bool unfinished = ReportUnfinished(sweep, outcomes);
 
   if (options.index) {
-    const sim::SweepRunOutcome& outcome = outcomes[*options.index];
-    if (!options.quiet && outcome.state == sim::SweepRunState::kFinished) {
-      std::printf("%s: %s%s\n", sim::SweepRunPath(sweep, directory, *options.index).c_str(),
+    const runner::SweepRunOutcome& outcome = outcomes[*options.index];
+    if (!options.quiet && outcome.state == runner::SweepRunState::kFinished) {
+      std::printf("%s: %s%s\n", runner::SweepRunPath(sweep, directory, *options.index).c_str(),
                   outcome.status.c_str(), outcome.skipped ? " (already finished: skipped)" : "");
     }
     return unfinished ? kExitRunFailed : kExitOk;
   }
 
-  const sim::SweepSummary summary = sim::CollectSweep(sweep, directory, &outcomes);
-  sim::WriteSweepSummary(sweep, summary, directory);
+  const runner::SweepSummary summary = runner::CollectSweep(sweep, directory, &outcomes);
+  runner::WriteSweepSummary(sweep, summary, directory);
   if (!options.quiet) PrintSummary(sweep, summary, directory);
   if (g_sweep_stop_requested.load()) std::cerr << "curesim: sweep stopped by a signal\n";
   return unfinished ? kExitRunFailed : kExitOk;

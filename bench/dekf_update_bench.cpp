@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "curesim/common/gaussian_noise.hpp"
 #include "curesim/config/scenario.hpp"
 #include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/ir_camera.hpp"
-#include "curesim/sim/gaussian_noise.hpp"
 #include "percentile.hpp"
 
 namespace {
@@ -43,14 +43,14 @@ config::Scenario UnevenPanel(double variation_weight, int cells = config::Scenar
   return s;
 }
 
-std::vector<curesim::sim::Measurement> RecordFrames(const config::Scenario& s) {
+std::vector<curesim::signals::Measurement> RecordFrames(const config::Scenario& s) {
   const curesim::plant::CuringPlant plant(s);
   const curesim::plant::IrCamera camera(s.sensor.noise_std);
-  curesim::sim::GaussianNoise noise(1);
+  curesim::common::GaussianNoise noise(1);
   curesim::plant::PlantState truth = plant.Initial();
-  const curesim::plant::ActuatorInput input{300.0, 0.1};
+  const curesim::signals::ActuatorInput input{300.0, 0.1};
   const int substeps = static_cast<int>(s.time.control_dt / s.time.plant_dt + 0.5);
-  std::vector<curesim::sim::Measurement> frames;
+  std::vector<curesim::signals::Measurement> frames;
   for (int k = 0; k <= kFrames; ++k) {
     frames.push_back(
         {k * s.time.control_dt, truth.source_position_m, input, camera.Measure(truth, noise)});
@@ -73,7 +73,7 @@ void Print(const char* name, const std::vector<double>& us) {
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
   const double default_weight = config::Scenario{}.estimator.dekf.absorption_variation_weight;
-  const std::vector<curesim::sim::Measurement> frames = RecordFrames(UnevenPanel(0.0));
+  const std::vector<curesim::signals::Measurement> frames = RecordFrames(UnevenPanel(0.0));
   std::printf("DekfEstimator::Update, N = %d, %d frames x %d repeats\n",
               config::Scenario{}.target.cells, kFrames, repeats);
 
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     const estimation::DekfEstimator dekf(s);
     std::vector<double> us;
     for (int r = 0; r < repeats; ++r) {
-      curesim::sim::EstimatorState state = dekf.Initial(frames[0]);
+      estimation::DekfState state = dekf.Initial(frames[0]);
       for (std::size_t k = 1; k < frames.size(); ++k) {
         const auto start = Clock::now();
         state = dekf.Update(state, frames[k]);
@@ -136,11 +136,11 @@ int main(int argc, char** argv) {
   for (const int cells : {140, 280, 700, 1400}) {
     config::Scenario s = UnevenPanel(default_weight, cells);
     s.estimator.dekf.cell_size = s.target.length / cells;  // the filter on the plant's cells
-    const std::vector<curesim::sim::Measurement> grid_frames = RecordFrames(s);
+    const std::vector<curesim::signals::Measurement> grid_frames = RecordFrames(s);
     const estimation::DekfEstimator dekf(s);
     std::vector<double> us;
     for (int r = 0; r < std::max(1, repeats / 4); ++r) {
-      curesim::sim::EstimatorState state = dekf.Initial(grid_frames[0]);
+      estimation::DekfState state = dekf.Initial(grid_frames[0]);
       for (std::size_t k = 1; k < grid_frames.size(); ++k) {
         const auto start = Clock::now();
         state = dekf.Update(state, grid_frames[k]);

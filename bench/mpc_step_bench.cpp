@@ -31,8 +31,8 @@
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
+#include "curesim/plant/actuator_limits.hpp"
 #include "curesim/plant/curing_plant.hpp"
-#include "curesim/sim/actuator_limits.hpp"
 #include "percentile.hpp"
 
 namespace {
@@ -176,32 +176,32 @@ struct ControllerTimes {
 
 void TimeController(const curesim::config::Scenario& s, int repeats, ControllerTimes& t) {
   namespace plant = curesim::plant;
-  namespace sim = curesim::sim;
+  namespace signals = curesim::signals;
   const control::MpcController controller(s);
   const plant::CuringPlant truth(s);
-  const sim::ActuatorLimits limits(s);
+  const plant::ActuatorLimits limits(s);
   const int last = static_cast<int>(s.time.t_end / s.time.control_dt);
   const int substeps = static_cast<int>(std::lround(s.time.control_dt / s.time.plant_dt));
   for (int r = 0; r < repeats; ++r) {
     plant::PlantState state = truth.Initial();
-    sim::ControllerState cs = controller.Initial();
-    plant::ActuatorInput applied;
+    control::MpcState cs = controller.Initial();
+    signals::ActuatorInput applied;
     ++t.runs;
     for (int k = 0; k <= last; ++k) {
-      cs.previous_input = applied;
-      const sim::Estimate estimate{state.monomer, truth.absorption(), {}, {}};
-      const sim::ControlContext context{k * s.time.control_dt, state.source_position_m};
+      const signals::Estimate estimate{state.monomer, truth.absorption(), {}, {}};
+      const signals::ControlContext context{k * s.time.control_dt, state.source_position_m,
+                                            applied};
       const auto t0 = Clock::now();
       const control::MpcPreparation prep = controller.Prepare(cs, estimate, context);
       const auto t1 = Clock::now();
-      const sim::ControllerStep step = controller.Compute(cs, estimate, context);
+      const control::MpcStep step = controller.Compute(cs, estimate, context);
       const auto t2 = Clock::now();
       t.prepare.push_back(Microseconds(t1 - t0));
       t.compute.push_back(Microseconds(t2 - t1));
       ++t.steps;
       t.fallbacks += step.report.fallback ? 1 : 0;
       (void)prep;
-      const plant::ActuatorInput command =
+      const signals::ActuatorInput command =
           limits.Saturate(step.input, applied, state.source_position_m);
       if (limits.Finished(command, state.source_position_m)) {
         ++t.complete;

@@ -13,7 +13,7 @@
 # Open-loop tuning: full speed (actuator.velocity_max), and the power whose scan of a nominal
 # panel (target.absorption=1.0, estimator.type=perfect) ends with /metrics@cure_mean at the set
 # point, by 30 bisection steps on [0, power_max], as NominalOpenLoopPower() in
-# tests/sim/closed_loop_dekf_test.cpp. Where power_max at full speed cannot reach the set point
+# tests/runner/closed_loop_dekf_test.cpp. Where power_max at full speed cannot reach the set point
 # (uniform-high, 0.8), the power is power_max and the velocity is bisected instead. The tuned scan
 # then runs on the scenario's real panel with its estimator as shipped.
 set -euo pipefail

@@ -9,7 +9,7 @@ For each scenario it runs
   open:   `controller.type=open_loop` at the scenario's `actuator.velocity_max`, with the power whose
           scan of a nominal panel (`target.absorption=1.0`, `estimator.type=perfect`) ends with a mean
           final cure (`/metrics@cure_mean`) at the set point, found by bisection on [0, power_max]
-          (as NominalOpenLoopPower() in tests/sim/closed_loop_dekf_test.cpp). When even power_max
+          (as NominalOpenLoopPower() in tests/runner/closed_loop_dekf_test.cpp). When even power_max
           falls short at full speed, the power is power_max and the velocity is bisected instead.
           The tuned scan then runs on the scenario's real panel with its estimator as shipped.
 It writes DIR/<scenario>-closed.h5, DIR/<scenario>-open.h5 and DIR/table.md (the markdown printed

@@ -10,7 +10,7 @@ function(curesim_add_test_area area)
   endif()
   add_executable(curesim_${area}_tests ${sources})
   target_include_directories(curesim_${area}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(curesim_${area}_tests PRIVATE curesim_core GTest::gtest_main
+  target_link_libraries(curesim_${area}_tests PRIVATE curesim_runner GTest::gtest_main
                         ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
   target_compile_definitions(curesim_${area}_tests PRIVATE
     CURESIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -21,9 +21,14 @@ function(curesim_add_test_area area)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(area config plant sim io control estimation app)
+foreach(area config plant estimation control loop io runner app)
   curesim_add_test_area(${area})
 endforeach()
+
+# The areas of lib/ include each other without a cycle (the build's per-area include paths forbid
+# an upward include; this checks the sources themselves, new files included).
+add_test(NAME Architecture.IncludeGraphBetweenAreasIsAcyclic
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_graph_test.sh)
 
 # The shell paths of `curesim sweep`, end to end: GNU parallel (scripts/sweep-parallel.sh), and a
 # Slurm job array (scripts/slurm/submit.sh) on a single-node cluster that the test starts on

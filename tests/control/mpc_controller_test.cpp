@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "curesim/plant/actuator_limits.hpp"
 #include "curesim/plant/curing_plant.hpp"
-#include "curesim/sim/actuator_limits.hpp"
 
 namespace curesim::control {
 namespace {
@@ -20,7 +20,7 @@ config::Scenario MpcScenario(double setpoint = 0.5) {
   return s;
 }
 
-sim::Estimate Truth(const plant::CuringPlant& plant, const plant::PlantState& state) {
+signals::Estimate Truth(const plant::CuringPlant& plant, const plant::PlantState& state) {
   const Eigen::Index n = state.monomer.size();
   return {state.monomer, plant.absorption(), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
 }
@@ -31,17 +31,16 @@ template <class OnStep>
 plant::PlantState RunLoop(const config::Scenario& s, const MpcController& controller, int steps,
                           OnStep on_step) {
   const plant::CuringPlant plant(s);
-  const sim::ActuatorLimits limits(s);
+  const plant::ActuatorLimits limits(s);
   plant::PlantState state = plant.Initial();
-  sim::ControllerState cs = controller.Initial();
-  plant::ActuatorInput applied;
+  MpcState cs = controller.Initial();
+  signals::ActuatorInput applied;
   for (int k = 0; k < steps; ++k) {
-    cs.previous_input = applied;
-    const sim::Estimate estimate = Truth(plant, state);
-    const sim::ControlContext context{k * s.time.control_dt, state.source_position_m};
-    const sim::ControllerStep step = controller.Compute(cs, estimate, context);
+    const signals::Estimate estimate = Truth(plant, state);
+    const signals::ControlContext context{k * s.time.control_dt, state.source_position_m, applied};
+    const MpcStep step = controller.Compute(cs, estimate, context);
     on_step(cs, estimate, context, step, state);
-    const plant::ActuatorInput command =
+    const signals::ActuatorInput command =
         limits.Saturate(step.input, applied, state.source_position_m);
     if (limits.Finished(command, state.source_position_m)) break;
     for (int i = 0; i < 5; ++i) state = plant.Step(state, command, s.time.plant_dt);
@@ -63,27 +62,26 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
   s.controller.mpc.position_increment_weight = 1.0e-3;
   const MpcController controller(s);
   int fallbacks = 0, steps = 0;
-  const plant::PlantState end =
-      RunLoop(s, controller, 300,
-              [&](const sim::ControllerState& cs, const sim::Estimate& estimate,
-                  const sim::ControlContext& context, const sim::ControllerStep& step,
-                  const plant::PlantState&) {
-                ++steps;
-                if (!step.report.fallback) {
-                  EXPECT_GE(step.report.status, 1);
-                  EXPECT_LE(step.report.status, 4);
-                  return;
-                }
-                ++fallbacks;
-                EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
-                EXPECT_EQ(step.report.iterations, 1);
-                // The safe input is the plan's own first move, guards applied.
-                const plant::ActuatorInput safe =
-                    controller.PlannedInput(controller.Prepare(cs, estimate, context));
-                EXPECT_EQ(step.input.power_w, safe.power_w);
-                EXPECT_EQ(step.input.velocity_mps, safe.velocity_mps);
-                EXPECT_TRUE(std::isfinite(step.report.cost));
-              });
+  const plant::PlantState end = RunLoop(
+      s, controller, 300,
+      [&](const MpcState& cs, const signals::Estimate& estimate,
+          const signals::ControlContext& context, const MpcStep& step, const plant::PlantState&) {
+        ++steps;
+        if (!step.report.fallback) {
+          EXPECT_GE(step.report.status, 1);
+          EXPECT_LE(step.report.status, 4);
+          return;
+        }
+        ++fallbacks;
+        EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
+        EXPECT_EQ(step.report.iterations, 1);
+        // The safe input is the plan's own first move, guards applied.
+        const signals::ActuatorInput safe =
+            controller.PlannedInput(controller.Prepare(cs, estimate, context));
+        EXPECT_EQ(step.input.power_w, safe.power_w);
+        EXPECT_EQ(step.input.velocity_mps, safe.velocity_mps);
+        EXPECT_TRUE(std::isfinite(step.report.cost));
+      });
   EXPECT_GT(fallbacks, 10) << "of " << steps;
   EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
 }
@@ -91,11 +89,9 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
 TEST(Mpc, HoldsThePreviousInputOnANonFiniteEstimate) {
   const config::Scenario s = MpcScenario();
   const MpcController controller(s);
-  sim::ControllerState cs = controller.Initial();
-  cs.previous_input = {150.0, 0.2};
-  sim::Estimate estimate{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  signals::Estimate estimate{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
   estimate.monomer(70) = std::nan("");
-  const sim::ControllerStep step = controller.Compute(cs, estimate, {1.0, 0.6});
+  const MpcStep step = controller.Compute(controller.Initial(), estimate, {1.0, 0.6, {150.0, 0.2}});
   EXPECT_TRUE(step.report.fallback);
   EXPECT_EQ(step.report.status, -2);
   EXPECT_EQ(step.input.power_w, 150.0);
@@ -108,8 +104,8 @@ TEST(Mpc, IntegratesTheDoseOfTheAppliedInputsLikeThePlant) {
   const MpcController controller(s);
   double worst = 0.0, largest = 0.0;
   RunLoop(s, controller, 80,
-          [&](const sim::ControllerState&, const sim::Estimate&, const sim::ControlContext&,
-              const sim::ControllerStep& step, const plant::PlantState& plant_state) {
+          [&](const MpcState&, const signals::Estimate&, const signals::ControlContext&,
+              const MpcStep& step, const plant::PlantState& plant_state) {
             worst = std::max(worst, (step.state.dose - plant_state.dose).cwiseAbs().maxCoeff());
             largest = std::max(largest, plant_state.dose.maxCoeff());
           });
@@ -122,24 +118,23 @@ TEST(Mpc, ActsOnTheEstimateNotThePlant) {
   // the lamp goes off and the source moves on at full speed.
   const config::Scenario s = MpcScenario(0.5);
   const MpcController controller(s);
-  sim::ControllerState cs = controller.Initial();
-  cs.previous_input = {60.0, 0.2};
-  const sim::Estimate cured{
+  const MpcState cs = controller.Initial();
+  const signals::Estimate cured{
       Eigen::VectorXd::Constant(140, 0.5), Eigen::VectorXd::Ones(140), {}, {}};
-  const sim::ControllerStep step = controller.Compute(cs, cured, {3.0, 0.7});
+  const MpcStep step = controller.Compute(cs, cured, {3.0, 0.7, {60.0, 0.2}});
   EXPECT_FALSE(step.report.fallback);
   EXPECT_EQ(step.input.power_w, 0.0);
   EXPECT_EQ(step.input.velocity_mps, s.actuator.velocity_max);
   // And a fresh estimate at the same place asks for power.
-  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
-  EXPECT_GT(controller.Compute(cs, fresh, {3.0, 0.7}).input.power_w, 60.0);
+  const signals::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  EXPECT_GT(controller.Compute(cs, fresh, {3.0, 0.7, {60.0, 0.2}}).input.power_w, 60.0);
 }
 
 TEST(Mpc, FirstStepRampsThePowerAtRest) {
   const config::Scenario s = MpcScenario(0.5);
   const MpcController controller(s);
-  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
-  const sim::ControllerStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2});
+  const signals::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  const MpcStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2, {}});
   EXPECT_NEAR(step.input.power_w, 0.2 * 300.0, 1e-9);  // the slew allows 20 % per step
   EXPECT_EQ(step.input.velocity_mps, 0.0);
 }
@@ -148,8 +143,8 @@ TEST(Mpc, PaperFormulationIsAvailable) {
   config::Scenario s = MpcScenario(0.5);
   s.controller.mpc.formulation = config::MpcFormulation::kPaper;
   const MpcController controller(s);
-  const sim::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
-  const sim::ControllerStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2});
+  const signals::Estimate fresh{Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), {}, {}};
+  const MpcStep step = controller.Compute(controller.Initial(), fresh, {0.0, 0.2, {}});
   EXPECT_FALSE(step.report.fallback);
   EXPECT_GT(step.input.power_w, 0.0);  // the footprint is far from its set point
 }

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "curesim/sim/gaussian_noise.hpp"
+#include "curesim/common/gaussian_noise.hpp"
 
 namespace curesim::estimation {
 namespace {
@@ -25,7 +25,7 @@ struct Tridiagonal {
   }
 };
 Tridiagonal RandomTridiagonal(Eigen::Index n, std::uint64_t seed) {
-  sim::GaussianNoise noise(seed);
+  common::GaussianNoise noise(seed);
   Tridiagonal t{Eigen::VectorXd(n), Eigen::VectorXd(n - 1)};
   for (Eigen::Index j = 0; j + 1 < n; ++j) t.off[j] = -std::exp(3.0 * noise.Next());
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -66,7 +66,7 @@ struct NoisyField {
 };
 // Local estimates with relative std `rel_std`, as the cells' own filters give them.
 NoisyField Noisy(const Eigen::VectorXd& truth, double rel_std, std::uint64_t seed) {
-  sim::GaussianNoise noise(seed);
+  common::GaussianNoise noise(seed);
   NoisyField f{truth, truth};
   for (Eigen::Index j = 0; j < truth.size(); ++j) {
     f.local[j] = truth[j] * (1.0 + rel_std * noise.Next());
@@ -101,7 +101,7 @@ TEST(AbsorptionFusion, FusedFieldIsTheExactMinimiserOfItsObjective) {
     const Eigen::VectorXd l = FuseAbsorption(f.local, f.variance, 50.0).absorption.array().log();
     EXPECT_LT(OptimalityViolation(l, f, 50.0), 1e-9) << seed;
   }
-  sim::GaussianNoise noise(11);
+  common::GaussianNoise noise(11);
   for (int trial = 0; trial < 300; ++trial) {
     const Eigen::Index n = 2 + trial % 29;
     NoisyField f{Eigen::VectorXd(n), Eigen::VectorXd(n)};

@@ -87,7 +87,7 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
   state.monomer.setConstant(0.8);
   state.dose.setConstant(0.03);
   state.temperature.setConstant(299.0);
-  const plant::ActuatorInput input{250.0, 0.15};
+  const signals::ActuatorInput input{250.0, 0.15};
   plant::PlantState after = state;
   for (int k = 0; k < 5; ++k) after = plant.Step(after, input, 0.01);
 

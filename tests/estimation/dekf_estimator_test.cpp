@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "curesim/common/gaussian_noise.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/estimation/kalman_step.hpp"
+#include "curesim/loop/closed_loop.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/ir_camera.hpp"
-#include "curesim/sim/closed_loop.hpp"
-#include "curesim/sim/gaussian_noise.hpp"
-#include "curesim/sim/run_scenario.hpp"
+#include "curesim/runner/run_scenario.hpp"
 #include "support/chi_square.hpp"
 #include "support/config_helpers.hpp"
 #include "support/recording_estimator.hpp"
@@ -46,23 +46,23 @@ config::Scenario UnevenOpenLoop(double velocity, double power, int seed,
 }
 
 struct RecordedRun {
-  sim::RunOutcome outcome;
-  sim::RunHistory history;
-  sim::RunMetrics metrics;
-  std::vector<sim::EstimatorState> states;
+  loop::RunOutcome outcome;
+  loop::RunHistory history;
+  loop::RunMetrics metrics;
+  std::vector<DekfState> states;
 };
 
 RecordedRun RunRecorded(const config::Scenario& s) {
   const plant::CuringPlant plant(s);
   const plant::IrCamera camera(s.sensor.noise_std);
   const DekfEstimator dekf(s);
-  const testing::RecordingEstimator recording(dekf);
-  const auto controller = sim::MakeController(s);
-  sim::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
-  const sim::RunOutcome outcome =
-      sim::RunClosedLoop(s, {plant, camera, recording, *controller}, recorder);
-  return {outcome, recorder.history(), sim::ComputeMetrics(recorder.history(), s),
-          recording.states()};
+  const loop::FrameEstimator<testing::RecordingFilter<DekfEstimator>> recording(dekf);
+  const auto controller = runner::MakeController(s);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
+  const loop::RunOutcome outcome =
+      loop::RunClosedLoop(s, {plant, camera, recording, *controller}, recorder);
+  return {outcome, recorder.history(), loop::ComputeMetrics(recorder.history(), s),
+          recording.filter().states()};
 }
 
 // Final estimate against truth. Cure over the scan range; eta over the passed cells away from the
@@ -79,7 +79,7 @@ struct FinalErrors {
   } low, nominal, high, all;  // relative errors of eta
 };
 
-FinalErrors Errors(const sim::RunHistory& h, const config::Scenario& s) {
+FinalErrors Errors(const loop::RunHistory& h, const config::Scenario& s) {
   FinalErrors out;
   const std::size_t n = h.cells(), last = (h.steps() - 1) * n;
   double cure_sq = 0.0;
@@ -91,8 +91,8 @@ FinalErrors Errors(const sim::RunHistory& h, const config::Scenario& s) {
       out.nees += e * e / std::pow(h.estimate_cure_std[last + j], 2);
       ++out.cure_cells;
     }
-    if (x >= s.actuator.x_start + sim::kPassedCellMargin_m &&
-        x <= s.actuator.x_end - sim::kPassedCellMargin_m) {
+    if (x >= s.actuator.x_start + loop::kPassedCellMargin_m &&
+        x <= s.actuator.x_end - loop::kPassedCellMargin_m) {
       const double eta = h.absorption[static_cast<Eigen::Index>(j)];
       const double rel = std::abs(h.estimate_absorption[last + j] / eta - 1.0);
       out.eta_nees += std::pow(
@@ -116,9 +116,9 @@ FinalErrors Errors(const sim::RunHistory& h, const config::Scenario& s) {
 TEST(Dekf, InitialEstimateIsUncuredUnitAbsorptionAndTheFirstFrame) {
   const config::Scenario s;
   const DekfEstimator dekf(s);
-  sim::Measurement frame;
+  signals::Measurement frame;
   frame.temperature = Eigen::VectorXd::LinSpaced(s.target.cells, 297.0, 299.0);
-  const sim::EstimatorState state = dekf.Initial(frame);
+  const DekfState state = dekf.Initial(frame);
   EXPECT_TRUE(state.estimate.monomer.isOnes());
   EXPECT_TRUE(state.estimate.absorption.isOnes());
   EXPECT_TRUE(state.estimate.monomer_std.isZero());
@@ -141,7 +141,9 @@ TEST(Dekf, ScenarioKeysLoadAndAreValidated) {
   EXPECT_EQ(s.estimator.type, config::EstimatorType::kDekf);
   EXPECT_EQ(s.estimator.dekf.freeze_irradiance, 0.01);
   EXPECT_FALSE(s.estimator.dekf.conduction);
-  EXPECT_NE(dynamic_cast<const DekfEstimator*>(sim::MakeEstimator(s).get()), nullptr);
+  EXPECT_NE(dynamic_cast<const loop::FrameEstimator<DekfEstimator>*>(
+                runner::MakeEstimator(s, plant::CuringPlant(s)).get()),
+            nullptr);
   EXPECT_NE(testing::OverrideErrors("estimator.dekf.absorption_min=0")
                 .find("estimator.dekf.absorption_min"),
             std::string::npos);
@@ -175,16 +177,17 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
       c.temperature_noise_std * c.temperature_noise_std * dt,
       c.absorption_noise_std * c.absorption_noise_std * dt;
 
-  sim::GaussianNoise noise(3);
+  common::GaussianNoise noise(3);
   plant::PlantState truth = plant.Initial();
-  const plant::ActuatorInput input{300.0, 0.2};
-  sim::EstimatorState state;
+  const signals::ActuatorInput input{300.0, 0.2};
+  DekfState state;
   Vec<4> z;
   Mat<4> p = Mat<4>::Zero();
   int reacting_steps = 0;
   for (int k = 0; k < 80; ++k) {
-    sim::Measurement frame{k * dt, truth.source_position_m, k == 0 ? plant::ActuatorInput{} : input,
-                           camera.Measure(truth, noise)};
+    signals::Measurement frame{k * dt, truth.source_position_m,
+                               k == 0 ? signals::ActuatorInput{} : input,
+                               camera.Measure(truth, noise)};
     if (k == 0) {
       state = dekf.Initial(frame);
       const DekfCell initial = ReadDekfCell(state, j);
@@ -257,11 +260,11 @@ TEST(Dekf, GroupsFinePlantCellsIntoFilterCells) {
   s.estimator.dekf.initial_temperature_spread = 1e3;  // T prior: each filter cell's own pixels
   const DekfEstimator dekf(s);
   ASSERT_EQ(dekf.model().cell_centres().size(), 140);
-  sim::Measurement frame;
+  signals::Measurement frame;
   frame.source_position_m = s.actuator.x_start;
   frame.temperature = Eigen::VectorXd::LinSpaced(700, 298.0, 299.0);
   frame.temperature[7] += 0.5;  // in the second group
-  const sim::EstimatorState state = dekf.Initial(frame);
+  const DekfState state = dekf.Initial(frame);
   for (const int g : {0, 1, 139}) {
     EXPECT_NEAR(ReadDekfCell(state, g).state[kTemperature],
                 frame.temperature.segment(5 * g, 5).mean(), 1e-9)
@@ -284,8 +287,8 @@ TEST(Dekf, MeetsTheEstimateTargetsOnAFineGrid) {
                                                        {"controller.velocity=0.2"},
                                                        {"controller.power=160"}});
   ASSERT_EQ(config::DekfCellGroup(s), 5);
-  const sim::ScenarioRun run = sim::RunScenario(s);
-  ASSERT_EQ(run.outcome.reason, sim::EndReason::kReachedEnd);
+  const runner::ScenarioRun run = runner::RunScenario(s);
+  ASSERT_EQ(run.outcome.reason, loop::EndReason::kReachedEnd);
   EXPECT_LE(run.metrics.estimate_cure_rms_error, 0.01);
   EXPECT_LE(run.metrics.estimate_absorption_max_relative_error, 0.05);
   std::printf("[ dekf ] 700 cells: cure estimate RMS error %.4f, worst eta cell %.4f\n",
@@ -299,11 +302,11 @@ TEST(Dekf, CovariancesStaySymmetricPsdAndFiniteOverAWholeUnevenRun) {
            {{"target.absorption={x: [0, 0.33, 0.35, 0.55, 0.57, 0.78, 0.8, 1.0, 1.02, 1.4], "
              "eta: [1, 1, 0.3, 0.3, 1, 1, 2.5, 2.5, 1, 1]}"}}}) {
     const RecordedRun run = RunRecorded(UnevenOpenLoop(0.2, 300.0, 1, extra));
-    ASSERT_EQ(run.outcome.reason, sim::EndReason::kReachedEnd);
+    ASSERT_EQ(run.outcome.reason, loop::EndReason::kReachedEnd);
     ASSERT_EQ(run.states.size(), run.history.steps());
     double worst = 0.0;  // most negative eigenvalue relative to the largest
     for (std::size_t k = 0; k < run.states.size(); ++k) {
-      const sim::EstimatorState& state = run.states[k];
+      const DekfState& state = run.states[k];
       ASSERT_TRUE(state.filter_state.allFinite()) << "step " << k;
       ASSERT_TRUE(state.covariance.allFinite()) << "step " << k;
       ASSERT_TRUE(state.estimate.monomer_std.allFinite() &&
@@ -345,7 +348,7 @@ TEST_P(DekfOnUnevenPanel, FinalCureNeesIsWithinChiSquareBounds) {
   int dof = 0, eta_dof = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const config::Scenario s = UnevenOpenLoop(op.velocity_mps, op.power_w, seed);
-    const sim::ScenarioRun run = sim::RunScenario(s);
+    const runner::ScenarioRun run = runner::RunScenario(s);
     const FinalErrors e = Errors(run.history, s);
     nees += e.nees;
     dof += e.cure_cells;
@@ -376,8 +379,8 @@ TEST_P(DekfOnUnevenPanel, MeetsTheEstimateAccuracyTargets) {
   for (int seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const config::Scenario s = UnevenOpenLoop(op.velocity_mps, op.power_w, seed);
-    const sim::ScenarioRun run = sim::RunScenario(s);
-    ASSERT_EQ(run.outcome.reason, sim::EndReason::kReachedEnd);
+    const runner::ScenarioRun run = runner::RunScenario(s);
+    ASSERT_EQ(run.outcome.reason, loop::EndReason::kReachedEnd);
     const FinalErrors e = Errors(run.history, s);
     EXPECT_NEAR(run.metrics.estimate_cure_rms_error, e.cure_rms, 1e-15);
     EXPECT_LE(e.cure_rms, 0.01);
@@ -398,7 +401,7 @@ TEST_P(DekfOnUnevenPanel, NoiseFreeEstimateIsNearlyExact) {
   const OperatingPoint op = GetParam();
   const config::Scenario s =
       UnevenOpenLoop(op.velocity_mps, op.power_w, 1, {{"sensor.noise_std=0"}});
-  const sim::ScenarioRun run = sim::RunScenario(s);
+  const runner::ScenarioRun run = runner::RunScenario(s);
   const FinalErrors e = Errors(run.history, s);
   EXPECT_LE(e.cure_rms, 0.0015);
   EXPECT_LE(e.all.max, 0.02);
@@ -415,7 +418,7 @@ INSTANTIATE_TEST_SUITE_P(OpenLoop, DekfOnUnevenPanel,
 
 TEST(Dekf, MetricsAreZeroForThePerfectEstimator) {
   config::Scenario s = UnevenOpenLoop(0.2, 300.0, 1, {{"estimator.type=perfect"}});
-  const sim::ScenarioRun run = sim::RunScenario(s);
+  const runner::ScenarioRun run = runner::RunScenario(s);
   EXPECT_EQ(run.metrics.estimate_cure_rms_error, 0.0);
   EXPECT_EQ(run.metrics.estimate_absorption_rms_error, 0.0);
   EXPECT_EQ(run.metrics.estimate_absorption_max_relative_error, 0.0);

@@ -12,10 +12,11 @@
 
 #include "curesim/config/load.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
+#include "curesim/loop/blocks.hpp"
+#include "curesim/loop/closed_loop.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/ir_camera.hpp"
-#include "curesim/sim/closed_loop.hpp"
-#include "curesim/sim/run_scenario.hpp"
+#include "curesim/runner/run_scenario.hpp"
 #include "support/config_helpers.hpp"
 
 namespace curesim::estimation {
@@ -23,32 +24,35 @@ namespace {
 
 using testing::SourcePath;
 
-// Delegates, and records the worst temperature-estimate error against the plant truth.
-class WatchingEstimator : public sim::Estimator {
+// Delegates to the DEKF, and records the worst temperature-estimate error against the plant truth
+// the loop wires to it.
+class WatchingEstimator : public loop::Estimator {
  public:
-  explicit WatchingEstimator(const sim::Estimator& inner) : inner_(inner) {}
-  sim::EstimatorState Initial(const sim::Measurement& frame) const override {
-    return Watch(inner_.Initial(frame), frame);
+  explicit WatchingEstimator(const DekfEstimator& dekf) : dekf_(dekf) {}
+  Memory Initial(const loop::EstimatorInputs& inputs) const override {
+    return Watch(dekf_.Initial(inputs.frame), inputs);
   }
-  sim::EstimatorState Update(const sim::EstimatorState& state,
-                             const sim::Measurement& frame) const override {
-    return Watch(inner_.Update(state, frame), frame);
+  Memory Update(const Memory& memory, const loop::EstimatorInputs& inputs) const override {
+    return Watch(dekf_.Update(std::any_cast<const DekfState&>(memory), inputs.frame), inputs);
+  }
+  const signals::Estimate& EstimateOf(const Memory& memory) const override {
+    return std::any_cast<const DekfState&>(memory).estimate;
   }
   double worst_temperature_error() const { return worst_; }
   bool all_finite() const { return finite_; }
   int frames() const { return frames_; }
 
  private:
-  sim::EstimatorState Watch(sim::EstimatorState state, const sim::Measurement& frame) const {
+  DekfState Watch(DekfState state, const loop::EstimatorInputs& inputs) const {
     ++frames_;
     finite_ = finite_ && state.filter_state.allFinite() && state.covariance.allFinite();
-    for (Eigen::Index j = 0; j < frame.temperature.size(); ++j) {
-      const double error = ReadDekfCell(state, j).state[kTemperature] - frame.truth->temperature[j];
+    for (Eigen::Index j = 0; j < inputs.frame.temperature.size(); ++j) {
+      const double error = ReadDekfCell(state, j).state[kTemperature] - inputs.truth.temperature[j];
       worst_ = std::isfinite(error) ? std::max(worst_, std::abs(error)) : INFINITY;
     }
     return state;
   }
-  const sim::Estimator& inner_;
+  const DekfEstimator& dekf_;
   mutable double worst_ = 0.0;
   mutable bool finite_ = true;
   mutable int frames_ = 0;
@@ -75,12 +79,12 @@ TEST(DekfRobustness, TemperatureEstimatesStayBoundedOnOneMillimetreCells) {
   const plant::IrCamera camera(s.sensor.noise_std);
   const DekfEstimator dekf(s);
   const WatchingEstimator watching(dekf);
-  const auto controller = sim::MakeController(s);
-  sim::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
-  sim::RunOutcome outcome{};
+  const auto controller = runner::MakeController(s);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
+  loop::RunOutcome outcome{};
   ASSERT_NO_THROW(outcome =
-                      sim::RunClosedLoop(s, {plant, camera, watching, *controller}, recorder));
-  EXPECT_EQ(outcome.reason, sim::EndReason::kTimeLimit);
+                      loop::RunClosedLoop(s, {plant, camera, watching, *controller}, recorder));
+  EXPECT_EQ(outcome.reason, loop::EndReason::kTimeLimit);
   EXPECT_GE(watching.frames(), 100);
   EXPECT_TRUE(watching.all_finite());
   // Camera noise 0.1 K: 1 K is ten sigmas; the stable filter stays near 0.3 K.

@@ -72,10 +72,10 @@ TEST(Dekf, TemperatureGainWithTheLampOffConvergesToTheDareGain) {
   const double a =
       std::pow(1.0 - s.material.heat_loss * s.time.plant_dt / s.material.heat_capacity, substeps);
 
-  sim::Measurement frame;
+  signals::Measurement frame;
   frame.source_position_m = s.actuator.x_start;
   frame.temperature = Eigen::VectorXd::Constant(4, 298.0);
-  sim::EstimatorState state = dekf.Initial(frame);
+  DekfState state = dekf.Initial(frame);
   for (int k = 1; k <= 4000; ++k) {
     frame.time_s = k * s.time.control_dt;
     for (int j = 0; j < 4; ++j) frame.temperature[j] = 298.0 + 0.1 * std::sin(0.7 * k + j);

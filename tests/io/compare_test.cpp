@@ -45,8 +45,8 @@ std::vector<double> Series(std::size_t k, double offset, double step) {
 }
 
 // time = 0, 0.05, 0.1, 0.15 s; x = 0.05, 0.15, ..., 0.45 m.
-sim::RunHistory MakeHistory(std::size_t k = kSteps) {
-  sim::RunHistory h;
+loop::RunHistory MakeHistory(std::size_t k = kSteps) {
+  loop::RunHistory h;
   h.x.resize(kCells);
   h.absorption.resize(kCells);
   for (std::size_t j = 0; j < kCells; ++j) {
@@ -76,7 +76,7 @@ const std::map<std::string, double> kMetrics{
 const std::string kScenario = "name: small\nseed: 1\nsetpoint:\n  cure: 0.6\n";
 
 struct RunContent {
-  sim::RunHistory history = MakeHistory();
+  loop::RunHistory history = MakeHistory();
   std::map<std::string, double> metrics = kMetrics;
   std::string scenario = kScenario;
   Provenance provenance;
@@ -372,7 +372,7 @@ TEST_F(CompareTest, MissingOrNonHdf5FilesAreInputErrors) {
     try {
       CompareRunFiles(golden, result);
       ADD_FAILURE() << "no InputError for " << message;
-    } catch (const config::InputError& e) {
+    } catch (const common::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
     }
   }

@@ -47,8 +47,8 @@ std::vector<double> Series(std::size_t k, double offset, double step) {
   return v;
 }
 
-sim::RunHistory MakeHistory(std::size_t k = kSteps, std::size_t n = kCells) {
-  sim::RunHistory h;
+loop::RunHistory MakeHistory(std::size_t k = kSteps, std::size_t n = kCells) {
+  loop::RunHistory h;
   h.x.resize(static_cast<Eigen::Index>(n));
   h.absorption.resize(static_cast<Eigen::Index>(n));
   for (std::size_t j = 0; j < n; ++j) {
@@ -91,7 +91,7 @@ struct ExpectedDataset {
   std::vector<std::string> scales;  // per dimension
 };
 
-std::vector<ExpectedDataset> ExpectedNumericDatasets(const sim::RunHistory& h) {
+std::vector<ExpectedDataset> ExpectedNumericDatasets(const loop::RunHistory& h) {
   const hsize_t k = h.steps();
   const hsize_t n = h.cells();
   const std::vector<std::string> kn{"/time", "/x"};
@@ -136,7 +136,7 @@ Provenance MakeProvenance() {
   return p;
 }
 
-void Write(const std::string& path, const sim::RunHistory& history,
+void Write(const std::string& path, const loop::RunHistory& history,
            const std::map<std::string, double>& metrics = kMetrics,
            const Provenance& provenance = MakeProvenance()) {
   WriteRunFile(path, RunFileContent{history, metrics, kScenario, provenance});
@@ -179,7 +179,7 @@ class RunFile : public ::testing::Test {
 };
 
 TEST_F(RunFile, WritesEveryDatasetWithShapeValuesAndUnits) {
-  const sim::RunHistory history = MakeHistory();
+  const loop::RunHistory history = MakeHistory();
   const std::string path = PathOf("run.h5");
   Write(path, history);
 
@@ -216,7 +216,7 @@ TEST_F(RunFile, StoresFloatsAsFloat64AndSolverCountersAsInt32) {
 }
 
 TEST_F(RunFile, AttachesTimeAndXAsDimensionScalesTimeFirst) {
-  const sim::RunHistory history = MakeHistory();
+  const loop::RunHistory history = MakeHistory();
   const std::string path = PathOf("run.h5");
   Write(path, history);
   const H5Reader file(path);
@@ -286,7 +286,7 @@ TEST_F(RunFile, StoresResolvedScenarioAsScalarUtf8String) {
 }
 
 TEST_F(RunFile, ChunksShufflesAndDeflatesNumericDatasets) {
-  const sim::RunHistory history = MakeHistory();
+  const loop::RunHistory history = MakeHistory();
   const std::string path = PathOf("run.h5");
   Write(path, history);
   const H5Reader file(path);
@@ -302,7 +302,7 @@ TEST_F(RunFile, ChunksShufflesAndDeflatesNumericDatasets) {
 TEST_F(RunFile, ChunksOfALongRunAreBoundedAndCompress) {
   const std::size_t k = 1500;
   const std::size_t n = 200;
-  const sim::RunHistory history = MakeHistory(k, n);
+  const loop::RunHistory history = MakeHistory(k, n);
   const std::string path = PathOf("long.h5");
   Write(path, history);
   const H5Reader file(path);
@@ -323,7 +323,7 @@ TEST_F(RunFile, ChunksOfALongRunAreBoundedAndCompress) {
 }
 
 TEST_F(RunFile, WritesASingleStep) {
-  const sim::RunHistory history = MakeHistory(1, kCells);
+  const loop::RunHistory history = MakeHistory(1, kCells);
   const std::string path = PathOf("one.h5");
   Write(path, history);
   const H5Reader file(path);
@@ -337,7 +337,7 @@ TEST_F(RunFile, WritesASingleStep) {
 }
 
 TEST_F(RunFile, WritesEmptyDatasetsForZeroSteps) {
-  const sim::RunHistory history = MakeHistory(0, kCells);
+  const loop::RunHistory history = MakeHistory(0, kCells);
   const std::string path = PathOf("empty.h5");
   Write(path, history);
   const H5Reader file(path);
@@ -447,7 +447,7 @@ TEST_F(RunFile, ThrowsAndRemovesTemporaryWhenPathIsADirectory) {
 }
 
 TEST_F(RunFile, RejectsHistoryOfInconsistentSizesBeforeWriting) {
-  sim::RunHistory history = MakeHistory();
+  loop::RunHistory history = MakeHistory();
   history.plant_cure.pop_back();
   const std::string path = PathOf("run.h5");
   try {

@@ -1,4 +1,5 @@
-// The truth plant against closed forms: stationary-source kinetics, FTCS heat modes, energy balance.
+// The truth plant against closed forms: stationary-source kinetics, FTCS heat modes, energy
+// balance.
 #include "curesim/plant/curing_plant.hpp"
 
 #include <gtest/gtest.h>
@@ -21,12 +22,12 @@ config::Scenario SmallScenario() {
 
 // Photon flux at cell j for a stationary source at x_start.
 double PhotonFlux(const CuringPlant& plant, const config::Scenario& s, double power, int j) {
-  const Eigen::VectorXd irradiance = LambertianIrradiance(
-      plant.cell_centres(), s.actuator.x_start, power, s.source.distance);
+  const Eigen::VectorXd irradiance =
+      LambertianIrradiance(plant.cell_centres(), s.actuator.x_start, power, s.source.distance);
   return plant.absorption()[j] * irradiance[j] / PhotonEnergyPerMole(s.source.wavelength);
 }
 
-PlantState Expose(const CuringPlant& plant, ActuatorInput input, double dt, int steps) {
+PlantState Expose(const CuringPlant& plant, signals::ActuatorInput input, double dt, int steps) {
   PlantState state = plant.Initial();
   for (int i = 0; i < steps; ++i) state = plant.Step(state, input, dt);
   return state;
@@ -124,8 +125,8 @@ TEST(CuringPlant, EnergyBalanceClosesForAMovingSource) {
   const double dx = plant.cell_width();
   const double stored = s.material.heat_capacity *
                         (state.temperature.array() - s.material.ambient_temperature).sum() * dx;
-  const double released = s.material.enthalpy * s.material.monomer_initial *
-                          (1.0 - state.monomer.array()).sum() * dx;
+  const double released =
+      s.material.enthalpy * s.material.monomer_initial * (1.0 - state.monomer.array()).sum() * dx;
   ASSERT_GT(released, 0.0);
   ASSERT_GT(state.heat_lost_j_per_m2, 0.01 * released);  // losses matter in this balance
   EXPECT_NEAR(stored + state.heat_lost_j_per_m2, released, 1e-6 * released);

@@ -88,7 +88,7 @@ inline std::string LoadErrors(const std::string& text,
                               const std::vector<config::Override>& overrides = {}) {
   try {
     config::LoadScenarioText(text, "s.yaml", overrides);
-  } catch (const config::InputError& e) {
+  } catch (const common::InputError& e) {
     return e.what();
   }
   return "(no error)";

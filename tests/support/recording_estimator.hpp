@@ -1,31 +1,34 @@
 #pragma once
-// A test double around an estimator: delegates, and keeps every EstimatorState it returned, so
-// that tests can inspect what the loop does not record (covariances, sensitivities).
+// A test double around a camera-frame filter: delegates, and keeps every state it returned, so
+// that tests can inspect what the loop does not record (covariances, sensitivities). It has the
+// filter's shape, so the loop takes it as loop::FrameEstimator<RecordingFilter<Filter>>.
 #include <vector>
 
-#include "curesim/sim/blocks.hpp"
+#include "curesim/loop/blocks.hpp"
 
 namespace curesim::testing {
 
-class RecordingEstimator : public sim::Estimator {
+template <class Filter>
+class RecordingFilter {
  public:
-  explicit RecordingEstimator(const sim::Estimator& inner) : inner_(inner) {}
+  using State = typename loop::FrameEstimator<Filter>::State;
 
-  sim::EstimatorState Initial(const sim::Measurement& first_frame) const override {
+  explicit RecordingFilter(const Filter& inner) : inner_(inner) {}
+
+  State Initial(const signals::Measurement& first_frame) const {
     states_.push_back(inner_.Initial(first_frame));
     return states_.back();
   }
-  sim::EstimatorState Update(const sim::EstimatorState& state,
-                             const sim::Measurement& frame) const override {
+  State Update(const State& state, const signals::Measurement& frame) const {
     states_.push_back(inner_.Update(state, frame));
     return states_.back();
   }
 
-  const std::vector<sim::EstimatorState>& states() const { return states_; }
+  const std::vector<State>& states() const { return states_; }
 
  private:
-  const sim::Estimator& inner_;
-  mutable std::vector<sim::EstimatorState> states_;  // a recorder: the estimate is unaffected
+  const Filter& inner_;
+  mutable std::vector<State> states_;  // a recorder: the estimate is unaffected
 };
 
 }  // namespace curesim::testing

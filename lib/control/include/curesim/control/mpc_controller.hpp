@@ -1,0 +1,122 @@
+#pragma once
+// `controller.type: mpc`: the linearised model-predictive controller of paper Eqs. 7-31 around a
+// whole-scan plan (docs/mpc.md sections 8-10; the numerical core is in sections 1-6).
+//
+// Every control step, from the estimate only (monomer m_j and absorption eta_j; never the plant):
+//   1. dose D_j += integral over the last period of eta_j I_p(x_j; applied input) dt, the
+//      controller's own record; bleaching beta_j = exp(-phi_q eps D_j / 2);
+//   2. need N_j = max(0, ln(m_target / m_j) / kappa), m_target = 1 - set point: the effective
+//      exposure that puts cell j on target (kappa < 0);
+//   3. plan (scan_plan.hpp): non-negative fit of start dwell, delivery density and end dwell on
+//      the true kernel, then its least-time walk over H_p steps: U_plan(k+i) = (u_plan, x_plan);
+//   4. reference along the plan: m_ref(k+1+i) = m + c o (m_lin(z_plan)(k+1+i) - m), where m_lin is
+//      the linearised triangle model's own prediction for the plan's increments z_plan (so that
+//      z = z_plan reproduces it exactly), and c_j = 1 + gamma (N_j / P_j - 1) in [0, 3] asks the
+//      horizon for the share of the need that the plan's delivery P_j (true kernel, tails
+//      included) misses;
+//   5. QP (mpc_qp.hpp, qp_solver.hpp) linearised about U0 = (max(u_plan, floor u_max), x_plan) at
+//      the middle of the control horizon,
+//        V(z) = sum_i e_i' Q_i e_i + (z - z_plan)' R (z - z_plan) - c_p x_a(k+H_u-1) / (v_max
+//        dt_c),
+//      Q_i = q on the footprint cells in [x_start, x_end] (times `under_cure_weight` behind the
+//      source where c_j > 1), R = diag(r_u / u_max^2, r_x / (v_max dt_c)^2); bounds u_m in
+//      [0, u_max], x_a <= x_end, dx_a in [v_min, v_max] dt_c and the power slew on phi,
+//      sqrt(u^2 - s u_max^2) - u <= du_m <= sqrt(u^2 + s u_max^2) - u at the planned u;
+//   6. guards: hold at x_start while the plan's start dwell lasts; keep moving at v_max when the
+//      power is off before x_end; within half a step of x_end land on it and follow the plan's end
+//      ramp until the power is 0.
+// A solve that does not converge is data: the plan's own first input (feasible by construction,
+// `PlannedInput`) is applied and SolveReport says so (fallback, NLopt status, evaluations, cost).
+//
+// `formulation: paper` is Eqs. 27-29 literally: m_ref = 1 - set point at every step and cell,
+// Q = q on the footprint, R on the increments themselves, linearised about U(k-1), no bleaching in
+// the model, no plan and no guards except power off at x_end; fallback: the previous input held.
+// It does not regulate (docs/mpc.md section 10).
+
+#include <Eigen/Dense>
+
+#include "curesim/config/scenario.hpp"
+#include "curesim/control/control_step.hpp"
+#include "curesim/control/qp_solver.hpp"
+#include "curesim/control/reduced_cure_model.hpp"
+#include "curesim/control/scan_plan.hpp"
+#include "curesim/signals/estimate.hpp"
+
+namespace curesim::control {
+
+// The controller's memory between steps.
+struct MpcState {
+  Eigen::VectorXd dose;        // photon dose D_j of each cell, from the applied inputs and the
+                               // absorption estimate [einstein/m^2]
+  Eigen::VectorXd plan;        // the last whole-scan plan (warm start of the next fit)
+  Eigen::VectorXd warm_start;  // shifted previous QP solution, empty at first
+};
+using MpcStep = ControlStep<MpcState>;
+
+// What a step derives from the estimate before its QP (steps 1-3 above).
+struct MpcPreparation {
+  double position_m = 0.0;                // source position, clamped to [x_start, x_end]
+  signals::ActuatorInput previous_input;  // applied over the period that just ended
+  double previous_amplitude = 0.0;        // u_m of the applied power
+  bool at_end = false;                    // within half a step of x_end
+  Eigen::VectorXd dose;                   // D_j after the period that just ended [einstein/m^2]
+  Eigen::VectorXd monomer;                // estimate, clipped to (0, 1]
+  Eigen::VectorXd absorption;             // estimate, clipped to >= 0
+  Eigen::VectorXd need;                   // N_j (tracking only)
+  ScanPlan plan;                          // (tracking only)
+  PlannedInputs walk;                     // H_p steps of the plan (tracking only)
+};
+
+class MpcController {
+ public:
+  // Throws std::invalid_argument if the scenario's numbers are inconsistent for the controller.
+  explicit MpcController(const config::Scenario& scenario);
+
+  MpcState Initial() const;
+  MpcStep Compute(const MpcState& state, const signals::Estimate& estimate,
+                  const signals::ControlContext& context) const;
+
+  // Steps 1-3. The estimate must be finite and of the model's size.
+  MpcPreparation Prepare(const MpcState& state, const signals::Estimate& estimate,
+                         const signals::ControlContext& context) const;
+  // The plan's first move with the guards applied: the tracking formulation's safe input.
+  signals::ActuatorInput PlannedInput(const MpcPreparation& prep) const;
+
+  const ScanPlanner& planner() const { return planner_; }
+  const ReducedCureModel& model() const { return model_; }
+  double amplitude_max() const { return amplitude_max_; }
+
+ private:
+  MpcStep ComputeTracking(const MpcState& state, MpcPreparation prep) const;
+  MpcStep ComputePaper(const MpcState& state, MpcPreparation prep) const;
+  // Step 6 on an amplitude and a position increment.
+  signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
+  // Dose over the control period that just ended, from the applied input (plant_dt sub-steps at
+  // their mid positions, as the plant integrates).
+  void IntegrateDose(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
+                     double position_now, const Eigen::VectorXd& absorption) const;
+
+  config::MpcConfig config_;
+  int prediction_horizon_;
+  int control_horizon_;
+  Eigen::VectorXd x_;
+  double distance_;
+  double photon_energy_;
+  double kappa_;
+  double bleach_rate_;
+  double amplitude_max_;
+  double power_max_;
+  double velocity_min_;
+  double velocity_max_;
+  double control_dt_;
+  int dose_substeps_;
+  double x_start_;
+  double x_end_;
+  double power_slew_;
+  double target_monomer_;
+  ReducedCureModel model_;
+  ScanPlanner planner_;
+  QpSolverOptions solver_options_;
+};
+
+}  // namespace curesim::control

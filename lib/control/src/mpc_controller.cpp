@@ -1,0 +1,328 @@
+// The MPC controller: plan, reference, QP, guards (see the header and docs/mpc.md).
+#include "curesim/control/mpc_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "curesim/control/condensed_prediction.hpp"
+#include "curesim/control/mpc_qp.hpp"
+#include "curesim/control/triangular_source.hpp"
+#include "curesim/plant/curing_plant.hpp"
+
+namespace curesim::control {
+namespace {
+
+constexpr double kAtPosition_m = 1e-9;
+constexpr double kMonomerFloor = 1e-9;
+constexpr double kCorrectionMax = 3.0;
+constexpr double kPowerOffFraction = 1e-3;  // below this fraction of phi_max the lamp is off
+constexpr int kInvalidArguments = -2;       // NLOPT_INVALID_ARGS
+
+ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
+  ScanPlanSettings p;
+  p.x_start_m = s.actuator.x_start;
+  p.x_end_m = s.actuator.x_end;
+  p.node_spacing_m = s.controller.mpc.plan.node_spacing;
+  p.smoothing = s.controller.mpc.plan.smoothing;
+  p.distance_m = s.source.distance;
+  p.bleach_rate =
+      s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity : 0.0;
+  p.amplitude_max = amplitude_max;
+  p.velocity_max = s.actuator.velocity_max;
+  p.control_period_s = s.time.control_dt;
+  p.power_slew = s.actuator.power_slew_max;
+  return p;
+}
+
+double HalfWidth(const config::Scenario& s) {
+  const double w = s.controller.mpc.half_width;
+  return w > 0.0 ? w : AreaMatchedHalfWidth(s.source.distance);
+}
+
+signals::SolveReport Report(const QpSolution& solution) {
+  signals::SolveReport report;
+  report.status = solution.nlopt_status;
+  report.iterations = solution.iterations;
+  report.cost = solution.cost;
+  report.fallback = !solution.converged;
+  return report;
+}
+
+}  // namespace
+
+MpcController::MpcController(const config::Scenario& s)
+    : config_(s.controller.mpc),
+      prediction_horizon_(s.controller.horizon.prediction),
+      control_horizon_(s.controller.horizon.control),
+      x_(plant::CellCentres(s.target.length, s.target.cells)),
+      distance_(s.source.distance),
+      photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
+      kappa_(plant::KineticFactor(s.material)),
+      bleach_rate_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
+                                        : 0.0),
+      amplitude_max_(AmplitudeFromPower(s.source.power_max, s.source.distance, photon_energy_)),
+      power_max_(s.source.power_max),
+      velocity_min_(s.actuator.velocity_min),
+      velocity_max_(s.actuator.velocity_max),
+      control_dt_(s.time.control_dt),
+      dose_substeps_(
+          std::max(1, static_cast<int>(std::lround(s.time.control_dt / s.time.plant_dt)))),
+      x_start_(s.actuator.x_start),
+      x_end_(s.actuator.x_end),
+      power_slew_(s.actuator.power_slew_max),
+      target_monomer_(1.0 - s.setpoint.cure),
+      model_(TriangularSource(x_, HalfWidth(s)), kappa_, s.time.control_dt),
+      planner_(x_, PlanSettings(s, amplitude_max_)) {
+  if (control_horizon_ > prediction_horizon_) {
+    throw std::invalid_argument("mpc: controller.horizon.control must be <= prediction");
+  }
+  solver_options_.max_iterations = config_.solver.max_iterations;
+  solver_options_.step_relative_tolerance = config_.solver.tolerance;
+  solver_options_.cost_relative_tolerance = 1e-2 * config_.solver.tolerance;
+}
+
+MpcState MpcController::Initial() const {
+  MpcState state;
+  state.dose = Eigen::VectorXd::Zero(x_.size());
+  return state;
+}
+
+void MpcController::IntegrateDose(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
+                                  double position_now, const Eigen::VectorXd& absorption) const {
+  if (!(applied.power_w > 0.0)) return;
+  const double h = control_dt_ / dose_substeps_;
+  const double start = position_now - applied.velocity_mps * control_dt_;
+  for (int i = 0; i < dose_substeps_; ++i) {
+    const double mid = start + applied.velocity_mps * (i + 0.5) * h;
+    dose.array() += absorption.array() *
+                    plant::LambertianIrradiance(x_, mid, applied.power_w, distance_).array() *
+                    (h / photon_energy_);
+  }
+}
+
+MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Estimate& estimate,
+                                      const signals::ControlContext& context) const {
+  const Eigen::Index n = x_.size();
+  MpcPreparation prep;
+  prep.position_m = std::clamp(context.source_position_m, x_start_, x_end_);
+  prep.previous_input = context.previous_input;
+  prep.previous_amplitude =
+      AmplitudeFromPower(context.previous_input.power_w, distance_, photon_energy_);
+  prep.at_end = prep.position_m >= x_end_ - planner_.NearEnd();
+  prep.monomer = estimate.monomer.cwiseMax(kMonomerFloor).cwiseMin(1.0);
+  prep.absorption = estimate.absorption.cwiseMax(0.0);
+  prep.dose = state.dose.size() == n ? state.dose : Eigen::VectorXd::Zero(n);
+  IntegrateDose(prep.dose, context.previous_input, context.source_position_m, prep.absorption);
+  if (config_.formulation == config::MpcFormulation::kPaper) return prep;
+
+  prep.need.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    prep.need(j) = std::max(0.0, std::log(target_monomer_ / prep.monomer(j)) / kappa_);
+  }
+  prep.plan = planner_.Fit(prep.position_m, prep.need, prep.absorption, prep.dose, state.plan,
+                           prep.previous_amplitude);
+  prep.walk = planner_.Walk(prep.plan, prep.previous_amplitude, prediction_horizon_);
+  return prep;
+}
+
+signals::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double amplitude,
+                                            double dx) const {
+  double u = std::clamp(amplitude, 0.0, amplitude_max_);
+  if (prep.at_end) {
+    dx = x_end_ - prep.position_m;  // land on x_end and stay there
+    u = prep.walk.amplitude.size() > 0 ? prep.walk.amplitude(0) : 0.0;  // the end ramp
+  } else {
+    if (prep.position_m <= x_start_ + kAtPosition_m && prep.walk.start_dwell_left.size() > 0 &&
+        prep.walk.start_dwell_left(0) > 0.0) {
+      dx = 0.0;                    // the start dwell first,
+      u = prep.walk.amplitude(0);  // at the plan's slew-limited ramp to full power
+    }
+    if (PowerFromAmplitude(u, distance_, photon_energy_) < kPowerOffFraction * power_max_) {
+      dx = velocity_max_ * control_dt_;  // nothing is delivered: moving on costs nothing
+    }
+  }
+  double power = PowerFromAmplitude(u, distance_, photon_energy_);
+  if (power < 1e-9 * power_max_) power = 0.0;
+  return {power, std::clamp(dx / control_dt_, velocity_min_, velocity_max_)};
+}
+
+signals::ActuatorInput MpcController::PlannedInput(const MpcPreparation& prep) const {
+  return Guard(prep, prep.walk.amplitude(0), prep.walk.position(0) - prep.position_m);
+}
+
+MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& estimate,
+                               const signals::ControlContext& context) const {
+  const Eigen::Index n = x_.size();
+  const bool usable = estimate.monomer.size() == n && estimate.absorption.size() == n &&
+                      estimate.monomer.allFinite() && estimate.absorption.allFinite();
+  if (!usable) {
+    // No estimate to work from: hold the lamp as it is (off at x_end) and say so.
+    MpcStep step;
+    step.state = state;
+    step.input = context.previous_input;
+    if (context.source_position_m >= x_end_ - planner_.NearEnd()) step.input = {0.0, 0.0};
+    step.report.status = kInvalidArguments;
+    step.report.fallback = true;
+    return step;
+  }
+  MpcPreparation prep = Prepare(state, estimate, context);
+  return config_.formulation == config::MpcFormulation::kPaper
+             ? ComputePaper(state, std::move(prep))
+             : ComputeTracking(state, std::move(prep));
+}
+
+MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation prep) const {
+  const Eigen::Index n = x_.size();
+  const int hp = prediction_horizon_;
+  const int hu = control_horizon_;
+  const double u_max = amplitude_max_;
+  const double dx_max = velocity_max_ * control_dt_;
+  const double u_prev = prep.previous_amplitude;
+  const double position = prep.position_m;
+  const PlannedInputs& walk = prep.walk;
+  const Eigen::VectorXd& monomer = prep.monomer;
+
+  // The plan's increments over the control horizon.
+  Eigen::VectorXd z_plan(2 * hu);
+  for (int i = 0; i < hu; ++i) {
+    z_plan(2 * i) = walk.amplitude(i) - (i == 0 ? u_prev : walk.amplitude(i - 1));
+    z_plan(2 * i + 1) = walk.position(i) - (i == 0 ? position : walk.position(i - 1));
+  }
+
+  // 4. Linearise about the plan (power floored), predict, reference along the plan.
+  const int mid = (hu - 1) / 2;
+  const SourceInput u0(std::max(walk.amplitude(mid), config_.power_floor * u_max),
+                       walk.position(mid));
+  const Eigen::VectorXd bleaching = (-bleach_rate_ * prep.dose.array()).exp();
+  const Eigen::VectorXd gain = SourceGain(prep.absorption, bleaching);
+  const LinearCureModel linear = model_.Linearise(monomer, gain, u0);
+  const CondensedPrediction prediction =
+      Condense(linear, monomer, SourceInput(u_prev, position), hp, hu);
+  const Eigen::MatrixXd along_plan = prediction.Predict(z_plan);
+
+  Eigen::VectorXd correction = Eigen::VectorXd::Ones(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (x_(j) < x_start_ || x_(j) > x_end_) continue;
+    const double delivered = prep.plan.delivered(j);
+    if (delivered > 1e-12) {
+      correction(j) = std::clamp(1.0 + config_.need_correction * (prep.need(j) / delivered - 1.0),
+                                 0.0, kCorrectionMax);
+    } else if (prep.need(j) > 0.0) {
+      correction(j) = 1.0 + config_.need_correction * (kCorrectionMax - 1.0);
+    }
+  }
+
+  // 5. QP.
+  MpcQpSpec spec;
+  spec.reference.resize(n, hp);
+  for (int i = 0; i < hp; ++i) {
+    spec.reference.col(i) =
+        monomer.array() + correction.array() * (along_plan.col(i) - monomer).array();
+  }
+  spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
+  for (const Eigen::Index j : prediction.rows) {
+    if (x_(j) < x_start_ || x_(j) > x_end_) continue;  // outside the scan range: no say
+    double q = config_.state_weight;
+    if (x_(j) < position && correction(j) > 1.0) q *= config_.under_cure_weight;
+    spec.state_weight.row(j).setConstant(q);
+  }
+  const Eigen::Vector2d r(config_.power_increment_weight / (u_max * u_max),
+                          config_.position_increment_weight / (dx_max * dx_max));
+  spec.increment_weight = r;
+  spec.input_lower = SourceInput(0.0, x_start_);
+  spec.input_upper = SourceInput(u_max, x_end_);
+  spec.increment_lower = SourceInput(-u_max, velocity_min_ * control_dt_);
+  spec.increment_upper = SourceInput(u_max, dx_max);
+  QpProblem qp = BuildMpcQp(prediction, spec);
+  for (int l = 0; l < hu; ++l) {
+    // R on the deviation from the plan's increments (z - z_plan)' R (z - z_plan) ...
+    qp.gradient(2 * l) -= 2.0 * r(0) * z_plan(2 * l);
+    qp.gradient(2 * l + 1) -= 2.0 * r(1) * z_plan(2 * l + 1);
+    qp.constant +=
+        r(0) * z_plan(2 * l) * z_plan(2 * l) + r(1) * z_plan(2 * l + 1) * z_plan(2 * l + 1);
+    // ... the progress reward -c_p x_a(k+H_u-1) / dx_max (x_a(k+H_u-1) = x_a(k-1) + sum dx) ...
+    qp.gradient(2 * l + 1) -= config_.progress_reward / dx_max;
+    // ... and the power slew at the planned amplitude (exact at l = 0).
+    const double u_before = l == 0 ? u_prev : walk.amplitude(l - 1);
+    qp.lower(2 * l) = std::max(qp.lower(2 * l), planner_.SlewDown(u_before) - u_before);
+    qp.upper(2 * l) = std::min(qp.upper(2 * l), planner_.SlewUp(u_before) - u_before);
+    qp.lower(2 * l) = std::min(qp.lower(2 * l), qp.upper(2 * l));
+  }
+  const QpSolution solution = SolveQp(qp, z_plan, solver_options_);
+
+  MpcStep step;
+  step.report = Report(solution);
+  step.input =
+      solution.converged ? Guard(prep, u_prev + solution.z(0), solution.z(1)) : PlannedInput(prep);
+  step.state = state;
+  step.state.warm_start = ShiftIncrements(solution.z);
+  // The plan as the next step will find it: the part of the dwells this step delivers is spent.
+  const double delivered_now =
+      AmplitudeFromPower(step.input.power_w, distance_, photon_energy_) * control_dt_;
+  if (prep.at_end) {
+    prep.plan.packed(prep.plan.packed.size() - 1) =
+        std::max(0.0, prep.plan.end_dwell - delivered_now);
+  } else {
+    prep.plan.packed(0) = walk.start_dwell_left(0);
+  }
+  step.state.plan = std::move(prep.plan.packed);
+  step.state.dose = std::move(prep.dose);
+  return step;
+}
+
+MpcStep MpcController::ComputePaper(const MpcState& state, MpcPreparation prep) const {
+  const Eigen::Index n = x_.size();
+  const int hp = prediction_horizon_;
+  const int hu = control_horizon_;
+  const double u_max = amplitude_max_;
+  const double dx_max = velocity_max_ * control_dt_;
+  const double u_prev = prep.previous_amplitude;
+  const SourceInput previous(u_prev, prep.position_m);
+
+  // The paper's source model neglects bleaching (u ~ sqrt(I)); linearised about U(k-1).
+  const Eigen::VectorXd gain = SourceGain(prep.absorption, Eigen::VectorXd::Ones(n));
+  const LinearCureModel linear = model_.Linearise(prep.monomer, gain, previous);
+  const CondensedPrediction prediction = Condense(linear, prep.monomer, previous, hp, hu);
+
+  MpcQpSpec spec;
+  spec.reference = Eigen::MatrixXd::Constant(n, hp, target_monomer_);
+  spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
+  for (const Eigen::Index j : prediction.rows) {
+    spec.state_weight.row(j).setConstant(config_.state_weight);
+  }
+  spec.increment_weight = Eigen::Vector2d(config_.power_increment_weight / (u_max * u_max),
+                                          config_.position_increment_weight / (dx_max * dx_max));
+  spec.input_lower = SourceInput(0.0, x_start_);
+  spec.input_upper = SourceInput(u_max, x_end_);
+  spec.increment_lower = SourceInput(-u_max, velocity_min_ * control_dt_);
+  spec.increment_upper = SourceInput(u_max, dx_max);
+  QpProblem qp = BuildMpcQp(prediction, spec);
+  qp.lower(0) = std::max(qp.lower(0), planner_.SlewDown(u_prev) - u_prev);
+  qp.upper(0) = std::min(qp.upper(0), planner_.SlewUp(u_prev) - u_prev);
+  const double band = u_max * (1.0 - std::sqrt(1.0 - power_slew_));  // tightest slew step in u_m
+  for (int l = 1; l < hu; ++l) {
+    qp.lower(2 * l) = std::max(qp.lower(2 * l), -band);
+    qp.upper(2 * l) = std::min(qp.upper(2 * l), band);
+  }
+  const Eigen::VectorXd warm =
+      state.warm_start.size() == 2 * hu ? state.warm_start : Eigen::VectorXd::Zero(2 * hu);
+  const QpSolution solution = SolveQp(qp, warm, solver_options_);
+
+  MpcStep step;
+  step.report = Report(solution);
+  step.state = state;
+  step.state.dose = std::move(prep.dose);
+  step.state.warm_start = ShiftIncrements(solution.z);
+  if (solution.converged) {
+    const double u = std::clamp(u_prev + solution.z(0), 0.0, u_max);
+    step.input = {PowerFromAmplitude(u, distance_, photon_energy_),
+                  std::clamp(solution.z(1) / control_dt_, velocity_min_, velocity_max_)};
+  } else {
+    step.input = prep.previous_input;
+  }
+  if (prep.at_end) step.input = {0.0, 0.0};  // "stops there and the intensity is reduced to zero"
+  return step;
+}
+
+}  // namespace curesim::control

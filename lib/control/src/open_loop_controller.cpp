@@ -1,0 +1,30 @@
+// Open-loop scan: constant or scheduled velocity and power, power off at x_end.
+#include "curesim/control/open_loop_controller.hpp"
+
+#include "curesim/plant/actuator_limits.hpp"
+#include "curesim/plant/curing_plant.hpp"
+
+namespace curesim::control {
+
+OpenLoopController::OpenLoopController(const config::Scenario& scenario)
+    : velocity_(scenario.controller.velocity),
+      power_(scenario.controller.power),
+      schedule_(scenario.controller.schedule),
+      x_end_(scenario.actuator.x_end) {}
+
+ControlStep<OpenLoopState> OpenLoopController::Compute(
+    const OpenLoopState&, const signals::Estimate&, const signals::ControlContext& context) const {
+  ControlStep<OpenLoopState> step;
+  if (context.source_position_m >= x_end_ - plant::kArrivalTolerance_m) {
+    step.input = {0.0, 0.0};
+  } else if (schedule_.t.empty()) {
+    step.input = {power_, velocity_};
+  } else {
+    step.input = {
+        plant::InterpolatePiecewiseLinear(schedule_.t, schedule_.power, context.time_s),
+        plant::InterpolatePiecewiseLinear(schedule_.t, schedule_.velocity, context.time_s)};
+  }
+  return step;
+}
+
+}  // namespace curesim::control

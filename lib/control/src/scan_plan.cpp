@@ -1,0 +1,338 @@
+// The whole-scan plan: non-negative fit of dwells and delivery density, and its timed walk.
+#include "curesim/control/scan_plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "curesim/control/plan_nonnegative_qp.hpp"
+
+namespace curesim::control {
+namespace {
+
+constexpr double kPositionTolerance_m = 1e-9;
+constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
+
+double Kernel(double s, double d0) { return d0 * d0 / (s * s + d0 * d0); }
+
+// integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)).
+double SquareIntegral(double s, double d0) {
+  return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
+}
+
+}  // namespace
+
+ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings& settings)
+    : x_(std::move(cell_centres_m)), settings_(settings) {
+  const ScanPlanSettings& s = settings_;
+  if (!(s.x_end_m > s.x_start_m) || !(s.distance_m > 0.0) || !(s.node_spacing_m > 0.0) ||
+      !(s.amplitude_max > 0.0) || !(s.velocity_max > 0.0) || !(s.control_period_s > 0.0) ||
+      !(s.power_slew > 0.0) || !(s.bleach_rate >= 0.0) || !(s.smoothing >= 0.0)) {
+    throw std::invalid_argument("ScanPlanner: inconsistent settings");
+  }
+  const int segments =
+      std::max(1, static_cast<int>(std::lround((s.x_end_m - s.x_start_m) / s.node_spacing_m)));
+  grid_ = Eigen::VectorXd::LinSpaced(segments + 1, s.x_start_m, s.x_end_m);
+  for (Eigen::Index j = 0; j < x_.size(); ++j) {
+    if (x_(j) >= s.x_start_m && x_(j) <= s.x_end_m) fit_cells_.push_back(j);
+  }
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  atan_.resize(m, grid_.size());
+  square_.resize(m, grid_.size());
+  const double d0 = s.distance_m;
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const double xj = x_(fit_cells_[static_cast<std::size_t>(r)]);
+    for (Eigen::Index i = 0; i < grid_.size(); ++i) {
+      atan_(r, i) = d0 * std::atan((grid_(i) - xj) / d0);
+      square_(r, i) = SquareIntegral(grid_(i) - xj, d0);
+    }
+  }
+}
+
+double ScanPlanner::SlewUp(double u) const {
+  const double u_max = settings_.amplitude_max;
+  return std::sqrt(std::min(u_max * u_max, u * u + settings_.power_slew * u_max * u_max));
+}
+
+double ScanPlanner::SlewDown(double u) const {
+  const double u_max = settings_.amplitude_max;
+  return std::sqrt(std::max(0.0, u * u - settings_.power_slew * u_max * u_max));
+}
+
+double ScanPlanner::RampDownExposure(double u) const {
+  double total = 0.0;
+  for (int i = 0; i < 1000 && u > 0.0; ++i) {
+    u = SlewDown(u);
+    total += u * settings_.control_period_s;
+  }
+  return total;
+}
+
+ScanPlan ScanPlanner::Fit(double position_m, const Eigen::VectorXd& need,
+                          const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
+                          const Eigen::VectorXd& previous_packed, double amplitude_now) const {
+  const bool cold = previous_packed.size() != grid_.size() + 1;
+  ScanPlan plan = FitOnce(position_m, need, absorption, dose, previous_packed, amplitude_now);
+  if (cold && settings_.bleach_rate > 0.0) {
+    for (int pass = 0; pass < 3; ++pass) {
+      plan = FitOnce(position_m, need, absorption, dose, plan.packed, amplitude_now);
+    }
+  }
+  return plan;
+}
+
+ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
+                              const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
+                              const Eigen::VectorXd& previous_packed, double amplitude_now) const {
+  const ScanPlanSettings& st = settings_;
+  const double d0 = st.distance_m;
+  const double u_max = st.amplitude_max;
+  const int n_grid = num_grid_segments();
+  const double p = std::clamp(position_m, st.x_start_m, st.x_end_m);
+  const bool at_end = p >= st.x_end_m - NearEnd();
+
+  // Grid segments still ahead: the first one is cut at p.
+  int first = at_end ? n_grid : n_grid - 1;
+  for (int i = 0; i < n_grid; ++i) {
+    if (grid_(i + 1) > p + kPositionTolerance_m) {
+      first = i;
+      break;
+    }
+  }
+  const int num_segments = at_end ? 0 : n_grid - first;
+
+  ScanPlan plan;
+  plan.position_m = p;
+  plan.breaks.resize(num_segments + 1);
+  plan.breaks(0) = p;
+  for (int s = 1; s <= num_segments; ++s) plan.breaks(s) = grid_(first + s);
+  if (num_segments == 0) plan.breaks(0) = st.x_end_m;
+
+  // Previous plan (bleaching path, warm start).
+  const bool have_previous = previous_packed.size() == n_grid + 2;
+  auto previous_density = [&](int grid_segment) {
+    return have_previous ? std::max(0.0, previous_packed(1 + grid_segment)) : 0.0;
+  };
+  const double previous_start = have_previous ? std::max(0.0, previous_packed(0)) : 0.0;
+  const double previous_end = have_previous ? std::max(0.0, previous_packed(n_grid + 1)) : 0.0;
+
+  // Minimum end dwell: the ramp-down from the amplitude the source arrives with.
+  const double arrival =
+      at_end ? amplitude_now : std::min(u_max, previous_density(n_grid - 1) * st.velocity_max);
+  const double end_minimum = RampDownExposure(arrival);
+
+  // Variables: [w_0 (absent at the end), rho_first .. rho_last, w_E].
+  // The start dwell exists only at x_start: mid-scan, the first segment's density already says
+  // "slow down here", and a dwell there would make the source stop and go at low power.
+  const bool at_start = p <= st.x_start_m + kPositionTolerance_m;
+  const int start_var = at_end || !at_start ? -1 : 0;
+  const int seg_var0 = start_var + 1;
+  const int end_var = seg_var0 + num_segments;
+  const int num_vars = end_var + 1;
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+
+  Eigen::MatrixXd g(m, num_vars);
+  Eigen::VectorXd target(m);
+  Eigen::VectorXd end_column(m);
+  const double a = st.bleach_rate;
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
+    const double xj = x_(j);
+    const double eta = std::max(0.0, absorption(j));
+    const double root_eta = std::sqrt(eta);
+    double dose_so_far = dose(j);
+    // Start dwell.
+    if (start_var >= 0) {
+      const double k = Kernel(xj - p, d0);
+      const double d = eta * u_max * previous_start * k * k;
+      g(r, start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+      dose_so_far += d;
+    }
+    // Segments; the first is cut at p.
+    double atan_lo = d0 * std::atan((p - xj) / d0);
+    double square_lo = SquareIntegral(p - xj, d0);
+    for (int s = 0; s < num_segments; ++s) {
+      const int gi = first + s + 1;  // grid node at the segment's end
+      const double kint = atan_(r, gi) - atan_lo;
+      const double k2int = square_(r, gi) - square_lo;
+      atan_lo = atan_(r, gi);
+      square_lo = square_(r, gi);
+      const double rho = previous_density(first + s);
+      const double u = std::min(u_max, rho * st.velocity_max);
+      const double d = eta * u * rho * k2int;
+      g(r, seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
+      dose_so_far += d;
+    }
+    // End dwell.
+    const double k = Kernel(xj - st.x_end_m, d0);
+    const double d = eta * u_max * (previous_end + end_minimum) * k * k;
+    end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+    g(r, end_var) = end_column(r);
+    target(r) = std::max(0.0, need(j)) - end_minimum * end_column(r);
+  }
+
+  Eigen::MatrixXd h = g.transpose() * g;
+  Eigen::VectorXd f = g.transpose() * target;
+  if (num_segments > 1 && st.smoothing > 0.0) {
+    double mean_diagonal = 0.0;
+    for (int s = 0; s < num_segments; ++s) mean_diagonal += h(seg_var0 + s, seg_var0 + s);
+    mean_diagonal /= num_segments;
+    const double lambda = st.smoothing * mean_diagonal;
+    // At x_start (while the start dwell is planned) the pairs within a kernel width (pi d0) of it
+    // are left free: there the dwell and the first densities resolve the half kernel the first
+    // cells see, and a smoothed density would take exposure from the dwell (the source would
+    // leave before reaching full power).
+    const double free_until = start_var >= 0 ? st.x_start_m + std::numbers::pi * d0 : -1.0;
+    for (int s = 0; s + 1 < num_segments; ++s) {
+      if (plan.breaks(s + 1) < free_until) continue;
+      const int i = seg_var0 + s;
+      h(i, i) += lambda;
+      h(i + 1, i + 1) += lambda;
+      h(i, i + 1) -= lambda;
+      h(i + 1, i) -= lambda;
+    }
+  }
+  h.diagonal().array() += 1e-10 * std::max(h.diagonal().maxCoeff(), 1e-300);
+
+  Eigen::VectorXd warm;
+  if (have_previous) {
+    warm.resize(num_vars);
+    if (start_var >= 0) warm(start_var) = previous_start;
+    for (int s = 0; s < num_segments; ++s) warm(seg_var0 + s) = previous_density(first + s);
+    warm(end_var) = std::max(0.0, previous_end - end_minimum);
+  }
+  const NonNegativeQpSolution solution = SolveNonNegativeQp(h, f, warm);
+  plan.iterations = solution.iterations;
+  plan.converged = solution.converged;
+
+  plan.start_dwell = start_var >= 0 ? solution.v(start_var) : 0.0;
+  plan.density = solution.v.segment(seg_var0, num_segments);
+  plan.end_dwell = solution.v(end_var) + end_minimum;
+  plan.delivered = Eigen::VectorXd::Zero(x_.size());
+  const Eigen::VectorXd fitted = g * solution.v + end_minimum * end_column;
+  for (Eigen::Index r = 0; r < m; ++r)
+    plan.delivered(fit_cells_[static_cast<std::size_t>(r)]) = fitted(r);
+
+  plan.packed = Eigen::VectorXd::Zero(n_grid + 2);
+  plan.packed(0) = plan.start_dwell;
+  for (int s = 0; s < num_segments; ++s) plan.packed(1 + first + s) = plan.density(s);
+  plan.packed(n_grid + 1) = plan.end_dwell;
+  return plan;
+}
+
+PlannedInputs ScanPlanner::Walk(const ScanPlan& plan, double amplitude_now, int steps) const {
+  const ScanPlanSettings& st = settings_;
+  const double dt = st.control_period_s;
+  const double u_max = st.amplitude_max;
+  PlannedInputs out;
+  out.amplitude.resize(steps);
+  out.position.resize(steps);
+  out.start_dwell_left.resize(steps);
+  const Eigen::Index num_segments = plan.density.size();
+  double y = plan.position_m;
+  double u = std::clamp(amplitude_now, 0.0, u_max);
+  double start_left = plan.start_dwell;
+  double end_left = plan.end_dwell;
+  Eigen::Index seg = 0;
+  auto density_at = [&](double at, Eigen::Index& s) {
+    while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
+    return num_segments == 0 ? 0.0 : plan.density(s);
+  };
+  for (int i = 0; i < steps; ++i) {
+    const bool at_end = y >= st.x_end_m - NearEnd();
+    if (at_end) {
+      // Largest of (up, hold, down) whose step plus the ramp-down after it fits the end dwell;
+      // a rest smaller than half a step at the lowest switchable power is not worth keeping on.
+      const double tolerance = 1e-9 * u_max * dt;
+      double next = SlewDown(u);
+      if (end_left > 0.5 * SlewUp(0.0) * dt) {
+        for (const double candidate : {SlewUp(u), u}) {
+          if (candidate >= SlewUp(0.0) - tolerance &&
+              candidate * dt + RampDownExposure(candidate) <= end_left + tolerance) {
+            next = candidate;
+            break;
+          }
+        }
+      }
+      u = next;
+      end_left = std::max(0.0, end_left - u * dt);
+      y = st.x_end_m;
+    } else {
+      double target;
+      if (start_left > 0.0) {
+        // Full power, but ramp down in time for the density that follows the dwell: the dwell
+        // left after this step must cover the ramp from this step's power to the moving one.
+        const double next_density = num_segments == 0 ? 0.0 : plan.density(0);
+        const double moving = std::min(u_max, next_density * st.velocity_max);
+        target = u_max;
+        const double up = SlewUp(u);
+        if (start_left - up * dt <
+            RampDownExposure(up) - RampDownExposure(std::max(moving, SlewDown(up)))) {
+          target = std::max(moving, SlewDown(u));
+          if (start_left - u * dt >=
+              RampDownExposure(u) - RampDownExposure(std::max(moving, SlewDown(u)))) {
+            target = u;
+          }
+        }
+      } else {
+        // Mean density over the next step's maximum travel.
+        const double reach = std::min(st.x_end_m, y + st.velocity_max * dt);
+        Eigen::Index s = seg;
+        double mass = 0.0;
+        double at = y;
+        while (at < reach - kPositionTolerance_m && num_segments > 0) {
+          const double rho = density_at(at, s);
+          const double stop = std::min(reach, plan.breaks(s + 1));
+          mass += rho * (stop - at);
+          at = stop;
+          if (s + 1 >= num_segments) break;
+        }
+        const double mean = reach > y ? mass / (reach - y) : 0.0;
+        target = std::min(u_max, mean * st.velocity_max);
+        // Ramp down early for a lower density ahead: a lower power only slows the source (the
+        // density is kept), a power the slew cannot bring down in time over-delivers.
+        Eigen::Index s_ahead = seg;
+        for (int k = 1; k <= kLookAheadSteps; ++k) {
+          const double ahead = y + k * st.velocity_max * dt;
+          if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
+          double cap = std::min(u_max, density_at(ahead, s_ahead) * st.velocity_max);
+          for (int r = 0; r < k; ++r) cap = SlewUp(cap);
+          target = std::min(target, cap);
+        }
+      }
+      u = std::clamp(target, SlewDown(u), SlewUp(u));
+      double budget = u * dt;
+      const double take = std::min(budget, start_left);
+      start_left -= take;
+      budget -= take;
+      double travel = start_left > 0.0 ? 0.0 : st.velocity_max * dt;
+      // Along the density until the budget is spent (a zero density is crossed at v_max).
+      while (travel > 0.0 && y < st.x_end_m - kPositionTolerance_m) {
+        const double rho = density_at(y, seg);
+        const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(seg + 1);
+        const double length = std::min(stop - y, travel);
+        const double mass = rho * length;
+        if (rho > 0.0 && mass >= budget) {
+          y += budget / rho;
+          budget = 0.0;
+          break;
+        }
+        y += length;
+        budget -= mass;
+        travel -= length;
+      }
+      // A budget left with the travel used up is over-delivered on the way (speed limit).
+      if (y >= st.x_end_m - kPositionTolerance_m) {
+        y = st.x_end_m;
+        end_left = std::max(0.0, end_left - budget);
+      }
+    }
+    out.amplitude(i) = u;
+    out.position(i) = y;
+    out.start_dwell_left(i) = start_left;
+  }
+  return out;
+}
+
+}  // namespace curesim::control

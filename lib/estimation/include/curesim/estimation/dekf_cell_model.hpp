@@ -1,0 +1,99 @@
+#pragma once
+// The DEKF's reduced model of one cell j over one camera interval, and its Jacobians
+// (docs/estimator.md, sections 2-3). Built from configuration only, never from the plant object.
+//
+// Cell state x = (m, D, T): normalised monomer m = M/M_init [-], photon dose D [einstein/m^2],
+// temperature T [K]; parameter eta_j [-]. The interval is split into S substeps of h seconds; in
+// substep s the source sits at its mid position and the unit-absorption photon flux at the cell is
+// g_s = I(x_j; x_a, phi) / E_ph [einstein/(m^2 s)] (Eq. 1 corrected, model.md section 1). With
+// ip = eta g_s, y = a ip h, a = phi_q eps / 2 (0 without bleaching), F(y) = (1 - e^-y) / y:
+//
+//   E   = sqrt(ip) e^(-a D) h F(y)                       exposure, exact for constant ip
+//   m'  = m exp(kappa E)                                  (Eqs. 2, 5), kappa < 0
+//   D'  = D + ip h
+//   T'  = T + u - l (T - T_inf) + c_h (m - m')                                       (Eqs. 3, 6)
+//
+// c_h = dH M_init / rho_c [K], l = h_loss h / rho_c. Conduction is a known input: u = delta
+// (T_(j-1) + T_(j+1) - 2 T_j) of the temperature *estimates* at the interval's start, sub-stepped
+// over the interval like the plant's FTCS and taken as its mean per substep (delta = lambda h /
+// (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction` is off). Taking the
+// Laplacian of the estimates, not of the state, means the errors the cells share (all of a zone's
+// estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
+// The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
+// cells.
+//
+// Jacobians of one substep (e = exp(kappa E)):
+//   dm'/dm = e,  dm'/dD = -a kappa E m',  dm'/deta = kappa m' dE/deta,
+//   dE/deta = e^(-a D) h sqrt(ip) (e^-y - F(y)/2) / eta,
+//   dD'/dD = 1,  dD'/deta = g_s h,
+//   dT'/dT = 1 - l,  dT'/dm = c_h (1 - e),  dT'/dD = -c_h dm'/dD,
+//   dT'/deta = -c_h dm'/deta;
+// over the interval they compose by the chain rule: A <- A_s A, b <- A_s b + b_s.
+
+#include <Eigen/Dense>
+#include <span>
+
+#include "curesim/config/scenario.hpp"
+
+namespace curesim::estimation {
+
+using CellState = Eigen::Vector3d;  // (m, D, T)
+
+// Indices into CellState.
+inline constexpr int kMonomer = 0;
+inline constexpr int kDose = 1;
+inline constexpr int kTemperature = 2;
+
+// What drives one cell over one interval besides its own state and eta.
+struct CellDrive {
+  std::span<const double> unit_flux;  // g_s per substep [einstein/(m^2 s)], for eta = 1
+  double substep_s = 0.0;             // h
+  double conduction_k = 0.0;          // u, temperature change by conduction per substep [K]
+};
+
+struct CellPrediction {
+  CellState state;              // x' = f(x, eta)
+  Eigen::Matrix3d jacobian;     // A = df/dx
+  Eigen::Vector3d sensitivity;  // b = df/deta
+};
+
+class DekfCellModel {
+ public:
+  explicit DekfCellModel(const config::Scenario& scenario);
+
+  // f(x, eta) over one interval and its Jacobians. eta > 0.
+  CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const;
+
+  // Unit-absorption photon flux g at every cell for a source at `position_m` of `power_w`.
+  Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;
+
+  // u of every cell, per substep of `substep_s`, over an interval of `substeps` substeps that
+  // starts at the temperatures `t` (zero without conduction): the plant's FTCS conduction term
+  // applied `substeps` times to `t` (conduction alone), the total change divided by `substeps`.
+  // With one substep it is the FTCS term of `t` itself. Sub-stepping gives the input the plant's
+  // stability limit, delta = lambda h / (rho_c dx^2) <= 1/2; the FTCS term of `t` held over the
+  // whole interval would be an explicit step of S h, unstable once S delta > 1/2 (1 mm cells at
+  // the default steps: S delta = 0.67; the estimates' checkerboard mode then grows ~1.65x per
+  // frame, docs/estimator.md section 2.1).
+  Eigen::VectorXd ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s,
+                                       int substeps = 1) const;
+
+  // Irradiance at `power_w`, unit eta, as a fraction of the full-power peak phi_max / (pi d0^2).
+  double PeakFraction(double unit_flux) const { return unit_flux / peak_unit_flux_; }
+
+  const Eigen::VectorXd& cell_centres() const { return x_; }
+
+ private:
+  Eigen::VectorXd x_;
+  double distance_m_;
+  double photon_energy_;  // J/mol
+  double kappa_;
+  double half_bleach_;     // a
+  double heating_k_;       // c_h
+  double loss_rate_;       // h_loss / rho_c [1/s]
+  double diffusion_rate_;  // lambda / (rho_c dx^2) [1/s], 0 without conduction
+  double ambient_k_;
+  double peak_unit_flux_;  // phi_max / (pi d0^2) / E_ph
+};
+
+}  // namespace curesim::estimation

@@ -1,0 +1,354 @@
+// The HDF5 output file of one run (layout: docs/interfaces.md, "Output file (HDF5)").
+// With io/compare.cpp and io/run_file_info.cpp, one of the translation units that include hdf5.h;
+// all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is
+// checked and turned into an exception naming the object; handles are RAII, so an exception closes
+// everything before the temporary file is deleted. Object timestamps are off and the file format is
+// pinned (1.8 object formats), so equal content and provenance give byte-identical files.
+
+#include "curesim/io/run_file.hpp"
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <initializer_list>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "curesim/version.hpp"
+#include "hdf5_lock.hpp"
+#include "hdf5_support.hpp"
+
+namespace curesim::io {
+namespace {
+
+static_assert(sizeof(int) == 4, "/controller/status and /iterations are written as int32");
+
+using internal::Check;
+using internal::Handle;
+using internal::QuietHdf5Errors;
+using internal::ThrowHdf5Failure;
+
+// Up to 16384 values (128 KiB of doubles) per chunk, at most 1024 cells wide, the rest along
+// time: large enough for deflate to work, small enough that one frame or one cell's history
+// touches few chunks and a chunk fits HDF5's default 1 MiB chunk cache.
+constexpr hsize_t kChunkValues = 16384;
+constexpr hsize_t kChunkMaxCells = 1024;
+constexpr unsigned kDeflateLevel = 4;
+
+std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims) {
+  std::vector<hsize_t> chunk(dims.size());
+  hsize_t remaining = kChunkValues;
+  for (std::size_t i = dims.size(); i-- > 0;) {
+    const hsize_t cap = (i + 1 == dims.size() && dims.size() > 1) ? kChunkMaxCells : remaining;
+    chunk[i] = std::max<hsize_t>(1, std::min({dims[i], cap, remaining}));
+    remaining = std::max<hsize_t>(1, remaining / chunk[i]);
+  }
+  return chunk;
+}
+
+class RunFileWriter {
+ public:
+  explicit RunFileWriter(const std::string& file_name)
+      : string_type_(MakeStringType()), file_(CreateFile(file_name)) {}
+
+  Handle CreateGroup(const std::string& path) {
+    Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "creating properties of group " + path);
+    Check(H5Pset_obj_track_times(gcpl.get(), false), "switching off timestamps of group " + path);
+    return Handle(H5Gcreate2(file_.get(), path.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                  H5Gclose, "creating group " + path);
+  }
+
+  // A chunked, shuffled, deflated numeric dataset with its `units`; empty datasets (K = 0) are
+  // contiguous, since a chunk cannot have a zero extent.
+  Handle WriteNumeric(const std::string& path, hid_t file_type, hid_t memory_type,
+                      const void* values, const std::vector<hsize_t>& dims, const char* units) {
+    Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                 "creating dataspace of " + path);
+    Handle dcpl = DatasetProperties(path);
+    hsize_t count = 1;
+    for (hsize_t d : dims) count *= d;
+    if (count > 0) {
+      const std::vector<hsize_t> chunk = ChunkDims(dims);
+      Check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+            "setting chunks of " + path);
+      Check(H5Pset_shuffle(dcpl.get()), "setting shuffle filter of " + path);
+      Check(H5Pset_deflate(dcpl.get(), kDeflateLevel), "setting deflate filter of " + path);
+    }
+    Handle dataset(H5Dcreate2(file_.get(), path.c_str(), file_type, space.get(), H5P_DEFAULT,
+                              dcpl.get(), H5P_DEFAULT),
+                   H5Dclose, "creating dataset " + path);
+    if (count > 0) {
+      Check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values),
+            "writing dataset " + path);
+    }
+    WriteString(dataset.get(), path, "units", units);
+    return dataset;
+  }
+
+  Handle WriteDoubles(const std::string& path, const double* values,
+                      const std::vector<hsize_t>& dims, const char* units) {
+    return WriteNumeric(path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values, dims, units);
+  }
+
+  Handle WriteInt32s(const std::string& path, const int* values, const std::vector<hsize_t>& dims,
+                     const char* units) {
+    return WriteNumeric(path, H5T_STD_I32LE, H5T_NATIVE_INT, values, dims, units);
+  }
+
+  // A scalar variable-length UTF-8 string dataset.
+  void WriteStringDataset(const std::string& path, const std::string& text, const char* units) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose, "creating dataspace of " + path);
+    Handle dcpl = DatasetProperties(path);
+    Handle dataset(H5Dcreate2(file_.get(), path.c_str(), string_type_.get(), space.get(),
+                              H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                   H5Dclose, "creating dataset " + path);
+    const char* data = text.c_str();
+    Check(H5Dwrite(dataset.get(), string_type_.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data),
+          "writing dataset " + path);
+    WriteString(dataset.get(), path, "units", units);
+  }
+
+  void WriteString(hid_t object, const std::string& object_path, const std::string& name,
+                   const std::string& value) {
+    const char* data = value.c_str();
+    WriteAttribute(object, object_path, name, string_type_.get(), string_type_.get(), &data);
+  }
+
+  void WriteDouble(hid_t object, const std::string& object_path, const std::string& name,
+                   double value) {
+    WriteAttribute(object, object_path, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+  }
+
+  void WriteInt64(hid_t object, const std::string& object_path, const std::string& name,
+                  std::int64_t value) {
+    WriteAttribute(object, object_path, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
+  }
+
+  hid_t file() const { return file_.get(); }
+
+  void Close(const std::string& file_name) { file_.Close("closing " + file_name); }
+
+ private:
+  static Handle MakeStringType() {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "creating string type");
+    Check(H5Tset_size(type.get(), H5T_VARIABLE), "making string type variable-length");
+    Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "making string type UTF-8");
+    return type;
+  }
+
+  static Handle CreateFile(const std::string& file_name) {
+    // The root group's timestamps are set through the file-creation list (a group-creation list).
+    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "creating file-creation properties");
+    Check(H5Pset_obj_track_times(fcpl.get(), false), "switching off timestamps of /");
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "creating file-access properties");
+    // Earliest possible object formats, never newer than 1.8's: readable by HDF5 >= 1.8 and
+    // h5netcdf, and the bytes do not change when a newer library changes its default formats.
+    Check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18),
+          "pinning the file format");
+    // Closing the file fails if an object is still open: a leaked handle is an error, not a
+    // silently half-closed file.
+    Check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "setting the file close degree");
+    return Handle(H5Fcreate(file_name.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
+                  "creating file " + file_name);
+  }
+
+  static Handle DatasetProperties(const std::string& path) {
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "creating properties of " + path);
+    Check(H5Pset_obj_track_times(dcpl.get(), false), "switching off timestamps of " + path);
+    return dcpl;
+  }
+
+  static void WriteAttribute(hid_t object, const std::string& object_path, const std::string& name,
+                             hid_t file_type, hid_t memory_type, const void* value) {
+    const std::string what = "attribute '" + name + "' of " + object_path;
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose, "creating dataspace of " + what);
+    Handle attribute(
+        H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Aclose, "creating " + what);
+    Check(H5Awrite(attribute.get(), memory_type, value), "writing " + what);
+  }
+
+  Handle string_type_;
+  Handle file_;  // declared last: destroyed first, but every other object is closed by then
+};
+
+void AttachScales(const Handle& dataset, const std::string& path,
+                  std::initializer_list<const Handle*> scales) {
+  unsigned dimension = 0;
+  for (const Handle* scale : scales) {
+    Check(H5DSattach_scale(dataset.get(), scale->get(), dimension),
+          "attaching dimension scale " + std::to_string(dimension) + " to " + path);
+    ++dimension;
+  }
+}
+
+void CheckSize(std::size_t actual, std::size_t expected, const char* path, const char* shape) {
+  if (actual != expected) {
+    throw std::runtime_error(std::string(path) + " has " + std::to_string(actual) +
+                             " values, expected " + shape + " = " + std::to_string(expected));
+  }
+}
+
+void CheckHistory(const loop::RunHistory& h) {
+  const std::size_t k = h.steps();
+  const std::size_t n = h.cells();
+  const std::size_t kn = k * n;
+  CheckSize(static_cast<std::size_t>(h.absorption.size()), n, "/plant/absorption", "N");
+  CheckSize(h.position.size(), k, "/actuator/position", "K");
+  CheckSize(h.velocity.size(), k, "/actuator/velocity", "K");
+  CheckSize(h.power.size(), k, "/actuator/power", "K");
+  CheckSize(h.solve_time.size(), k, "/controller/solve_time", "K");
+  CheckSize(h.solver_status.size(), k, "/controller/status", "K");
+  CheckSize(h.solver_iterations.size(), k, "/controller/iterations", "K");
+  CheckSize(h.solver_cost.size(), k, "/controller/cost", "K");
+  CheckSize(h.plant_cure.size(), kn, "/plant/cure", "K x N");
+  CheckSize(h.plant_temperature.size(), kn, "/plant/temperature", "K x N");
+  CheckSize(h.sensor_temperature.size(), kn, "/sensor/temperature", "K x N");
+  CheckSize(h.estimate_cure.size(), kn, "/estimate/cure", "K x N");
+  CheckSize(h.estimate_absorption.size(), kn, "/estimate/absorption", "K x N");
+  CheckSize(h.estimate_cure_std.size(), kn, "/estimate/cure_std", "K x N");
+  CheckSize(h.estimate_absorption_std.size(), kn, "/estimate/absorption_std", "K x N");
+}
+
+void WriteContents(const std::string& file_name, const RunFileContent& content) {
+  const loop::RunHistory& h = content.history;
+  const std::vector<hsize_t> k{h.steps()};
+  const std::vector<hsize_t> n{h.cells()};
+  const std::vector<hsize_t> kn{h.steps(), h.cells()};
+
+  RunFileWriter w(file_name);
+  {
+    const Provenance& p = content.provenance;
+    const hid_t root = w.file();
+    w.WriteString(root, "/", "software", kSoftwareName);
+    w.WriteString(root, "/", "software_version", kSoftwareVersion);
+    w.WriteString(root, "/", "git_commit", kGitCommit);
+    w.WriteString(root, "/", "created", p.created);
+    w.WriteString(root, "/", "host", p.host);
+    w.WriteInt64(root, "/", "seed", p.seed);
+    w.WriteString(root, "/", "command_line", p.command_line);
+    w.WriteString(root, "/", "status", p.status);
+
+    Handle x = w.WriteDoubles("/x", h.x.data(), n, "m");
+    Check(H5DSset_scale(x.get(), "x"), "making /x a dimension scale");
+    Handle time = w.WriteDoubles("/time", h.time.data(), k, "s");
+    Check(H5DSset_scale(time.get(), "time"), "making /time a dimension scale");
+
+    const auto frames = [&](const char* path, const std::vector<double>& values,
+                            const char* units) {
+      Handle dataset = w.WriteDoubles(path, values.data(), kn, units);
+      AttachScales(dataset, path, {&time, &x});
+    };
+    const auto series = [&](const char* path, const auto& values, const char* units) {
+      Handle dataset = [&] {
+        if constexpr (std::is_same_v<std::decay_t<decltype(values)>, std::vector<int>>) {
+          return w.WriteInt32s(path, values.data(), k, units);
+        } else {
+          return w.WriteDoubles(path, values.data(), k, units);
+        }
+      }();
+      AttachScales(dataset, path, {&time});
+    };
+
+    w.CreateGroup("/plant");
+    frames("/plant/cure", h.plant_cure, "1");
+    frames("/plant/temperature", h.plant_temperature, "K");
+    {
+      Handle absorption = w.WriteDoubles("/plant/absorption", h.absorption.data(), n, "1");
+      AttachScales(absorption, "/plant/absorption", {&x});
+    }
+
+    w.CreateGroup("/sensor");
+    frames("/sensor/temperature", h.sensor_temperature, "K");
+
+    w.CreateGroup("/estimate");
+    frames("/estimate/cure", h.estimate_cure, "1");
+    frames("/estimate/absorption", h.estimate_absorption, "1");
+    frames("/estimate/cure_std", h.estimate_cure_std, "1");
+    frames("/estimate/absorption_std", h.estimate_absorption_std, "1");
+
+    w.CreateGroup("/actuator");
+    series("/actuator/position", h.position, "m");
+    series("/actuator/velocity", h.velocity, "m/s");
+    series("/actuator/power", h.power, "W");
+
+    w.CreateGroup("/controller");
+    series("/controller/solve_time", h.solve_time, "s");
+    series("/controller/status", h.solver_status, "1");
+    series("/controller/iterations", h.solver_iterations, "1");
+    series("/controller/cost", h.solver_cost, "1");
+
+    Handle metrics = w.CreateGroup("/metrics");
+    for (const auto& [name, value] : content.metrics) {
+      w.WriteDouble(metrics.get(), "/metrics", name, value);
+    }
+
+    w.CreateGroup("/input");
+    // YAML text is not a physical quantity: its `units` is present but empty.
+    w.WriteStringDataset("/input/scenario", content.resolved_scenario_yaml, "");
+  }  // every object handle is closed here, before the file
+  w.Close(file_name);
+}
+
+std::string TemporaryName(const std::string& path) {
+  static std::atomic<unsigned long> counter{0};
+  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(++counter);
+}
+
+}  // namespace
+
+void WriteRunFile(const std::string& path, const RunFileContent& content) {
+  const std::string prefix = "cannot write run file '" + path + "': ";
+  try {
+    CheckHistory(content.history);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(prefix + e.what());
+  }
+
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(parent, error);
+    if (error) {
+      throw std::runtime_error(prefix + "cannot create directory '" + parent.string() +
+                               "': " + error.message());
+    }
+  }
+
+  // One lock for every HDF5 call of the process, shared with the reader of io/compare.cpp.
+  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
+  const QuietHdf5Errors quiet;
+  const std::string temporary = TemporaryName(path);
+  const auto remove_temporary = [&] {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+  };
+  try {
+    WriteContents(temporary, content);  // all handles are closed when this returns or throws
+  } catch (const std::runtime_error& e) {
+    remove_temporary();
+    throw std::runtime_error(prefix + e.what());
+  } catch (...) {
+    remove_temporary();
+    throw;
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const std::error_code error(errno, std::generic_category());
+    remove_temporary();
+    throw std::runtime_error(prefix + "renaming '" + temporary + "' failed: " + error.message());
+  }
+}
+
+}  // namespace curesim::io

@@ -1,0 +1,65 @@
+#pragma once
+// What a run records at each control step k (time t_k): the plant state at t_k, the camera frame
+// taken at t_k, the estimate after that frame, the input applied over [t_k, t_k+1) and the
+// controller's report. The recorder is an observer of the closed loop; the history it builds is
+// what the output file and the metrics are made from.
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "curesim/plant/curing_plant.hpp"
+#include "curesim/signals/actuator_input.hpp"
+#include "curesim/signals/control_step.hpp"
+#include "curesim/signals/estimate.hpp"
+#include "curesim/signals/measurement.hpp"
+
+namespace curesim::loop {
+
+// Const views handed to observers after each control step.
+struct StepRecord {
+  double time_s;
+  const plant::PlantState& plant;
+  const Eigen::VectorXd& cure;  // 1 - M / M_init of the plant
+  const signals::Measurement& measurement;
+  const signals::Estimate& estimate;
+  const signals::ActuatorInput& input;
+  const signals::SolveReport& report;
+  double solve_time_s;
+};
+
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void OnStep(const StepRecord& record) = 0;
+};
+
+// Row-major K x N histories (time first), as written to the file.
+struct RunHistory {
+  Eigen::VectorXd x;           // cell centres [m]
+  Eigen::VectorXd absorption;  // true eta [-]
+  std::vector<double> time;
+  std::vector<double> position, velocity, power;
+  std::vector<double> plant_cure, plant_temperature, sensor_temperature;
+  std::vector<double> estimate_cure, estimate_absorption;
+  std::vector<double> estimate_cure_std, estimate_absorption_std;
+  std::vector<double> solve_time;
+  std::vector<int> solver_status, solver_iterations;
+  std::vector<double> solver_cost;
+  double energy_j = 0.0;  // at the last record
+
+  std::size_t steps() const { return time.size(); }
+  std::size_t cells() const { return static_cast<std::size_t>(x.size()); }
+};
+
+class HistoryRecorder : public RunObserver {
+ public:
+  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption);
+  void OnStep(const StepRecord& record) override;
+  const RunHistory& history() const { return history_; }
+
+ private:
+  RunHistory history_;
+};
+
+}  // namespace curesim::loop

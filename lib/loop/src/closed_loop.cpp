@@ -1,0 +1,114 @@
+// The two-rate closed loop: measure, estimate, control, hold, record.
+#include "curesim/loop/closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "curesim/common/errors.hpp"
+#include "curesim/common/gaussian_noise.hpp"
+#include "curesim/plant/actuator_limits.hpp"
+
+namespace curesim::loop {
+namespace {
+
+// Index of the first non-finite entry, or -1.
+Eigen::Index FirstNonFinite(const Eigen::VectorXd& v) {
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    if (!std::isfinite(v[j])) return j;
+  }
+  return -1;
+}
+
+void RequireFinite(const Eigen::VectorXd& v, const char* what, double time_s,
+                   const Eigen::VectorXd& x) {
+  const Eigen::Index j = FirstNonFinite(v);
+  if (j < 0) return;
+  std::ostringstream msg;
+  msg << "non-finite " << what << " at t = " << time_s << " s, cell " << j << " (x = " << x[j]
+      << " m)";
+  throw common::NumericalError(msg.str());
+}
+
+void RequireFinite(const signals::ActuatorInput& input, double time_s) {
+  if (std::isfinite(input.power_w) && std::isfinite(input.velocity_mps)) return;
+  std::ostringstream msg;
+  msg << "non-finite controller output at t = " << time_s << " s (power " << input.power_w
+      << " W, velocity " << input.velocity_mps << " m/s)";
+  throw common::NumericalError(msg.str());
+}
+
+}  // namespace
+
+std::string ToString(EndReason reason) {
+  switch (reason) {
+    case EndReason::kReachedEnd:
+      return "reached x_end";
+    case EndReason::kTimeLimit:
+      return "time limit t_end";
+    case EndReason::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blocks,
+                         RunObserver& observer, const std::atomic<bool>* stop) {
+  const double control_dt = scenario.time.control_dt;
+  const int substeps = static_cast<int>(std::lround(control_dt / scenario.time.plant_dt));
+  const double plant_dt = control_dt / substeps;
+  const int last_step = static_cast<int>(std::floor(scenario.time.t_end / control_dt + 1e-9));
+  const plant::ActuatorLimits limits(scenario);
+  const Eigen::VectorXd& x = blocks.plant.cell_centres();
+
+  common::GaussianNoise noise(static_cast<std::uint64_t>(scenario.seed));
+  plant::PlantState state = blocks.plant.Initial();
+  signals::ActuatorInput applied;  // at rest, power off
+  Estimator::Memory estimator_memory;
+  Controller::Memory controller_memory = blocks.controller.Initial();
+
+  for (int k = 0;; ++k) {
+    const double t = k * control_dt;
+    const signals::Measurement frame{t, state.source_position_m, applied,
+                                     blocks.camera.Measure(state, noise)};
+    estimator_memory = k == 0 ? blocks.estimator.Initial({frame, state})
+                              : blocks.estimator.Update(estimator_memory, {frame, state});
+    const signals::Estimate& estimate = blocks.estimator.EstimateOf(estimator_memory);
+    RequireFinite(estimate.monomer, "monomer estimate", t, x);
+    RequireFinite(estimate.absorption, "absorption estimate", t, x);
+
+    const auto started = std::chrono::steady_clock::now();
+    Controller::Step decision = blocks.controller.Compute(controller_memory, estimate,
+                                                          {t, state.source_position_m, applied});
+    const double solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    RequireFinite(decision.input, t);
+
+    const signals::ActuatorInput command =
+        limits.Saturate(decision.input, applied, state.source_position_m);
+    const bool finished = limits.Finished(command, state.source_position_m);
+    const bool out_of_time = k >= last_step;
+    const bool stopped = stop != nullptr && stop->load();
+    const bool last = finished || out_of_time || stopped;
+    // The last record shows the lamp as it is left: off and at rest.
+    const signals::ActuatorInput recorded = last ? signals::ActuatorInput{} : command;
+
+    const Eigen::VectorXd cure = blocks.plant.Cure(state);
+    observer.OnStep({t, state, cure, frame, estimate, recorded, decision.report, solve_time_s});
+    if (last) {
+      const EndReason reason = finished  ? EndReason::kReachedEnd
+                               : stopped ? EndReason::kStopped
+                                         : EndReason::kTimeLimit;
+      return {reason, state, k + 1};
+    }
+
+    for (int s = 0; s < substeps; ++s) state = blocks.plant.Step(state, command, plant_dt);
+    state.time_s = (k + 1) * control_dt;
+    RequireFinite(state.monomer, "monomer", state.time_s, x);
+    RequireFinite(state.temperature, "temperature", state.time_s, x);
+    applied = command;
+    controller_memory = std::move(decision.memory);
+  }
+}
+
+}  // namespace curesim::loop

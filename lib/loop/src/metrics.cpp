@@ -1,0 +1,92 @@
+// Run metrics over the scan range (model.md section 5).
+#include "curesim/loop/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace curesim::loop {
+
+std::map<std::string, double> RunMetrics::Named() const {
+  return {{"cure_mean", cure_mean},
+          {"cure_rms_deviation", cure_rms_deviation},
+          {"cure_max_deviation", cure_max_deviation},
+          {"process_time", process_time_s},
+          {"energy", energy_j},
+          {"peak_temperature", peak_temperature_k},
+          {"solve_time_median", solve_time_median_s},
+          {"solve_time_max", solve_time_max_s},
+          {"estimate_cure_rms_error", estimate_cure_rms_error},
+          {"estimate_absorption_rms_error", estimate_absorption_rms_error},
+          {"estimate_absorption_max_relative_error", estimate_absorption_max_relative_error}};
+}
+
+namespace {
+
+// The estimate's final errors against the plant truth (zero for the perfect estimator).
+void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, RunMetrics& m) {
+  const std::size_t n = h.cells();
+  const std::size_t last = (h.steps() - 1) * n;
+  if (h.estimate_cure.size() < last + n || h.estimate_absorption.size() < last + n) return;
+  const double furthest = *std::max_element(h.position.begin(), h.position.end());
+  const double lo = scenario.actuator.x_start + kPassedCellMargin_m;
+  const double hi = std::min(scenario.actuator.x_end, furthest) - kPassedCellMargin_m;
+  double cure_sq = 0.0, eta_sq = 0.0, eta_rel = 0.0;
+  int cure_count = 0, eta_count = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double x = h.x[static_cast<Eigen::Index>(j)];
+    if (x >= scenario.actuator.x_start && x <= scenario.actuator.x_end) {
+      const double e = h.estimate_cure[last + j] - h.plant_cure[last + j];
+      cure_sq += e * e;
+      ++cure_count;
+    }
+    if (x >= lo && x <= hi) {
+      const double eta = h.absorption[static_cast<Eigen::Index>(j)];
+      const double e = h.estimate_absorption[last + j] - eta;
+      eta_sq += e * e;
+      eta_rel = std::max(eta_rel, std::abs(e) / eta);
+      ++eta_count;
+    }
+  }
+  if (cure_count > 0) m.estimate_cure_rms_error = std::sqrt(cure_sq / cure_count);
+  if (eta_count > 0) {
+    m.estimate_absorption_rms_error = std::sqrt(eta_sq / eta_count);
+    m.estimate_absorption_max_relative_error = eta_rel;
+  }
+}
+
+}  // namespace
+
+RunMetrics ComputeMetrics(const RunHistory& h, const config::Scenario& scenario) {
+  RunMetrics m;
+  const std::size_t n = h.cells();
+  const std::size_t k = h.steps();
+  if (k == 0) return m;
+  const double setpoint = scenario.setpoint.cure;
+  const double* final_cure = h.plant_cure.data() + (k - 1) * n;
+  double sum = 0.0, sum_sq = 0.0, max_dev = 0.0;
+  int count = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (h.x[j] < scenario.actuator.x_start || h.x[j] > scenario.actuator.x_end) continue;
+    const double dev = final_cure[j] - setpoint;
+    sum += final_cure[j];
+    sum_sq += dev * dev;
+    max_dev = std::max(max_dev, std::abs(dev));
+    ++count;
+  }
+  if (count > 0) {
+    m.cure_mean = sum / count;
+    m.cure_rms_deviation = std::sqrt(sum_sq / count);
+    m.cure_max_deviation = max_dev;
+  }
+  m.process_time_s = h.time.back();
+  m.energy_j = h.energy_j;
+  m.peak_temperature_k = *std::max_element(h.plant_temperature.begin(), h.plant_temperature.end());
+  std::vector<double> solve = h.solve_time;
+  std::sort(solve.begin(), solve.end());
+  m.solve_time_median_s = solve[solve.size() / 2];
+  m.solve_time_max_s = solve.back();
+  EstimationErrors(h, scenario, m);
+  return m;
+}
+
+}  // namespace curesim::loop

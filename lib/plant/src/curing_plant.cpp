@@ -1,0 +1,141 @@
+// The truth plant: irradiance, kinetics with bleaching and the FTCS heat equation (see the header).
+#include "curesim/plant/curing_plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace curesim::plant {
+namespace {
+
+constexpr double kAvogadro = 6.02214076e23;    // 1/mol
+constexpr double kPlanck = 6.62607015e-34;     // J s
+constexpr double kSpeedOfLight = 299792458.0;  // m/s
+
+// (1 - exp(-y)) / y, accurate for small y (the exposure integral of a bleaching cell).
+double OneMinusExpOverX(double y) {
+  if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
+  return -std::expm1(-y) / y;
+}
+
+}  // namespace
+
+double PhotonEnergyPerMole(double wavelength_m) {
+  return kAvogadro * kPlanck * kSpeedOfLight / wavelength_m;
+}
+
+double KineticFactor(const config::MaterialConfig& m) {
+  return -m.kp_over_sqrt_kt * std::sqrt(m.quantum_yield * m.absorptivity * m.photoinitiator);
+}
+
+Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
+                                     double power_w, double distance_m) {
+  const double d2 = distance_m * distance_m;
+  const double scale = power_w * d2 / std::numbers::pi;
+  Eigen::VectorXd r2 = (x.array() - source_position).square() + d2;
+  return scale / r2.array().square();
+}
+
+double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
+                                  double at) {
+  if (at <= x.front()) return values.front();
+  if (at >= x.back()) return values.back();
+  const auto hi = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin());
+  const std::size_t lo = hi - 1;
+  const double s = (at - x[lo]) / (x[hi] - x[lo]);
+  return values[lo] + s * (values[hi] - values[lo]);
+}
+
+Eigen::VectorXd EvaluateProfile(const config::Profile& profile, const Eigen::VectorXd& x) {
+  Eigen::VectorXd out(x.size());
+  if (profile.x.empty()) {
+    out.setConstant(profile.values.at(0));
+    return out;
+  }
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    out[i] = InterpolatePiecewiseLinear(profile.x, profile.values, x[i]);
+  }
+  return out;
+}
+
+Eigen::VectorXd CellCentres(double length_m, int cells) {
+  const double dx = length_m / cells;
+  return (Eigen::VectorXd::LinSpaced(cells, 0.0, cells - 1.0).array() + 0.5) * dx;
+}
+
+CuringPlant::CuringPlant(const config::Scenario& s)
+    : x_(CellCentres(s.target.length, s.target.cells)),
+      eta_(EvaluateProfile(s.target.absorption, x_)),
+      dx_(s.target.length / s.target.cells),
+      distance_(s.source.distance),
+      photon_energy_(PhotonEnergyPerMole(s.source.wavelength)),
+      kappa_(KineticFactor(s.material)),
+      half_bleach_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
+                                        : 0.0),
+      monomer_initial_(s.material.monomer_initial),
+      enthalpy_(s.material.enthalpy),
+      rho_c_(s.material.heat_capacity),
+      conductivity_(s.material.conductivity),
+      heat_loss_(s.material.heat_loss),
+      ambient_(s.material.ambient_temperature),
+      initial_temperature_(s.material.initial_temperature),
+      x_start_(s.actuator.x_start) {}
+
+PlantState CuringPlant::Initial() const {
+  PlantState s;
+  s.source_position_m = x_start_;
+  s.monomer = Eigen::VectorXd::Ones(x_.size());
+  s.dose = Eigen::VectorXd::Zero(x_.size());
+  s.temperature = Eigen::VectorXd::Constant(x_.size(), initial_temperature_);
+  return s;
+}
+
+PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInput& input,
+                             double dt_s) const {
+  const Eigen::Index n = x_.size();
+  PlantState next = state;
+  next.time_s = state.time_s + dt_s;
+  next.source_position_m = state.source_position_m + input.velocity_mps * dt_s;
+  next.energy_j = state.energy_j + input.power_w * dt_s;
+
+  // Kinetics, exact for the irradiance at the step's mid position.
+  const double mid_position = state.source_position_m + 0.5 * input.velocity_mps * dt_s;
+  Eigen::VectorXd heat_release(n);  // J/m^3 released over the step
+  if (input.power_w > 0.0) {
+    const Eigen::VectorXd photon_flux =
+        (eta_.array() * LambertianIrradiance(x_, mid_position, input.power_w, distance_).array()) /
+        photon_energy_;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double ip = photon_flux[j];
+      const double exposure = std::sqrt(ip) * std::exp(-half_bleach_ * state.dose[j]) * dt_s *
+                              OneMinusExpOverX(half_bleach_ * ip * dt_s);
+      next.monomer[j] = state.monomer[j] * std::exp(kappa_ * exposure);
+      next.dose[j] = state.dose[j] + ip * dt_s;
+      heat_release[j] = enthalpy_ * monomer_initial_ * (state.monomer[j] - next.monomer[j]);
+    }
+  } else {
+    heat_release.setZero();
+  }
+
+  // FTCS with mirror ghost cells (insulated ends).
+  const double diffusion = conductivity_ * dt_s / (rho_c_ * dx_ * dx_);
+  const double loss = heat_loss_ * dt_s / rho_c_;
+  const Eigen::VectorXd& t = state.temperature;
+  double lost = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double left = t[j > 0 ? j - 1 : 0];
+    const double right = t[j + 1 < n ? j + 1 : n - 1];
+    const double excess = t[j] - ambient_;
+    next.temperature[j] =
+        t[j] + diffusion * (left - 2.0 * t[j] + right) - loss * excess + heat_release[j] / rho_c_;
+    lost += heat_loss_ * excess;
+  }
+  next.heat_lost_j_per_m2 = state.heat_lost_j_per_m2 + lost * dx_ * dt_s;
+  return next;
+}
+
+Eigen::VectorXd CuringPlant::Cure(const PlantState& state) const {
+  return (1.0 - state.monomer.array()).matrix();
+}
+
+}  // namespace curesim::plant

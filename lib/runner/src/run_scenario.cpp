@@ -1,0 +1,60 @@
+// Block factory and the run of one scenario.
+#include "curesim/runner/run_scenario.hpp"
+
+#include "curesim/control/mpc_controller.hpp"
+#include "curesim/control/open_loop_controller.hpp"
+#include "curesim/estimation/dekf_estimator.hpp"
+#include "curesim/estimation/perfect_estimator.hpp"
+#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/ir_camera.hpp"
+
+namespace curesim::runner {
+
+std::unique_ptr<loop::Estimator> MakeEstimator(const config::Scenario& scenario,
+                                               const plant::CuringPlant& plant) {
+  switch (scenario.estimator.type) {
+    case config::EstimatorType::kPerfect:
+      return std::make_unique<loop::TruthEstimator<estimation::PerfectEstimator>>(
+          plant.absorption());
+    case config::EstimatorType::kDekf:
+      return std::make_unique<loop::FrameEstimator<estimation::DekfEstimator>>(scenario);
+  }
+  throw std::logic_error("MakeEstimator: unhandled estimator type");
+}
+
+std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenario) {
+  switch (scenario.controller.type) {
+    case config::ControllerType::kOpenLoop:
+      return std::make_unique<loop::ControllerBlock<control::OpenLoopController>>(scenario);
+    case config::ControllerType::kMpc:
+      return std::make_unique<loop::ControllerBlock<control::MpcController>>(scenario);
+  }
+  throw std::logic_error("MakeController: unhandled controller type");
+}
+
+std::string ScenarioRun::Status() const {
+  switch (outcome.reason) {
+    case loop::EndReason::kReachedEnd:
+      return "complete";
+    case loop::EndReason::kTimeLimit:
+      return "incomplete: t_end reached before the source finished at x_end";
+    case loop::EndReason::kStopped:
+      return "stopped: interrupted by a signal";
+  }
+  return "unknown";
+}
+
+ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool>* stop) {
+  const plant::CuringPlant plant(scenario);
+  const plant::IrCamera camera(scenario.sensor.noise_std);
+  const auto estimator = MakeEstimator(scenario, plant);
+  const auto controller = MakeController(scenario);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
+  const loop::RunOutcome outcome =
+      loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
+  ScenarioRun run{outcome, recorder.history(), {}};
+  run.metrics = loop::ComputeMetrics(run.history, scenario);
+  return run;
+}
+
+}  // namespace curesim::runner
