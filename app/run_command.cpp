@@ -44,7 +44,11 @@ int Run(const RunOptions& options) {
 
   std::signal(SIGTERM, OnTerminate);
   std::signal(SIGINT, OnTerminate);
-  const runner::ScenarioRun run = runner::RunScenario(scenario, &g_stop_requested);
+  io::Provenance origin;
+  origin.command_line = CommandLine();
+  origin.created = UtcNowIso8601();
+  origin.host = HostName();
+  const runner::ScenarioRun run = runner::RunAndWrite(scenario, path, origin, &g_stop_requested);
   if (run.outcome.reason == loop::EndReason::kStopped) {
     std::cerr << "curesim: " << options.scenario_path
               << ": run stopped by a signal at t = " << run.history.time.back()
@@ -52,21 +56,12 @@ int Run(const RunOptions& options) {
     return kExitRunFailed;
   }
 
-  const std::string yaml = config::ScenarioToYaml(scenario);
-  const auto metrics = run.metrics.Named();
-  io::Provenance provenance;
-  provenance.command_line = CommandLine();
-  provenance.created = UtcNowIso8601();
-  provenance.host = HostName();
-  provenance.seed = scenario.seed;
-  provenance.status = run.Status();
-  io::WriteRunFile(path, {run.history, metrics, yaml, provenance});
-
   if (!options.quiet) {
     std::printf("%s: %s, %d control steps, status: %s\n", path.c_str(),
                 loop::ToString(run.outcome.reason).c_str(), run.outcome.control_steps,
-                provenance.status.c_str());
-    for (const auto& [name, value] : metrics) std::printf("  %-30s %.6g\n", name.c_str(), value);
+                run.Status().c_str());
+    for (const auto& [name, value] : run.metrics.Named())
+      std::printf("  %-30s %.6g\n", name.c_str(), value);
   }
   return kExitOk;
 }

@@ -1,6 +1,7 @@
 // Block factory and the run of one scenario.
 #include "curesim/runner/run_scenario.hpp"
 
+#include "curesim/config/load.hpp"
 #include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/open_loop_controller.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
@@ -54,6 +55,18 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
   ScenarioRun run{outcome, recorder.history(), {}};
   run.metrics = loop::ComputeMetrics(run.history, scenario);
+  return run;
+}
+
+ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& path,
+                        const io::Provenance& origin, const std::atomic<bool>* stop) {
+  ScenarioRun run = RunScenario(scenario, stop);
+  if (run.outcome.reason == loop::EndReason::kStopped) return run;
+  io::Provenance provenance = origin;
+  provenance.seed = scenario.seed;
+  provenance.status = run.Status();
+  io::WriteRunFile(
+      path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario), provenance});
   return run;
 }
 

@@ -85,30 +85,26 @@ SweepRunOutcome Unfinished(SweepRunState state, const std::string& status,
   return {state, false, line};
 }
 
-SweepRunOutcome RunOne(const RunContext& c, std::size_t index, const std::string& scenario_yaml) {
+SweepRunOutcome RunOne(const RunContext& c, std::size_t index) {
   const config::SweepRun& spec = c.sweep.runs[index];
   const std::string path = SweepRunPath(c.sweep, c.options.directory, index);
   const std::string status_path = SweepStatusPath(c.sweep, c.options.directory, index);
   std::string failure;
   try {
-    const ScenarioRun run = RunScenario(spec.scenario, c.stop);
+    io::Provenance origin;
+    origin.command_line =
+        "curesim sweep " + common::ShellQuote(c.sweep.file) + " --index " + std::to_string(index);
+    origin.created = c.options.clock ? c.options.clock() : "";
+    origin.host = c.options.host;
+    const ScenarioRun run = RunAndWrite(spec.scenario, path, origin, c.stop);
     if (run.outcome.reason == loop::EndReason::kStopped) {
       std::ostringstream status;
       status << "stopped: interrupted by a signal at t = " << run.history.time.back() << " s";
       return Unfinished(SweepRunState::kStopped, status.str(), status_path);
     }
-    const auto metrics = run.metrics.Named();
-    io::Provenance provenance;
-    provenance.command_line =
-        "curesim sweep " + common::ShellQuote(c.sweep.file) + " --index " + std::to_string(index);
-    provenance.created = c.options.clock ? c.options.clock() : "";
-    provenance.host = c.options.host;
-    provenance.seed = spec.scenario.seed;
-    provenance.status = run.Status();
-    io::WriteRunFile(path, {run.history, metrics, scenario_yaml, provenance});
     std::error_code ignored;
     fs::remove(status_path, ignored);
-    return {SweepRunState::kFinished, false, provenance.status};
+    return {SweepRunState::kFinished, false, run.Status()};
   } catch (const common::NumericalError& e) {
     failure = std::string("failed: ") + e.what();
   } catch (const std::exception& e) {
@@ -171,13 +167,11 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
     indices.resize(run_count);
     std::iota(indices.begin(), indices.end(), std::size_t{0});
   }
-  std::vector<std::string> yaml(run_count);
   for (const std::size_t i : indices) {
     if (i >= run_count) {
       throw std::out_of_range("RunSweep: run " + std::to_string(i) + " of a sweep of " +
                               std::to_string(run_count));
     }
-    yaml[i] = config::ScenarioToYaml(sweep.runs[i].scenario);
   }
 
   if (!options.directory.empty()) {
@@ -202,7 +196,8 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
   std::vector<std::size_t> todo;
   for (const std::size_t i : indices) {
     if (options.resume) {
-      if (const auto info = FinishedRunFile(SweepRunPath(sweep, options.directory, i), yaml[i])) {
+      if (const auto info = FinishedRunFile(SweepRunPath(sweep, options.directory, i),
+                                            config::ScenarioToYaml(sweep.runs[i].scenario))) {
         outcomes[i] = {SweepRunState::kFinished, true, info->status};
         report(i);
         continue;
@@ -220,7 +215,7 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
       const std::size_t slot = next.fetch_add(1);
       if (slot >= todo.size()) return;
       const std::size_t i = todo[slot];
-      outcomes[i] = RunOne(context, i, yaml[i]);
+      outcomes[i] = RunOne(context, i);
       report(i);
     }
   };

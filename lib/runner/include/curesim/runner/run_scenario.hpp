@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <memory>
+#include <string>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/io/run_file.hpp"
 #include "curesim/loop/blocks.hpp"
 #include "curesim/loop/closed_loop.hpp"
 #include "curesim/loop/metrics.hpp"
@@ -31,5 +33,12 @@ struct ScenarioRun {
 
 // Throws common::NumericalError when the state or the estimate becomes non-finite.
 ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool>* stop = nullptr);
+
+// Runs the scenario and, unless a stop request ended it, writes its run file at `path`
+// (io::WriteRunFile) with `origin`'s command line, creation time and host; the file's seed, status,
+// metrics and resolved scenario are the run's. The one way `curesim run` and every run of a sweep
+// make their file. Throws what RunScenario and WriteRunFile throw.
+ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& path,
+                        const io::Provenance& origin, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace curesim::runner
