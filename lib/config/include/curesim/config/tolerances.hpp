@@ -15,8 +15,7 @@
 // Each of rtol and atol is taken from the most specific entry that gives it (the item's own path,
 // then its parent groups up to `/`), else from the defaults (`curesim compare --rtol/--atol`).
 // Loading is strict like the scenario file: unknown keys, duplicate paths, relative paths and
-// negative or non-finite values are errors with FILE:LINE:COL. Implemented in load.cpp, so that
-// yaml-cpp stays in one translation unit.
+// negative or non-finite values are errors with FILE:LINE:COL.
 
 #include <map>
 #include <optional>

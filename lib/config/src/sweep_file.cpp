@@ -1,0 +1,427 @@
+// The sweep file of `curesim sweep` (sweep_file.hpp). It is parsed into the same document tree as a
+// scenario; each run's overrides are nodes of that tree inserted into a copy of the base scenario's
+// tree, so that a bad value is reported where the sweep file writes it, and read by the same
+// Reader as a scenario.
+#include "curesim/config/sweep_file.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "curesim/common/errors.hpp"
+#include "curesim/common/files.hpp"
+#include "document.hpp"
+#include "reader.hpp"
+
+namespace curesim::config {
+
+using common::InputError;
+
+namespace {
+
+// The source index of the sweep file in the sweep's diagnostics; 0 is the base scenario.
+constexpr int kSweepSource = 1;
+
+// One override key of `set`, a case or the grid, split at its dots with the column of each part.
+struct OverrideKey {
+  std::string key;
+  Origin origin;
+  KeyParts parts;
+};
+
+std::optional<OverrideKey> ReadOverrideKey(const Entry& entry, const std::string& where,
+                                           Diagnostics& diagnostics) {
+  const std::string& key = entry.key;
+  const std::string path = where + " " + key;
+  const auto fail = [&](const std::string& message) {
+    diagnostics.Add(entry.key_origin, where, "'" + key + "': " + message);
+    return std::nullopt;
+  };
+  if (key.empty()) return fail("empty key; expected a dotted scenario key, e.g. setpoint.cure");
+  if (key.find_first_of("= \t") != std::string::npos) {
+    return fail("a dotted scenario key cannot contain '=' or blanks");
+  }
+  if (key == "seed") return fail("the seed of each run is given by 'seeds' (a top-level key)");
+  if (key == "output" || key.starts_with("output.")) {
+    return fail("each run's file is DIR/<run id>.h5 (curesim sweep -o DIR); it cannot be set");
+  }
+  OverrideKey out{key, entry.key_origin, {}};
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = std::min(key.find('.', start), key.size());
+    if (dot == start) return fail("empty part in the dotted key");
+    out.parts.emplace_back(key.substr(start, dot - start),
+                           Origin{entry.key_origin.source, entry.key_origin.line,
+                                  entry.key_origin.column + static_cast<int>(start)});
+    if (dot == key.size()) break;
+    start = dot + 1;
+  }
+  return out;
+}
+
+struct FixedOverride {
+  OverrideKey key;
+  const Node* value;
+  std::string text;  // FlowText(*value)
+};
+
+struct GridAxis {
+  OverrideKey key;
+  std::vector<const Node*> values;
+  std::vector<std::string> texts;
+};
+
+constexpr std::int64_t kMaxSeed = std::numeric_limits<std::int64_t>::max();
+
+struct SeedValue {
+  std::int64_t seed;
+  Origin origin;
+};
+
+// Where a key was first given, for the rule that a key appears in one of set, cases, grid.
+using KeyPlaces = std::map<std::string, std::pair<std::string, Origin>>;
+
+void CheckSinglePlace(const OverrideKey& key, const std::string& where, KeyPlaces& places,
+                      bool record, Diagnostics& diagnostics) {
+  const auto found = places.find(key.key);
+  if (found != places.end() && found->second.first != where) {
+    diagnostics.Add(key.origin, where,
+                    "'" + key.key + "' is also given in " + found->second.first + " at " +
+                        Position(found->second.second) +
+                        "; a key may be set in only one of set, cases and grid");
+    return;
+  }
+  if (record && found == places.end()) places[key.key] = {where, key.origin};
+}
+
+// A mapping of overrides (`set`, one case): key -> any value.
+std::vector<FixedOverride> ReadOverrideSet(const Node& node, const std::string& where,
+                                           Diagnostics& diagnostics) {
+  std::vector<FixedOverride> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(node.origin, where,
+                    "expected a mapping of dotted keys to values, e.g. {setpoint.cure: 0.7}, got " +
+                        Describe(node));
+    return out;
+  }
+  for (const Entry* entry : UniqueEntries(node, where, diagnostics)) {
+    if (auto key = ReadOverrideKey(*entry, where, diagnostics)) {
+      out.push_back({std::move(*key), &entry->value, FlowText(entry->value)});
+    }
+  }
+  return out;
+}
+
+std::vector<GridAxis> ReadGrid(const Node& node, Diagnostics& diagnostics) {
+  std::vector<GridAxis> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(node.origin, "grid",
+                    "expected a mapping of dotted keys to lists of values, e.g. "
+                    "{setpoint.cure: [0.5, 0.6]}, got " +
+                        Describe(node));
+    return out;
+  }
+  for (const Entry* entry : UniqueEntries(node, "grid", diagnostics)) {
+    auto key = ReadOverrideKey(*entry, "grid", diagnostics);
+    if (!key) continue;
+    const Node& values = entry->value;
+    if (values.kind != Node::Kind::kSequence) {
+      diagnostics.Add(values.origin, "grid",
+                      "'" + key->key + "': expected a list of values, got " + Describe(values) +
+                          " (a single value belongs in 'set')");
+      continue;
+    }
+    if (values.items.empty()) {
+      diagnostics.Add(values.origin, "grid", "'" + key->key + "': the list of values is empty");
+      continue;
+    }
+    GridAxis axis{std::move(*key), {}, {}};
+    for (const Node& value : values.items) {
+      axis.values.push_back(&value);
+      axis.texts.push_back(FlowText(value));
+    }
+    out.push_back(std::move(axis));
+  }
+  return out;
+}
+
+// `seeds: [1, 2, 3]` or `seeds: {first: 1, count: 8}`.
+std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
+  std::vector<SeedValue> out;
+  if (node.kind == Node::Kind::kNull) return out;
+  if (node.kind == Node::Kind::kSequence) {
+    if (node.items.empty()) diagnostics.Add(node.origin, "seeds", "the list of seeds is empty");
+    for (std::size_t i = 0; i < node.items.size(); ++i) {
+      const Node& item = node.items[i];
+      const auto seed =
+          ReadInteger(item, "seeds[" + std::to_string(i) + "]", 0, kMaxSeed, diagnostics);
+      if (!seed) continue;
+      const auto first =
+          std::find_if(out.begin(), out.end(), [&](const SeedValue& s) { return s.seed == *seed; });
+      if (first != out.end()) {
+        diagnostics.Add(
+            item.origin, "seeds[" + std::to_string(i) + "]",
+            "= " + item.text + " is a duplicate; first given at " + Position(first->origin));
+        continue;
+      }
+      out.push_back({*seed, item.origin});
+    }
+    return out;
+  }
+  if (node.kind != Node::Kind::kMapping) {
+    diagnostics.Add(
+        node.origin, "seeds",
+        "expected a list of seeds [1, 2, 3] or {first: 1, count: 8}, got " + Describe(node));
+    return out;
+  }
+  std::optional<std::int64_t> first = 1;
+  std::optional<std::int64_t> count;
+  bool count_given = false;
+  for (const Entry* entry : UniqueEntries(node, "seeds", diagnostics)) {
+    if (entry->key == "first") {
+      first = ReadInteger(entry->value, "seeds.first", 0, kMaxSeed, diagnostics);
+    } else if (entry->key == "count") {
+      count_given = true;
+      count = ReadInteger(entry->value, "seeds.count", 1,
+                          static_cast<std::int64_t>(kMaxSweepRuns), diagnostics);
+    } else {
+      diagnostics.Add(entry->key_origin, JoinPath("seeds", entry->key),
+                      UnknownKeyMessage(entry->key, {"first", "count"}));
+    }
+  }
+  if (!count_given) {
+    diagnostics.Add(node.origin, "seeds", "missing key 'count' (the number of seeds)");
+  }
+  if (!first || !count) return out;
+  if (*first > kMaxSeed - (*count - 1)) {
+    diagnostics.Add(node.origin, "seeds", "first + count - 1 does not fit in a 64-bit integer");
+    return out;
+  }
+  for (std::int64_t i = 0; i < *count; ++i) out.push_back({*first + i, node.origin});
+  return out;
+}
+
+// `dir/../x.yaml` as `x.yaml` where that names the same file (not past a symbolic link).
+std::string BaseScenarioPath(const std::string& sweep_path, const std::string& scenario) {
+  const std::filesystem::path joined =
+      std::filesystem::path(sweep_path).parent_path() / std::filesystem::path(scenario);
+  const std::filesystem::path normal = joined.lexically_normal();
+  std::error_code error;
+  if (normal != joined && !std::filesystem::equivalent(normal, joined, error)) {
+    return joined.string();
+  }
+  return normal.empty() ? joined.string() : normal.string();
+}
+
+}  // namespace
+
+Sweep LoadSweepFile(const std::string& path) {
+  const std::string text = common::ReadInputFile(path, "sweep file");
+  Diagnostics diagnostics(path);
+  diagnostics.AddSource(path);  // kSweepSource
+  const TextSource source{kSweepSource, false, 0};
+  const Node root = ParseDocument(text, source, Origin{kSweepSource, 1, 1}, diagnostics, "");
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  if (root.kind != Node::Kind::kMapping) {
+    diagnostics.Add(root.origin, "",
+                    "expected a mapping with 'scenario' and any of 'name', 'set', 'cases', "
+                    "'grid', 'seeds', got " +
+                        Describe(root));
+    throw InputError(diagnostics.Sorted());
+  }
+
+  Sweep sweep;
+  sweep.file = path;
+  sweep.name = std::filesystem::path(path).stem().string();
+  std::optional<std::string> scenario;
+  Origin scenario_origin;
+  std::vector<FixedOverride> set;
+  std::vector<std::vector<FixedOverride>> cases;
+  std::vector<GridAxis> grid;
+  std::vector<SeedValue> seeds;
+  const std::vector<std::string_view> known = {"name", "scenario", "set", "cases", "grid", "seeds"};
+  for (const Entry* entry : UniqueEntries(root, "", diagnostics)) {
+    const Node& value = entry->value;
+    if (entry->key == "name") {
+      const Origin at = value.origin;
+      sweep.name = ReadString(value, "name", diagnostics).value_or("");
+      if (sweep.name.empty() || sweep.name == "." || sweep.name == ".." ||
+          sweep.name.find('/') != std::string::npos) {
+        diagnostics.Add(at, "name",
+                        "= '" + sweep.name +
+                            "' must be a non-empty file name without '/' (it names the output "
+                            "directory results/<name>/)");
+      }
+    } else if (entry->key == "scenario") {
+      scenario = ReadString(value, "scenario", diagnostics).value_or("");
+      scenario_origin = value.origin;
+      if (scenario->empty() && value.kind == Node::Kind::kScalar) {
+        diagnostics.Add(value.origin, "scenario", "is empty; expected the base scenario file");
+      }
+    } else if (entry->key == "set") {
+      set = ReadOverrideSet(value, "set", diagnostics);
+    } else if (entry->key == "cases") {
+      if (value.kind == Node::Kind::kNull) continue;
+      if (value.kind != Node::Kind::kSequence) {
+        diagnostics.Add(value.origin, "cases",
+                        "expected a list of override sets, e.g. [{setpoint.cure: 0.7}], got " +
+                            Describe(value));
+        continue;
+      }
+      if (value.items.empty()) diagnostics.Add(value.origin, "cases", "the list of cases is empty");
+      for (std::size_t i = 0; i < value.items.size(); ++i) {
+        cases.push_back(
+            ReadOverrideSet(value.items[i], "cases[" + std::to_string(i) + "]", diagnostics));
+      }
+    } else if (entry->key == "grid") {
+      grid = ReadGrid(value, diagnostics);
+    } else if (entry->key == "seeds") {
+      seeds = ReadSeeds(value, diagnostics);
+    } else {
+      diagnostics.Add(entry->key_origin, entry->key, UnknownKeyMessage(entry->key, known));
+    }
+  }
+  if (!scenario) {
+    diagnostics.Add(root.origin, "scenario",
+                    "missing key 'scenario' (the base scenario file, relative to the sweep file)");
+  }
+
+  // A key is set in one place only: `set`, the cases (any number of them), or the grid.
+  KeyPlaces places;
+  for (const FixedOverride& o : set) CheckSinglePlace(o.key, "set", places, true, diagnostics);
+  for (const GridAxis& axis : grid) CheckSinglePlace(axis.key, "grid", places, true, diagnostics);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    for (const FixedOverride& o : cases[i]) {
+      CheckSinglePlace(o.key, "cases", places, false, diagnostics);
+    }
+  }
+
+  // The number of runs, before anything is expanded.
+  std::size_t run_count = 1;
+  std::vector<std::size_t> factors = {std::max<std::size_t>(1, cases.size()),
+                                      std::max<std::size_t>(1, seeds.size())};
+  for (const GridAxis& axis : grid) factors.push_back(axis.values.size());
+  for (const std::size_t f : factors) {
+    if (run_count > kMaxSweepRuns / f) {
+      diagnostics.Add(root.origin, "",
+                      "the sweep has more than " + std::to_string(kMaxSweepRuns) + " runs");
+      break;
+    }
+    run_count *= f;
+  }
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+
+  // The base scenario, parsed once.
+  sweep.scenario_path = BaseScenarioPath(path, *scenario);
+  std::string base_text;
+  try {
+    base_text = common::ReadInputFile(sweep.scenario_path, "scenario file");
+  } catch (const InputError& e) {
+    diagnostics.Add(
+        scenario_origin, "scenario",
+        "= " + *scenario + ": " + sweep.scenario_path + ": " + e.diagnostics().front().message);
+    throw InputError(diagnostics.Sorted());
+  }
+  Node base;
+  {
+    Diagnostics base_diagnostics(sweep.scenario_path);
+    base = ParseDocument(base_text, TextSource{}, Origin{0, 1, 1}, base_diagnostics, "");
+    if (base.kind != Node::Kind::kMapping && base.kind != Node::Kind::kNull &&
+        base_diagnostics.empty()) {
+      base_diagnostics.Add(base.origin, "", "expected a mapping of keys, got " + Describe(base));
+    }
+    if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
+    if (base.kind == Node::Kind::kNull) {
+      base = Node{};
+      base.kind = Node::Kind::kMapping;
+    }
+  }
+
+  // Summary columns: set's keys, the cases' keys in first appearance, the grid's keys.
+  const auto add_column = [&](const std::string& key) {
+    if (std::find(sweep.override_keys.begin(), sweep.override_keys.end(), key) ==
+        sweep.override_keys.end()) {
+      sweep.override_keys.push_back(key);
+    }
+  };
+  for (const FixedOverride& o : set) add_column(o.key.key);
+  for (const auto& one_case : cases) {
+    for (const FixedOverride& o : one_case) add_column(o.key.key);
+  }
+  for (const GridAxis& axis : grid) add_column(axis.key.key);
+  sweep.seeds_per_point = std::max<std::size_t>(1, seeds.size());
+
+  // Expand and validate every run; each distinct problem is reported once.
+  std::vector<Diagnostic> problems;
+  std::vector<std::string> seen;
+  const std::size_t case_count = std::max<std::size_t>(1, cases.size());
+  const std::size_t grid_count = run_count / case_count / sweep.seeds_per_point;
+  sweep.runs.reserve(run_count);
+  std::vector<std::size_t> at(grid.size());
+  for (std::size_t c = 0; c < case_count; ++c) {
+    for (std::size_t g = 0; g < grid_count; ++g) {
+      for (std::size_t a = grid.size(), rest = g; a-- > 0;) {  // the last axis varies fastest
+        at[a] = rest % grid[a].values.size();
+        rest /= grid[a].values.size();
+      }
+      for (std::size_t s = 0; s < sweep.seeds_per_point; ++s) {
+        Node tree = base;
+        SweepRun run;
+        const auto apply = [&](const OverrideKey& key, const Node& value, const std::string& text) {
+          InsertOverride(key.parts, value, tree);
+          run.overrides.push_back({key.key, text});
+        };
+        for (const FixedOverride& o : set) apply(o.key, *o.value, o.text);
+        if (!cases.empty()) {
+          for (const FixedOverride& o : cases[c]) apply(o.key, *o.value, o.text);
+        }
+        for (std::size_t a = 0; a < grid.size(); ++a) {
+          apply(grid[a].key, *grid[a].values[at[a]], grid[a].texts[at[a]]);
+        }
+        if (!seeds.empty()) {
+          Node seed;
+          seed.kind = Node::Kind::kScalar;
+          seed.plain = true;
+          seed.text = std::to_string(seeds[s].seed);
+          seed.origin = seeds[s].origin;
+          InsertOverride({{"seed", seeds[s].origin}}, std::move(seed), tree);
+        }
+        Diagnostics run_diagnostics(sweep.scenario_path);
+        run_diagnostics.AddSource(path);  // kSweepSource
+        run.scenario = ReadScenarioTree(tree, run_diagnostics);
+        run.seed = run.scenario.seed;
+        for (Diagnostic& d : run_diagnostics.Sorted()) {
+          std::string text = d.Format();
+          if (std::find(seen.begin(), seen.end(), text) != seen.end()) continue;
+          seen.push_back(std::move(text));
+          problems.push_back(std::move(d));
+        }
+        sweep.runs.push_back(std::move(run));
+      }
+    }
+  }
+  if (!problems.empty()) {
+    // The base scenario's problems first, then the sweep file's, each in reading order.
+    std::stable_sort(
+        problems.begin(), problems.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+          const auto key = [&](const Diagnostic& d) {
+            return std::tuple(d.line == 0, d.file != sweep.scenario_path, d.line, d.column);
+          };
+          return key(a) < key(b);
+        });
+    throw InputError(std::move(problems));
+  }
+  return sweep;
+}
+
+}  // namespace curesim::config
