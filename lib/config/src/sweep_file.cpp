@@ -2,6 +2,10 @@
 // scenario; each run's overrides are nodes of that tree inserted into a copy of the base scenario's
 // tree, so that a bad value is reported where the sweep file writes it, and read by the same
 // Reader as a scenario.
+//
+// Loading runs in the steps of LoadSweepFile: parse the sweep file; read its keys; check that each
+// override key is set in one place; count the runs; parse the base scenario; expand and resolve
+// every run; report every distinct problem.
 #include "curesim/config/sweep_file.hpp"
 
 #include <algorithm>
@@ -155,35 +159,31 @@ std::vector<GridAxis> ReadGrid(const Node& node, Diagnostics& diagnostics) {
   return out;
 }
 
-// `seeds: [1, 2, 3]` or `seeds: {first: 1, count: 8}`.
-std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
+// `seeds: [1, 2, 3]`: distinct non-negative integers.
+std::vector<SeedValue> ReadSeedList(const Node& node, Diagnostics& diagnostics) {
   std::vector<SeedValue> out;
-  if (node.kind == Node::Kind::kNull) return out;
-  if (node.kind == Node::Kind::kSequence) {
-    if (node.items.empty()) diagnostics.Add(node.origin, "seeds", "the list of seeds is empty");
-    for (std::size_t i = 0; i < node.items.size(); ++i) {
-      const Node& item = node.items[i];
-      const auto seed =
-          ReadInteger(item, "seeds[" + std::to_string(i) + "]", 0, kMaxSeed, diagnostics);
-      if (!seed) continue;
-      const auto first =
-          std::find_if(out.begin(), out.end(), [&](const SeedValue& s) { return s.seed == *seed; });
-      if (first != out.end()) {
-        diagnostics.Add(
-            item.origin, "seeds[" + std::to_string(i) + "]",
-            "= " + item.text + " is a duplicate; first given at " + Position(first->origin));
-        continue;
-      }
-      out.push_back({*seed, item.origin});
+  if (node.items.empty()) diagnostics.Add(node.origin, "seeds", "the list of seeds is empty");
+  for (std::size_t i = 0; i < node.items.size(); ++i) {
+    const Node& item = node.items[i];
+    const std::string key_path = "seeds[" + std::to_string(i) + "]";
+    const auto seed = ReadInteger(item, key_path, 0, kMaxSeed, diagnostics);
+    if (!seed) continue;
+    const auto first =
+        std::find_if(out.begin(), out.end(), [&](const SeedValue& s) { return s.seed == *seed; });
+    if (first != out.end()) {
+      diagnostics.Add(
+          item.origin, key_path,
+          "= " + item.text + " is a duplicate; first given at " + Position(first->origin));
+      continue;
     }
-    return out;
+    out.push_back({*seed, item.origin});
   }
-  if (node.kind != Node::Kind::kMapping) {
-    diagnostics.Add(
-        node.origin, "seeds",
-        "expected a list of seeds [1, 2, 3] or {first: 1, count: 8}, got " + Describe(node));
-    return out;
-  }
+  return out;
+}
+
+// `seeds: {first: 1, count: 8}`: `first` defaults to 1.
+std::vector<SeedValue> ReadSeedRange(const Node& node, Diagnostics& diagnostics) {
+  std::vector<SeedValue> out;
   std::optional<std::int64_t> first = 1;
   std::optional<std::int64_t> count;
   bool count_given = false;
@@ -192,8 +192,8 @@ std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
       first = ReadInteger(entry->value, "seeds.first", 0, kMaxSeed, diagnostics);
     } else if (entry->key == "count") {
       count_given = true;
-      count = ReadInteger(entry->value, "seeds.count", 1,
-                          static_cast<std::int64_t>(kMaxSweepRuns), diagnostics);
+      count = ReadInteger(entry->value, "seeds.count", 1, static_cast<std::int64_t>(kMaxSweepRuns),
+                          diagnostics);
     } else {
       diagnostics.Add(entry->key_origin, JoinPath("seeds", entry->key),
                       UnknownKeyMessage(entry->key, {"first", "count"}));
@@ -211,6 +211,24 @@ std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
   return out;
 }
 
+// `seeds: [1, 2, 3]` or `seeds: {first: 1, count: 8}`; absent, no seeds.
+std::vector<SeedValue> ReadSeeds(const Node& node, Diagnostics& diagnostics) {
+  switch (node.kind) {
+    case Node::Kind::kNull:
+      return {};
+    case Node::Kind::kSequence:
+      return ReadSeedList(node, diagnostics);
+    case Node::Kind::kMapping:
+      return ReadSeedRange(node, diagnostics);
+    case Node::Kind::kScalar:
+      break;
+  }
+  diagnostics.Add(
+      node.origin, "seeds",
+      "expected a list of seeds [1, 2, 3] or {first: 1, count: 8}, got " + Describe(node));
+  return {};
+}
+
 // `dir/../x.yaml` as `x.yaml` where that names the same file (not past a symbolic link).
 std::string BaseScenarioPath(const std::string& sweep_path, const std::string& scenario) {
   const std::filesystem::path joined =
@@ -223,14 +241,37 @@ std::string BaseScenarioPath(const std::string& sweep_path, const std::string& s
   return normal.empty() ? joined.string() : normal.string();
 }
 
-}  // namespace
+// What a sweep file says, before anything is expanded. The override values point into the sweep
+// file's tree.
+struct SweepSpec {
+  std::string name;
+  std::optional<std::string> scenario;  // as written; absent: the key is missing
+  Origin scenario_origin;
+  std::vector<FixedOverride> set;
+  std::vector<std::vector<FixedOverride>> cases;
+  std::vector<GridAxis> grid;
+  std::vector<SeedValue> seeds;
+};
 
-Sweep LoadSweepFile(const std::string& path) {
+// Where a run stands in cases x grid x seeds.
+struct RunPoint {
+  std::size_t case_index = 0;
+  std::vector<std::size_t> grid_index;  // one value index per grid axis
+  std::size_t seed_index = 0;
+};
+
+// The diagnostics of a sweep: the base scenario is source 0, the sweep file kSweepSource.
+Diagnostics SweepDiagnostics(const std::string& scenario_path, const std::string& sweep_path) {
+  Diagnostics diagnostics(scenario_path);
+  diagnostics.AddSource(sweep_path);  // kSweepSource
+  return diagnostics;
+}
+
+// Step 1: the sweep file's tree, a mapping.
+Node ParseSweepDocument(const std::string& path, Diagnostics& diagnostics) {
   const std::string text = common::ReadInputFile(path, "sweep file");
-  Diagnostics diagnostics(path);
-  diagnostics.AddSource(path);  // kSweepSource
   const TextSource source{kSweepSource, false, 0};
-  const Node root = ParseDocument(text, source, Origin{kSweepSource, 1, 1}, diagnostics, "");
+  Node root = ParseDocument(text, source, Origin{kSweepSource, 1, 1}, diagnostics, "");
   if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
   if (root.kind != Node::Kind::kMapping) {
     diagnostics.Add(root.origin, "",
@@ -239,188 +280,244 @@ Sweep LoadSweepFile(const std::string& path) {
                         Describe(root));
     throw InputError(diagnostics.Sorted());
   }
+  return root;
+}
 
-  Sweep sweep;
-  sweep.file = path;
-  sweep.name = std::filesystem::path(path).stem().string();
-  std::optional<std::string> scenario;
-  Origin scenario_origin;
-  std::vector<FixedOverride> set;
+// `name:` names the output directory results/<name>/, so it must be a plain file name.
+std::string ReadSweepName(const Node& value, Diagnostics& diagnostics) {
+  const std::string name = ReadString(value, "name", diagnostics).value_or("");
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+    diagnostics.Add(value.origin, "name",
+                    "= '" + name +
+                        "' must be a non-empty file name without '/' (it names the output "
+                        "directory results/<name>/)");
+  }
+  return name;
+}
+
+// `cases:` a list of override sets.
+std::vector<std::vector<FixedOverride>> ReadCases(const Node& value, Diagnostics& diagnostics) {
   std::vector<std::vector<FixedOverride>> cases;
-  std::vector<GridAxis> grid;
-  std::vector<SeedValue> seeds;
+  if (value.kind == Node::Kind::kNull) return cases;
+  if (value.kind != Node::Kind::kSequence) {
+    diagnostics.Add(
+        value.origin, "cases",
+        "expected a list of override sets, e.g. [{setpoint.cure: 0.7}], got " + Describe(value));
+    return cases;
+  }
+  if (value.items.empty()) diagnostics.Add(value.origin, "cases", "the list of cases is empty");
+  for (std::size_t i = 0; i < value.items.size(); ++i) {
+    cases.push_back(
+        ReadOverrideSet(value.items[i], "cases[" + std::to_string(i) + "]", diagnostics));
+  }
+  return cases;
+}
+
+// Step 2: the top-level keys. The name defaults to the file name without .yaml.
+SweepSpec ReadSweepSpec(const Node& root, const std::string& path, Diagnostics& diagnostics) {
+  SweepSpec spec;
+  spec.name = std::filesystem::path(path).stem().string();
   const std::vector<std::string_view> known = {"name", "scenario", "set", "cases", "grid", "seeds"};
   for (const Entry* entry : UniqueEntries(root, "", diagnostics)) {
     const Node& value = entry->value;
     if (entry->key == "name") {
-      const Origin at = value.origin;
-      sweep.name = ReadString(value, "name", diagnostics).value_or("");
-      if (sweep.name.empty() || sweep.name == "." || sweep.name == ".." ||
-          sweep.name.find('/') != std::string::npos) {
-        diagnostics.Add(at, "name",
-                        "= '" + sweep.name +
-                            "' must be a non-empty file name without '/' (it names the output "
-                            "directory results/<name>/)");
-      }
+      spec.name = ReadSweepName(value, diagnostics);
     } else if (entry->key == "scenario") {
-      scenario = ReadString(value, "scenario", diagnostics).value_or("");
-      scenario_origin = value.origin;
-      if (scenario->empty() && value.kind == Node::Kind::kScalar) {
+      spec.scenario = ReadString(value, "scenario", diagnostics).value_or("");
+      spec.scenario_origin = value.origin;
+      if (spec.scenario->empty() && value.kind == Node::Kind::kScalar) {
         diagnostics.Add(value.origin, "scenario", "is empty; expected the base scenario file");
       }
     } else if (entry->key == "set") {
-      set = ReadOverrideSet(value, "set", diagnostics);
+      spec.set = ReadOverrideSet(value, "set", diagnostics);
     } else if (entry->key == "cases") {
-      if (value.kind == Node::Kind::kNull) continue;
-      if (value.kind != Node::Kind::kSequence) {
-        diagnostics.Add(value.origin, "cases",
-                        "expected a list of override sets, e.g. [{setpoint.cure: 0.7}], got " +
-                            Describe(value));
-        continue;
-      }
-      if (value.items.empty()) diagnostics.Add(value.origin, "cases", "the list of cases is empty");
-      for (std::size_t i = 0; i < value.items.size(); ++i) {
-        cases.push_back(
-            ReadOverrideSet(value.items[i], "cases[" + std::to_string(i) + "]", diagnostics));
-      }
+      spec.cases = ReadCases(value, diagnostics);
     } else if (entry->key == "grid") {
-      grid = ReadGrid(value, diagnostics);
+      spec.grid = ReadGrid(value, diagnostics);
     } else if (entry->key == "seeds") {
-      seeds = ReadSeeds(value, diagnostics);
+      spec.seeds = ReadSeeds(value, diagnostics);
     } else {
       diagnostics.Add(entry->key_origin, entry->key, UnknownKeyMessage(entry->key, known));
     }
   }
-  if (!scenario) {
+  if (!spec.scenario) {
     diagnostics.Add(root.origin, "scenario",
                     "missing key 'scenario' (the base scenario file, relative to the sweep file)");
   }
+  return spec;
+}
 
-  // A key is set in one place only: `set`, the cases (any number of them), or the grid.
+// Step 3: a key is set in one place only: `set`, the cases (any number of them), or the grid.
+void CheckKeysInOnePlace(const SweepSpec& spec, Diagnostics& diagnostics) {
   KeyPlaces places;
-  for (const FixedOverride& o : set) CheckSinglePlace(o.key, "set", places, true, diagnostics);
-  for (const GridAxis& axis : grid) CheckSinglePlace(axis.key, "grid", places, true, diagnostics);
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    for (const FixedOverride& o : cases[i]) {
+  for (const FixedOverride& o : spec.set) CheckSinglePlace(o.key, "set", places, true, diagnostics);
+  for (const GridAxis& axis : spec.grid) {
+    CheckSinglePlace(axis.key, "grid", places, true, diagnostics);
+  }
+  for (const auto& one_case : spec.cases) {
+    for (const FixedOverride& o : one_case) {
       CheckSinglePlace(o.key, "cases", places, false, diagnostics);
     }
   }
+}
 
-  // The number of runs, before anything is expanded.
+// Step 4: the number of runs, before anything is expanded; more than kMaxSweepRuns is an error.
+std::size_t CountRuns(const SweepSpec& spec, const Origin& at, Diagnostics& diagnostics) {
   std::size_t run_count = 1;
-  std::vector<std::size_t> factors = {std::max<std::size_t>(1, cases.size()),
-                                      std::max<std::size_t>(1, seeds.size())};
-  for (const GridAxis& axis : grid) factors.push_back(axis.values.size());
+  std::vector<std::size_t> factors = {std::max<std::size_t>(1, spec.cases.size()),
+                                      std::max<std::size_t>(1, spec.seeds.size())};
+  for (const GridAxis& axis : spec.grid) factors.push_back(axis.values.size());
   for (const std::size_t f : factors) {
     if (run_count > kMaxSweepRuns / f) {
-      diagnostics.Add(root.origin, "",
-                      "the sweep has more than " + std::to_string(kMaxSweepRuns) + " runs");
+      diagnostics.Add(at, "", "the sweep has more than " + std::to_string(kMaxSweepRuns) + " runs");
       break;
     }
     run_count *= f;
   }
-  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  return run_count;
+}
 
-  // The base scenario, parsed once.
-  sweep.scenario_path = BaseScenarioPath(path, *scenario);
-  std::string base_text;
+// Step 5: the base scenario's tree, parsed once; an empty file is an empty mapping. A file that
+// cannot be read is reported at the sweep file's `scenario:`.
+Node ParseBaseScenario(const std::string& scenario_path, const SweepSpec& spec,
+                       Diagnostics& diagnostics) {
+  std::string text;
   try {
-    base_text = common::ReadInputFile(sweep.scenario_path, "scenario file");
+    text = common::ReadInputFile(scenario_path, "scenario file");
   } catch (const InputError& e) {
     diagnostics.Add(
-        scenario_origin, "scenario",
-        "= " + *scenario + ": " + sweep.scenario_path + ": " + e.diagnostics().front().message);
+        spec.scenario_origin, "scenario",
+        "= " + *spec.scenario + ": " + scenario_path + ": " + e.diagnostics().front().message);
     throw InputError(diagnostics.Sorted());
   }
-  Node base;
-  {
-    Diagnostics base_diagnostics(sweep.scenario_path);
-    base = ParseDocument(base_text, TextSource{}, Origin{0, 1, 1}, base_diagnostics, "");
-    if (base.kind != Node::Kind::kMapping && base.kind != Node::Kind::kNull &&
-        base_diagnostics.empty()) {
-      base_diagnostics.Add(base.origin, "", "expected a mapping of keys, got " + Describe(base));
-    }
-    if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
-    if (base.kind == Node::Kind::kNull) {
-      base = Node{};
-      base.kind = Node::Kind::kMapping;
-    }
+  Diagnostics base_diagnostics(scenario_path);
+  Node base = ParseDocument(text, TextSource{}, Origin{0, 1, 1}, base_diagnostics, "");
+  if (base.kind != Node::Kind::kMapping && base.kind != Node::Kind::kNull &&
+      base_diagnostics.empty()) {
+    base_diagnostics.Add(base.origin, "", "expected a mapping of keys, got " + Describe(base));
   }
+  if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
+  if (base.kind == Node::Kind::kNull) {
+    base = Node{};
+    base.kind = Node::Kind::kMapping;
+  }
+  return base;
+}
 
-  // Summary columns: set's keys, the cases' keys in first appearance, the grid's keys.
+// The summary columns: set's keys, the cases' keys in first appearance, the grid's keys.
+std::vector<std::string> OverrideColumns(const SweepSpec& spec) {
+  std::vector<std::string> columns;
   const auto add_column = [&](const std::string& key) {
-    if (std::find(sweep.override_keys.begin(), sweep.override_keys.end(), key) ==
-        sweep.override_keys.end()) {
-      sweep.override_keys.push_back(key);
-    }
+    if (std::find(columns.begin(), columns.end(), key) == columns.end()) columns.push_back(key);
   };
-  for (const FixedOverride& o : set) add_column(o.key.key);
-  for (const auto& one_case : cases) {
+  for (const FixedOverride& o : spec.set) add_column(o.key.key);
+  for (const auto& one_case : spec.cases) {
     for (const FixedOverride& o : one_case) add_column(o.key.key);
   }
-  for (const GridAxis& axis : grid) add_column(axis.key.key);
-  sweep.seeds_per_point = std::max<std::size_t>(1, seeds.size());
+  for (const GridAxis& axis : spec.grid) add_column(axis.key.key);
+  return columns;
+}
 
-  // Expand and validate every run; each distinct problem is reported once.
+// The grid values of grid point `g`: the last axis varies fastest.
+std::vector<std::size_t> GridIndex(const std::vector<GridAxis>& grid, std::size_t g) {
+  std::vector<std::size_t> index(grid.size());
+  for (std::size_t a = grid.size(), rest = g; a-- > 0;) {
+    index[a] = rest % grid[a].values.size();
+    rest /= grid[a].values.size();
+  }
+  return index;
+}
+
+// One run: the base tree with set, the case, the grid values and the seed inserted, read and
+// validated into `diagnostics`.
+SweepRun ResolveRun(const Node& base, const SweepSpec& spec, const RunPoint& point,
+                    Diagnostics& diagnostics) {
+  Node tree = base;
+  SweepRun run;
+  const auto apply = [&](const OverrideKey& key, const Node& value, const std::string& text) {
+    InsertOverride(key.parts, value, tree);
+    run.overrides.push_back({key.key, text});
+  };
+  for (const FixedOverride& o : spec.set) apply(o.key, *o.value, o.text);
+  if (!spec.cases.empty()) {
+    for (const FixedOverride& o : spec.cases[point.case_index]) apply(o.key, *o.value, o.text);
+  }
+  for (std::size_t a = 0; a < spec.grid.size(); ++a) {
+    const std::size_t i = point.grid_index[a];
+    apply(spec.grid[a].key, *spec.grid[a].values[i], spec.grid[a].texts[i]);
+  }
+  if (!spec.seeds.empty()) {
+    const SeedValue& given = spec.seeds[point.seed_index];
+    Node seed;
+    seed.kind = Node::Kind::kScalar;
+    seed.plain = true;
+    seed.text = std::to_string(given.seed);
+    seed.origin = given.origin;
+    InsertOverride({{"seed", given.origin}}, std::move(seed), tree);
+  }
+  run.scenario = ReadScenarioTree(tree, diagnostics);
+  run.seed = run.scenario.seed;
+  return run;
+}
+
+// Step 6: every run, in the order of sweep_file.hpp. Returns each distinct problem once.
+std::vector<Diagnostic> ExpandRuns(const Node& base, const SweepSpec& spec, std::size_t run_count,
+                                   Sweep& sweep) {
   std::vector<Diagnostic> problems;
   std::vector<std::string> seen;
-  const std::size_t case_count = std::max<std::size_t>(1, cases.size());
+  const std::size_t case_count = std::max<std::size_t>(1, spec.cases.size());
   const std::size_t grid_count = run_count / case_count / sweep.seeds_per_point;
   sweep.runs.reserve(run_count);
-  std::vector<std::size_t> at(grid.size());
-  for (std::size_t c = 0; c < case_count; ++c) {
+  RunPoint point;
+  for (point.case_index = 0; point.case_index < case_count; ++point.case_index) {
     for (std::size_t g = 0; g < grid_count; ++g) {
-      for (std::size_t a = grid.size(), rest = g; a-- > 0;) {  // the last axis varies fastest
-        at[a] = rest % grid[a].values.size();
-        rest /= grid[a].values.size();
-      }
-      for (std::size_t s = 0; s < sweep.seeds_per_point; ++s) {
-        Node tree = base;
-        SweepRun run;
-        const auto apply = [&](const OverrideKey& key, const Node& value, const std::string& text) {
-          InsertOverride(key.parts, value, tree);
-          run.overrides.push_back({key.key, text});
-        };
-        for (const FixedOverride& o : set) apply(o.key, *o.value, o.text);
-        if (!cases.empty()) {
-          for (const FixedOverride& o : cases[c]) apply(o.key, *o.value, o.text);
-        }
-        for (std::size_t a = 0; a < grid.size(); ++a) {
-          apply(grid[a].key, *grid[a].values[at[a]], grid[a].texts[at[a]]);
-        }
-        if (!seeds.empty()) {
-          Node seed;
-          seed.kind = Node::Kind::kScalar;
-          seed.plain = true;
-          seed.text = std::to_string(seeds[s].seed);
-          seed.origin = seeds[s].origin;
-          InsertOverride({{"seed", seeds[s].origin}}, std::move(seed), tree);
-        }
-        Diagnostics run_diagnostics(sweep.scenario_path);
-        run_diagnostics.AddSource(path);  // kSweepSource
-        run.scenario = ReadScenarioTree(tree, run_diagnostics);
-        run.seed = run.scenario.seed;
+      point.grid_index = GridIndex(spec.grid, g);
+      for (point.seed_index = 0; point.seed_index < sweep.seeds_per_point; ++point.seed_index) {
+        Diagnostics run_diagnostics = SweepDiagnostics(sweep.scenario_path, sweep.file);
+        sweep.runs.push_back(ResolveRun(base, spec, point, run_diagnostics));
         for (Diagnostic& d : run_diagnostics.Sorted()) {
           std::string text = d.Format();
           if (std::find(seen.begin(), seen.end(), text) != seen.end()) continue;
           seen.push_back(std::move(text));
           problems.push_back(std::move(d));
         }
-        sweep.runs.push_back(std::move(run));
       }
     }
   }
-  if (!problems.empty()) {
-    // The base scenario's problems first, then the sweep file's, each in reading order.
-    std::stable_sort(
-        problems.begin(), problems.end(), [&](const Diagnostic& a, const Diagnostic& b) {
-          const auto key = [&](const Diagnostic& d) {
-            return std::tuple(d.line == 0, d.file != sweep.scenario_path, d.line, d.column);
-          };
-          return key(a) < key(b);
-        });
-    throw InputError(std::move(problems));
-  }
+  return problems;
+}
+
+// Step 7: the base scenario's problems first, then the sweep file's, each in reading order.
+[[noreturn]] void ThrowProblems(std::vector<Diagnostic> problems,
+                                const std::string& scenario_path) {
+  std::stable_sort(problems.begin(), problems.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+    const auto key = [&](const Diagnostic& d) {
+      return std::tuple(d.line == 0, d.file != scenario_path, d.line, d.column);
+    };
+    return key(a) < key(b);
+  });
+  throw InputError(std::move(problems));
+}
+
+}  // namespace
+
+Sweep LoadSweepFile(const std::string& path) {
+  Diagnostics diagnostics = SweepDiagnostics(path, path);
+  const Node root = ParseSweepDocument(path, diagnostics);
+  const SweepSpec spec = ReadSweepSpec(root, path, diagnostics);
+  CheckKeysInOnePlace(spec, diagnostics);
+  const std::size_t run_count = CountRuns(spec, root.origin, diagnostics);
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+
+  Sweep sweep;
+  sweep.file = path;
+  sweep.name = spec.name;
+  sweep.scenario_path = BaseScenarioPath(path, *spec.scenario);
+  const Node base = ParseBaseScenario(sweep.scenario_path, spec, diagnostics);
+  sweep.override_keys = OverrideColumns(spec);
+  sweep.seeds_per_point = std::max<std::size_t>(1, spec.seeds.size());
+  std::vector<Diagnostic> problems = ExpandRuns(base, spec, run_count, sweep);
+  if (!problems.empty()) ThrowProblems(std::move(problems), sweep.scenario_path);
   return sweep;
 }
 
