@@ -22,6 +22,7 @@
 #include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/ir_camera.hpp"
+#include "curesim/plant/physics.hpp"
 #include "percentile.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ std::vector<curesim::signals::Measurement> RecordFrames(const config::Scenario& 
   curesim::common::GaussianNoise noise(1);
   curesim::plant::PlantState truth = plant.Initial();
   const curesim::signals::ActuatorInput input{300.0, 0.1};
-  const int substeps = static_cast<int>(s.time.control_dt / s.time.plant_dt + 0.5);
+  const int substeps = curesim::plant::SubstepsPerPeriod(s.time.control_dt, s.time.plant_dt);
   std::vector<curesim::signals::Measurement> frames;
   for (int k = 0; k <= kFrames; ++k) {
     frames.push_back(

@@ -9,11 +9,12 @@
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/triangular_source.hpp"
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::control {
 namespace {
 
-constexpr double kAtPosition_m = 1e-9;
+constexpr double kAtPosition_m = plant::kArrivalTolerance_m;
 constexpr double kMonomerFloor = 1e-9;
 constexpr double kCorrectionMax = 3.0;
 constexpr double kPowerOffFraction = 1e-3;  // below this fraction of phi_max the lamp is off
@@ -26,8 +27,7 @@ ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
   p.node_spacing_m = s.controller.mpc.plan.node_spacing;
   p.smoothing = s.controller.mpc.plan.smoothing;
   p.distance_m = s.source.distance;
-  p.bleach_rate =
-      s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity : 0.0;
+  p.bleach_rate = plant::BleachRate(s.material);
   p.amplitude_max = amplitude_max;
   p.velocity_max = s.actuator.velocity_max;
   p.control_period_s = s.time.control_dt;
@@ -59,15 +59,13 @@ MpcController::MpcController(const config::Scenario& s)
       distance_(s.source.distance),
       photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
       kappa_(plant::KineticFactor(s.material)),
-      bleach_rate_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
-                                        : 0.0),
+      bleach_rate_(plant::BleachRate(s.material)),
       amplitude_max_(AmplitudeFromPower(s.source.power_max, s.source.distance, photon_energy_)),
       power_max_(s.source.power_max),
       velocity_min_(s.actuator.velocity_min),
       velocity_max_(s.actuator.velocity_max),
       control_dt_(s.time.control_dt),
-      dose_substeps_(
-          std::max(1, static_cast<int>(std::lround(s.time.control_dt / s.time.plant_dt)))),
+      dose_substeps_(plant::SubstepsPerPeriod(s.time.control_dt, s.time.plant_dt)),
       x_start_(s.actuator.x_start),
       x_end_(s.actuator.x_end),
       power_slew_(s.actuator.power_slew_max),

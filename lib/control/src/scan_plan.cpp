@@ -7,11 +7,12 @@
 #include <stdexcept>
 
 #include "curesim/control/plan_nonnegative_qp.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::control {
 namespace {
 
-constexpr double kPositionTolerance_m = 1e-9;
+constexpr double kPositionTolerance_m = plant::kArrivalTolerance_m;
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
 
 double Kernel(double s, double d0) { return d0 * d0 / (s * s + d0 * d0); }

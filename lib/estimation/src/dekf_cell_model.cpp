@@ -5,25 +5,15 @@
 #include <numbers>
 
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::estimation {
-namespace {
-
-// (1 - exp(-y)) / y, accurate for small y.
-double OneMinusExpOverY(double y) {
-  if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
-  return -std::expm1(-y) / y;
-}
-
-}  // namespace
-
 DekfCellModel::DekfCellModel(const config::Scenario& s)
     : x_(plant::CellCentres(s.target.length, s.target.cells)),
       distance_m_(s.source.distance),
       photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
       kappa_(plant::KineticFactor(s.material)),
-      half_bleach_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
-                                        : 0.0),
+      bleach_rate_(plant::BleachRate(s.material)),
       heating_k_(s.material.enthalpy * s.material.monomer_initial / s.material.heat_capacity),
       loss_rate_(s.material.heat_loss / s.material.heat_capacity),
       diffusion_rate_(s.estimator.dekf.conduction
@@ -48,11 +38,7 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   Eigen::VectorXd field = t;
   Eigen::VectorXd change(n);
   for (int s = 0; s < substeps; ++s) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double left = field[j > 0 ? j - 1 : 0];
-      const double right = field[j + 1 < n ? j + 1 : n - 1];
-      change[j] = delta * (left - 2.0 * field[j] + right);
-    }
+    for (Eigen::Index j = 0; j < n; ++j) change[j] = delta * plant::MirrorLaplacian(field, j);
     field += change;
     u += change;
   }
@@ -63,7 +49,7 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
 CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
                                       const CellDrive& drive) const {
   const double h = drive.substep_s;
-  const double a = half_bleach_;
+  const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
   const double dT_dT = 1.0 - loss;
 
@@ -78,13 +64,12 @@ CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
     double m_next = m;
     if (g > 0.0) {
       const double ip = eta * g;
-      const double y = a * ip * h;
-      const double f = OneMinusExpOverY(y);
-      const double root = std::sqrt(ip) * std::exp(-a * dose) * h;  // e^(-aD) h sqrt(ip)
-      const double exposure = root * f;
+      const plant::StepExposure step = plant::ExposureOverStep(ip, dose, a, h);
+      const double exposure = step.exposure;
       const double e = std::exp(kappa_ * exposure);
       m_next = m * e;
-      const double dE_deta = root * (std::exp(-y) - 0.5 * f) / eta;
+      const double dE_deta =
+          step.unbleached * (std::exp(-step.bleach_y) - 0.5 * step.bleach_factor) / eta;
       As(kMonomer, kMonomer) = e;
       As(kMonomer, kDose) = -a * kappa_ * exposure * m_next;
       bs[kMonomer] = kappa_ * m_next * dE_deta;

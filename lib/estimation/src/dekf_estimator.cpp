@@ -168,7 +168,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   if (!(dt > 0.0)) throw std::logic_error("dekf: frames must advance in time");
 
   // The source over the interval: S substeps, each at its mid position.
-  const int substeps = std::max(1, static_cast<int>(std::lround(dt / model_step_s_)));
+  const int substeps = plant::SubstepsPerPeriod(dt, model_step_s_);
   const double h = dt / substeps;
   const double power = frame.last_input.power_w;
   Eigen::MatrixXd flux(substeps, n);  // column j: g_s of cell j

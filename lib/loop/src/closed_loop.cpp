@@ -8,6 +8,7 @@
 #include "curesim/common/errors.hpp"
 #include "curesim/common/gaussian_noise.hpp"
 #include "curesim/plant/actuator_limits.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::loop {
 namespace {
@@ -55,7 +56,7 @@ std::string ToString(EndReason reason) {
 RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blocks,
                          RunObserver& observer, const std::atomic<bool>* stop) {
   const double control_dt = scenario.time.control_dt;
-  const int substeps = static_cast<int>(std::lround(control_dt / scenario.time.plant_dt));
+  const int substeps = plant::SubstepsPerPeriod(control_dt, scenario.time.plant_dt);
   const double plant_dt = control_dt / substeps;
   const int last_step = static_cast<int>(std::floor(scenario.time.t_end / control_dt + 1e-9));
   const plant::ActuatorLimits limits(scenario);

@@ -3,38 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace curesim::plant {
-namespace {
-
-constexpr double kAvogadro = 6.02214076e23;    // 1/mol
-constexpr double kPlanck = 6.62607015e-34;     // J s
-constexpr double kSpeedOfLight = 299792458.0;  // m/s
-
-// (1 - exp(-y)) / y, accurate for small y (the exposure integral of a bleaching cell).
-double OneMinusExpOverX(double y) {
-  if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
-  return -std::expm1(-y) / y;
-}
-
-}  // namespace
-
-double PhotonEnergyPerMole(double wavelength_m) {
-  return kAvogadro * kPlanck * kSpeedOfLight / wavelength_m;
-}
-
-double KineticFactor(const config::MaterialConfig& m) {
-  return -m.kp_over_sqrt_kt * std::sqrt(m.quantum_yield * m.absorptivity * m.photoinitiator);
-}
-
-Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
-                                     double power_w, double distance_m) {
-  const double d2 = distance_m * distance_m;
-  const double scale = power_w * d2 / std::numbers::pi;
-  Eigen::VectorXd r2 = (x.array() - source_position).square() + d2;
-  return scale / r2.array().square();
-}
 
 double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
                                   double at) {
@@ -70,8 +40,7 @@ CuringPlant::CuringPlant(const config::Scenario& s)
       distance_(s.source.distance),
       photon_energy_(PhotonEnergyPerMole(s.source.wavelength)),
       kappa_(KineticFactor(s.material)),
-      half_bleach_(s.material.bleaching ? 0.5 * s.material.quantum_yield * s.material.absorptivity
-                                        : 0.0),
+      bleach_rate_(BleachRate(s.material)),
       monomer_initial_(s.material.monomer_initial),
       enthalpy_(s.material.enthalpy),
       rho_c_(s.material.heat_capacity),
@@ -107,8 +76,7 @@ PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInp
         photon_energy_;
     for (Eigen::Index j = 0; j < n; ++j) {
       const double ip = photon_flux[j];
-      const double exposure = std::sqrt(ip) * std::exp(-half_bleach_ * state.dose[j]) * dt_s *
-                              OneMinusExpOverX(half_bleach_ * ip * dt_s);
+      const double exposure = ExposureOverStep(ip, state.dose[j], bleach_rate_, dt_s).exposure;
       next.monomer[j] = state.monomer[j] * std::exp(kappa_ * exposure);
       next.dose[j] = state.dose[j] + ip * dt_s;
       heat_release[j] = enthalpy_ * monomer_initial_ * (state.monomer[j] - next.monomer[j]);
@@ -123,11 +91,9 @@ PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInp
   const Eigen::VectorXd& t = state.temperature;
   double lost = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double left = t[j > 0 ? j - 1 : 0];
-    const double right = t[j + 1 < n ? j + 1 : n - 1];
     const double excess = t[j] - ambient_;
     next.temperature[j] =
-        t[j] + diffusion * (left - 2.0 * t[j] + right) - loss * excess + heat_release[j] / rho_c_;
+        t[j] + diffusion * MirrorLaplacian(t, j) - loss * excess + heat_release[j] / rho_c_;
     lost += heat_loss_ * excess;
   }
   next.heat_lost_j_per_m2 = state.heat_lost_j_per_m2 + lost * dx_ * dt_s;

@@ -6,7 +6,8 @@
 // temperature T [K]; parameter eta_j [-]. The interval is split into S substeps of h seconds; in
 // substep s the source sits at its mid position and the unit-absorption photon flux at the cell is
 // g_s = I(x_j; x_a, phi) / E_ph [einstein/(m^2 s)] (Eq. 1 corrected, model.md section 1). With
-// ip = eta g_s, y = a ip h, a = phi_q eps / 2 (0 without bleaching), F(y) = (1 - e^-y) / y:
+// ip = eta g_s, y = a ip h, a = phi_q eps / 2 (0 without bleaching), F(y) = (1 - e^-y) / y
+// (plant/physics.hpp, shared with the plant):
 //
 //   E   = sqrt(ip) e^(-a D) h F(y)                       exposure, exact for constant ip
 //   m'  = m exp(kappa E)                                  (Eqs. 2, 5), kappa < 0
@@ -88,7 +89,7 @@ class DekfCellModel {
   double distance_m_;
   double photon_energy_;  // J/mol
   double kappa_;
-  double half_bleach_;     // a
+  double bleach_rate_;     // a
   double heating_k_;       // c_h
   double loss_rate_;       // h_loss / rho_c [1/s]
   double diffusion_rate_;  // lambda / (rho_c dx^2) [1/s], 0 without conduction

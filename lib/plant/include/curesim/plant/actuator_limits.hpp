@@ -5,11 +5,9 @@
 
 #include "curesim/config/scenario.hpp"
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::plant {
-
-// Positions this close to x_end count as arrived (round-off of the position integral).
-inline constexpr double kArrivalTolerance_m = 1e-9;
 
 class ActuatorLimits {
  public:

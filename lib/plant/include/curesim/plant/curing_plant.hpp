@@ -1,44 +1,34 @@
 #pragma once
 // The truth plant: the full nonlinear UV-curing model of model.md section 1 (paper Eqs. 1-6, with
 // the corrected Eq. 1). Only the simulation uses it; estimators and controllers build their own
-// reduced models from configuration.
+// reduced models from configuration, with the physics they share in physics.hpp.
 //
-//   I_j   = eta_j phi d0^2 / (pi ((x_a - x_j)^2 + d0^2)^2)           [W/m^2]   (Eq. 1, corrected)
-//   I_p   = I / E_ph,   E_ph = N_A h c / lambda_uv                    [einstein/(m^2 s)]
-//   dD/dt = I_p                                                       [einstein/m^2]
-//   dm/dt = kappa m exp(-(phi_q eps / 2) D) sqrt(I_p),   m = M/M_init (Eqs. 2, 5)
-//   kappa = -(k_p / sqrt(k_t)) sqrt(phi_q eps P0)                     [1/s per sqrt(einstein/(m^2
-//   s))] rho_c dT/dt = lambda d2T/dx2 + dH M_init (-dm/dt) - h (T - T_inf) (Eqs. 3, 6), dT/dx = 0
-//   at ends
+//   I_j   = eta_j phi d0^2 / (pi ((x_a - x_j)^2 + d0^2)^2)      [W/m^2]         (Eq. 1, corrected)
+//   I_p   = I / E_ph,   E_ph = N_A h c / lambda_uv               [einstein/(m^2 s)]
+//   dD/dt = I_p                                                  [einstein/m^2]
+//   dm/dt = kappa m exp(-a D) sqrt(I_p),  m = M/M_init,  a = phi_q eps / 2        (Eqs. 2, 5)
+//   kappa = -(k_p / sqrt(k_t)) sqrt(phi_q eps P0)                [1/s per sqrt(einstein/(m^2 s))]
+//   rho_c dT/dt = lambda d2T/dx2 + dH M_init (-dm/dt) - h (T - T_inf),  dT/dx = 0 at the ends
+//                                                                                 (Eqs. 3, 6)
 //
 // Integration over one plant step dt, with the source at the step's mid position:
-//   * I_p is constant over the step, so D and ln m are integrated exactly:
+//   * I_p is constant over the step, so D and ln m are integrated exactly (ExposureOverStep):
 //       D(dt) = D0 + I_p dt,
-//       ln m(dt) = ln m0 + kappa sqrt(I_p) exp(-a D0) (1 - exp(-a I_p dt)) / (a I_p),  a = phi_q
-//       eps/2
+//       ln m(dt) = ln m0 + kappa sqrt(I_p) exp(-a D0) (1 - exp(-a I_p dt)) / (a I_p)
 //     (unconditionally stable, exact for a stationary source);
-//   * T by FTCS with mirror ghost cells, the reaction heat being dH M_init (m0 - m(dt)) per step,
-//   so
-//     energy is conserved to round-off: rho_c sum(T - T_inf) dx + losses = dH M_init sum(m0 - m)
-//     dx. FTCS is stable when dt (2 lambda / dx^2 + h) / rho_c <= 1 (checked by ValidateScenario).
+//   * T by FTCS with mirror ghost cells (MirrorLaplacian), the reaction heat being
+//     dH M_init (m0 - m(dt)) per step, so energy is conserved to round-off:
+//     rho_c sum(T - T_inf) dx + losses = dH M_init sum(m0 - m) dx. FTCS is stable when
+//     dt (2 lambda / dx^2 + h) / rho_c <= 1 (checked by ValidateScenario).
 
 #include <Eigen/Dense>
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/plant/physics.hpp"
 #include "curesim/signals/actuator_input.hpp"
 
 namespace curesim::plant {
-
-// Photon energy of one einstein at `wavelength_m`: N_A h c / lambda [J/mol].
-double PhotonEnergyPerMole(double wavelength_m);
-
-// Composite kinetic factor kappa of Eq. 4 (negative).
-double KineticFactor(const config::MaterialConfig& material);
-
-// Lambertian irradiance of Eq. 1 (corrected) at the points `x`, for unit absorption [W/m^2].
-Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
-                                     double power_w, double distance_m);
 
 // Linear interpolation of the table (x, values) at `at`, held constant beyond its ends; `x` sorted.
 double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
@@ -86,7 +76,7 @@ class CuringPlant {
   double distance_;
   double photon_energy_;
   double kappa_;
-  double half_bleach_;  // a = phi_q eps / 2, 0 without bleaching
+  double bleach_rate_;  // a
   double monomer_initial_;
   double enthalpy_;
   double rho_c_;

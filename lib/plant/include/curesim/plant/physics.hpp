@@ -1,0 +1,82 @@
+#pragma once
+// The physics the truth plant, the DEKF's reduced model and the MPC's share (model.md section 1,
+// paper Eqs. 1-6 with the corrected Eq. 1). Each takes its parameters as arguments, never a plant
+// object, so that the estimator and the controller can be given their own (possibly wrong) model.
+//
+//   E_ph  = N_A h c / lambda_uv                                  [J/einstein]
+//   I     = phi d0^2 / (pi ((x_a - x)^2 + d0^2)^2)               [W/m^2], unit absorption (Eq. 1)
+//   kappa = -(k_p / sqrt(k_t)) sqrt(phi_q eps P0)                [1/s per sqrt(einstein/(m^2 s))]
+//   a     = phi_q eps / 2, 0 without bleaching                   [m^2/einstein]       (Eqs. 2, 5)
+//
+// Exposure over a step dt of constant photon flux I_p, from the dose D at its start: the integral
+// of sqrt(I_p) exp(-a D(t)) with D(t) = D + I_p t, in closed form,
+//
+//   E = sqrt(I_p) exp(-a D) dt F(y),   y = a I_p dt,   F(y) = (1 - exp(-y)) / y,
+//
+// so that ln m grows by kappa E over the step, exactly (unconditionally stable).
+//
+// Conduction by FTCS on cells with mirror ghost cells (insulated ends, dT/dx = 0):
+//   L_j = T_(j-1) - 2 T_j + T_(j+1),   T_(-1) = T_0,  T_N = T_(N-1).
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "curesim/config/scenario.hpp"
+
+namespace curesim::plant {
+
+// Positions this close count as the same: the source arrived at x_end, stands at x_start or at a
+// plan node (round-off of the position integral).
+inline constexpr double kArrivalTolerance_m = 1e-9;
+
+// Photon energy of one einstein at `wavelength_m`: N_A h c / lambda [J/mol].
+double PhotonEnergyPerMole(double wavelength_m);
+
+// Composite kinetic factor kappa of Eq. 4 (negative).
+double KineticFactor(const config::MaterialConfig& material);
+
+// a = phi_q eps / 2, the rate at which the dose bleaches the photoinitiator; 0 without bleaching.
+double BleachRate(const config::MaterialConfig& material);
+
+// Lambertian irradiance of Eq. 1 (corrected) at the points `x`, for unit absorption [W/m^2].
+Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
+                                     double power_w, double distance_m);
+
+// Whole substeps of `step_s` in one `period_s` (at least one).
+int SubstepsPerPeriod(double period_s, double step_s);
+
+// F(y) = (1 - exp(-y)) / y, accurate for small y.
+inline double OneMinusExpOverY(double y) {
+  if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
+  return -std::expm1(-y) / y;
+}
+
+// The exposure E over one step and the factors it is made of, which the DEKF's Jacobians reuse.
+struct StepExposure {
+  double unbleached = 0.0;     // sqrt(I_p) exp(-a D) dt
+  double bleach_y = 0.0;       // y = a I_p dt
+  double bleach_factor = 1.0;  // F(y)
+  double exposure = 0.0;       // E = unbleached F(y)
+};
+
+// E over a step of `dt_s` at photon flux `photon_flux` [einstein/(m^2 s)] from `dose`
+// [einstein/m^2], with bleach rate `bleach_rate` (a).
+inline StepExposure ExposureOverStep(double photon_flux, double dose, double bleach_rate,
+                                     double dt_s) {
+  StepExposure e;
+  e.bleach_y = bleach_rate * photon_flux * dt_s;
+  e.bleach_factor = OneMinusExpOverY(e.bleach_y);
+  e.unbleached = std::sqrt(photon_flux) * std::exp(-bleach_rate * dose) * dt_s;
+  e.exposure = e.unbleached * e.bleach_factor;
+  return e;
+}
+
+// L_j of the field `t`, with mirror ghost cells at both ends.
+inline double MirrorLaplacian(const Eigen::VectorXd& t, Eigen::Index j) {
+  const Eigen::Index n = t.size();
+  const double left = t[j > 0 ? j - 1 : 0];
+  const double right = t[j + 1 < n ? j + 1 : n - 1];
+  return left - 2.0 * t[j] + right;
+}
+
+}  // namespace curesim::plant

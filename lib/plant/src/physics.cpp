@@ -1,0 +1,40 @@
+// The physics the plant and the reduced models share (see the header).
+#include "curesim/plant/physics.hpp"
+
+#include <algorithm>
+#include <numbers>
+
+namespace curesim::plant {
+namespace {
+
+constexpr double kAvogadro = 6.02214076e23;    // 1/mol
+constexpr double kPlanck = 6.62607015e-34;     // J s
+constexpr double kSpeedOfLight = 299792458.0;  // m/s
+
+}  // namespace
+
+double PhotonEnergyPerMole(double wavelength_m) {
+  return kAvogadro * kPlanck * kSpeedOfLight / wavelength_m;
+}
+
+double KineticFactor(const config::MaterialConfig& m) {
+  return -m.kp_over_sqrt_kt * std::sqrt(m.quantum_yield * m.absorptivity * m.photoinitiator);
+}
+
+double BleachRate(const config::MaterialConfig& m) {
+  return m.bleaching ? 0.5 * m.quantum_yield * m.absorptivity : 0.0;
+}
+
+Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
+                                     double power_w, double distance_m) {
+  const double d2 = distance_m * distance_m;
+  const double scale = power_w * d2 / std::numbers::pi;
+  Eigen::VectorXd r2 = (x.array() - source_position).square() + d2;
+  return scale / r2.array().square();
+}
+
+int SubstepsPerPeriod(double period_s, double step_s) {
+  return std::max(1, static_cast<int>(std::lround(period_s / step_s)));
+}
+
+}  // namespace curesim::plant
