@@ -127,7 +127,7 @@ TEST(Dekf, InitialEstimateIsUncuredUnitAbsorptionAndTheFirstFrame) {
   const double r = std::pow(s.estimator.dekf.measurement_noise_std, 2);
   const double v0 = std::pow(s.estimator.dekf.initial_temperature_spread, 2) + r / s.target.cells;
   for (const Eigen::Index j : {0, 70, 139}) {
-    const DekfCell cell = ReadDekfCell(state, j);
+    const DekfCell& cell = state.cells[j];
     EXPECT_NEAR(cell.state[kTemperature],
                 (frame.temperature[j] / r + 298.0 / v0) / (1 / r + 1 / v0), 1e-9);
     EXPECT_NEAR(cell.covariance(kTemperature, kTemperature), 1.0 / (1.0 / r + 1.0 / v0), 1e-15);
@@ -190,7 +190,7 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
                                camera.Measure(truth, noise)};
     if (k == 0) {
       state = dekf.Initial(frame);
-      const DekfCell initial = ReadDekfCell(state, j);
+      const DekfCell& initial = state.cells[j];
       z << 1.0, 0.0, initial.state[kTemperature], 1.0;
       p.diagonal() << 0.0, 0.0, initial.covariance(kTemperature, kTemperature),
           c.absorption_initial_std * c.absorption_initial_std;
@@ -203,7 +203,7 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
                                             input.power_w)[j]);
       }
       Eigen::VectorXd t_hat(n);
-      for (Eigen::Index i = 0; i < n; ++i) t_hat[i] = ReadDekfCell(state, i).state[kTemperature];
+      for (Eigen::Index i = 0; i < n; ++i) t_hat[i] = state.cells[i].state[kTemperature];
       const CellDrive drive{flux, 0.01, model.ConductionPerSubstep(t_hat, 0.01, 5)[j]};
       const CellPrediction pred = model.Predict(z.head<3>(), z[3], drive);
       Mat<4> a = Mat<4>::Identity();
@@ -216,7 +216,7 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
       p = UpdateCovariance<4>(p_prior, h, r, gain);
       state = dekf.Update(state, frame);
     }
-    const DekfCell cell = ReadDekfCell(state, j);
+    const DekfCell& cell = state.cells[j];
     const Eigen::Matrix3d total = cell.TotalCovariance();
     const Eigen::Vector3d cross = cell.sensitivity * cell.absorption_variance;
     for (int i = 0; i < 3; ++i) {
@@ -234,8 +234,7 @@ TEST(Dekf, EqualsTheJointEkfOfEachCellWhenEtaIsNeverFrozen) {
     truth.time_s = (k + 1) * dt;
   }
   EXPECT_GT(reacting_steps, 20);  // the cell was passed and cured, eta was learnt
-  EXPECT_LT(ReadDekfCell(state, j).absorption_variance,
-            0.1 * std::pow(c.absorption_initial_std, 2));
+  EXPECT_LT(state.cells[j].absorption_variance, 0.1 * std::pow(c.absorption_initial_std, 2));
 }
 
 // The joint covariance of each cell, [[S + psi P psi^T, psi P], [P psi^T, P]].
@@ -249,8 +248,8 @@ Mat<4> JointCovariance(const DekfCell& cell) {
 }
 
 // Over whole scenario-3 runs (as shipped, and with a far stronger contrast) every cell's covariance
-// is finite, symmetric and positive semi-definite at every step. S is stored as its upper triangle,
-// so its symmetry holds by construction; the assembled joint covariance is checked in full.
+// is finite, symmetric and positive semi-definite at every step. S is symmetrised at every update
+// (kalman_step.hpp), so the assembled joint covariance is checked for exact symmetry.
 // On a grid finer than `cell_size` the filter runs on groups of plant cells: each measured by its
 // pixels' mean, the estimate interpolated back to the plant's cells.
 TEST(Dekf, GroupsFinePlantCellsIntoFilterCells) {
@@ -266,8 +265,8 @@ TEST(Dekf, GroupsFinePlantCellsIntoFilterCells) {
   frame.temperature[7] += 0.5;  // in the second group
   const DekfState state = dekf.Initial(frame);
   for (const int g : {0, 1, 139}) {
-    EXPECT_NEAR(ReadDekfCell(state, g).state[kTemperature],
-                frame.temperature.segment(5 * g, 5).mean(), 1e-9)
+    EXPECT_NEAR(state.cells[g].state[kTemperature], frame.temperature.segment(5 * g, 5).mean(),
+                1e-9)
         << g;
   }
   EXPECT_EQ(state.estimate.monomer.size(), 700);
@@ -307,13 +306,13 @@ TEST(Dekf, CovariancesStaySymmetricPsdAndFiniteOverAWholeUnevenRun) {
     double worst = 0.0;  // most negative eigenvalue relative to the largest
     for (std::size_t k = 0; k < run.states.size(); ++k) {
       const DekfState& state = run.states[k];
-      ASSERT_TRUE(state.filter_state.allFinite()) << "step " << k;
-      ASSERT_TRUE(state.covariance.allFinite()) << "step " << k;
+      ASSERT_TRUE(state.AllFinite()) << "step " << k;
       ASSERT_TRUE(state.estimate.monomer_std.allFinite() &&
                   state.estimate.absorption_std.allFinite());
-      for (Eigen::Index j = 0; j < state.covariance.rows(); ++j) {
-        const DekfCell cell = ReadDekfCell(state, j);
+      for (std::size_t j = 0; j < state.cells.size(); ++j) {
+        const DekfCell& cell = state.cells[j];
         const Mat<4> joint = JointCovariance(cell);
+        ASSERT_EQ((cell.covariance - cell.covariance.transpose()).cwiseAbs().maxCoeff(), 0.0);
         ASSERT_EQ((joint - joint.transpose()).cwiseAbs().maxCoeff(), 0.0);
         ASSERT_GT(cell.absorption_variance, 0.0) << "step " << k << " cell " << j;
         for (const Eigen::MatrixXd& m :

@@ -45,9 +45,9 @@ class WatchingEstimator : public loop::Estimator {
  private:
   DekfState Watch(DekfState state, const loop::EstimatorInputs& inputs) const {
     ++frames_;
-    finite_ = finite_ && state.filter_state.allFinite() && state.covariance.allFinite();
+    finite_ = finite_ && state.AllFinite();
     for (Eigen::Index j = 0; j < inputs.frame.temperature.size(); ++j) {
-      const double error = ReadDekfCell(state, j).state[kTemperature] - inputs.truth.temperature[j];
+      const double error = state.cells[j].state[kTemperature] - inputs.truth.temperature[j];
       worst_ = std::isfinite(error) ? std::max(worst_, std::abs(error)) : INFINITY;
     }
     return state;

@@ -87,7 +87,7 @@ TEST(Dekf, TemperatureGainWithTheLampOffConvergesToTheDareGain) {
           Eigen::MatrixXd::Constant(1, 1, q), Eigen::MatrixXd::Constant(1, 1, r))
           .gain;
   for (int j = 0; j < 4; ++j) {
-    const DekfCell cell = ReadDekfCell(state, j);
+    const DekfCell& cell = state.cells[j];
     EXPECT_NEAR(cell.covariance(kTemperature, kTemperature) / r, dare(0, 0), 1e-8) << "cell " << j;
     // Nothing reacts, so monomer and eta are untouched and eta is frozen (no random walk).
     EXPECT_EQ(state.estimate.monomer[j], 1.0);

@@ -1,64 +1,183 @@
-// The dual EKF over the cells (see the header for the recursions).
+// The dual EKF over the cells (see the header for the recursions and their steps).
 #include "curesim/estimation/dekf_estimator.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <stdexcept>
-#include <vector>
 
 #include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/kalman_step.hpp"
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::estimation {
 namespace {
 
-// Blocks of filter_state, each N long, then the two scalars.
-enum Block { kBlockM, kBlockD, kBlockT, kBlockEta, kBlockPsiM, kBlockPsiD, kBlockPsiT, kBlocks };
-// Columns of the packed covariance.
-enum Column { kSmm, kSmD, kSmT, kSDD, kSDT, kSTT, kPeta, kColumns };
-
 const Eigen::Matrix<double, 1, 3> kMeasureT(0.0, 0.0, 1.0);
 
-Eigen::Matrix3d Unpack(const Eigen::MatrixXd& cov, Eigen::Index j) {
-  Eigen::Matrix3d s;
-  s << cov(j, kSmm), cov(j, kSmD), cov(j, kSmT),  //
-      cov(j, kSmD), cov(j, kSDD), cov(j, kSDT),   //
-      cov(j, kSmT), cov(j, kSDT), cov(j, kSTT);
-  return s;
+// What drives every cell from frame k-1 to frame k.
+struct Interval {
+  int substeps = 1;
+  double substep_s = 0.0;         // h
+  Eigen::MatrixXd unit_flux;      // substeps x N, column j: g_s of cell j
+  Eigen::VectorXd conduction_k;   // u of each cell, per substep
+  Eigen::Matrix3d process_noise;  // Q
+  double absorption_noise = 0.0;  // q_eta^2 dt
+  double pixel_variance = 0.0;    // r
+};
+
+// Step 1 of one cell: x-, S-, psi-, and P- = P until eta walks.
+struct Prior {
+  CellState state;
+  Eigen::Matrix3d covariance;
+  Eigen::Vector3d sensitivity;
+  double absorption_variance = 0.0;
+};
+
+// Step 3, the state filter's measurement update given eta.
+struct StateCorrection {
+  double innovation = 0.0;           // e
+  double innovation_variance = 0.0;  // s_x
+  Eigen::Vector3d gain;              // K
+  Eigen::Matrix3d covariance;        // S
+  Eigen::Vector3d sensitivity;       // psi
+};
+
+// Step 4, eta's.
+struct AbsorptionCorrection {
+  double absorption = 1.0;
+  double variance = 0.0;
+};
+
+// The source over the interval (S substeps, each at its mid position), the noise the interval
+// adds, and conduction: a known input per cell, from the posterior temperatures at t_(k-1),
+// sub-stepped over the interval (stable wherever the plant's FTCS is; held over it, it is not at
+// 1 mm cells).
+Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c,
+                         double model_step_s, double pixel_variance, const DekfState& state,
+                         const signals::Measurement& frame) {
+  const double dt = frame.time_s - state.frame_time_s;
+  if (!(dt > 0.0)) throw std::logic_error("dekf: frames must advance in time");
+  const auto n = static_cast<Eigen::Index>(state.cells.size());
+  Interval in;
+  in.substeps = plant::SubstepsPerPeriod(dt, model_step_s);
+  in.substep_s = dt / in.substeps;
+  const double x_prev = state.source_position_m;
+  in.unit_flux.resize(in.substeps, n);
+  for (int s = 0; s < in.substeps; ++s) {
+    const double position = x_prev + (s + 0.5) / in.substeps * (frame.source_position_m - x_prev);
+    in.unit_flux.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+  }
+  in.process_noise.setZero();
+  in.process_noise(kMonomer, kMonomer) = c.monomer_noise_std * c.monomer_noise_std * dt;
+  in.process_noise(kTemperature, kTemperature) =
+      c.temperature_noise_std * c.temperature_noise_std * dt;
+  in.absorption_noise = c.absorption_noise_std * c.absorption_noise_std * dt;
+  in.pixel_variance = pixel_variance;
+  Eigen::VectorXd temperature(n);
+  for (Eigen::Index j = 0; j < n; ++j) temperature[j] = state.cells[j].state[kTemperature];
+  in.conduction_k = model.ConductionPerSubstep(temperature, in.substep_s, in.substeps);
+  return in;
 }
 
-void Pack(const Eigen::Matrix3d& s, double p_eta, Eigen::MatrixXd& cov, Eigen::Index j) {
-  cov(j, kSmm) = s(0, 0);
-  cov(j, kSmD) = s(0, 1);
-  cov(j, kSmT) = s(0, 2);
-  cov(j, kSDD) = s(1, 1);
-  cov(j, kSDT) = s(1, 2);
-  cov(j, kSTT) = s(2, 2);
-  cov(j, kPeta) = p_eta;
+// Step 1.
+Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in,
+              Eigen::Index j) {
+  const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
+                        in.substep_s,
+                        in.conduction_k[j]};
+  const CellPrediction pred = model.Predict(cell.state, cell.absorption, drive);
+  Prior prior;
+  prior.state = pred.state;
+  prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
+  prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
+  prior.absorption_variance = cell.absorption_variance;
+  return prior;
 }
 
-double& At(Eigen::VectorXd& f, Block block, Eigen::Index n, Eigen::Index j) {
-  return f[block * n + j];
-}
-double At(const Eigen::VectorXd& f, Block block, Eigen::Index n, Eigen::Index j) {
-  return f[block * n + j];
+// Step 2: the cell's mean unit-absorption irradiance over the interval is too low to tell eta.
+bool Frozen(const DekfCellModel& model, const Interval& in, Eigen::Index j,
+            double freeze_irradiance) {
+  return !(model.PeakFraction(in.unit_flux.col(j).mean()) >= freeze_irradiance);
 }
 
-// The controller's view: m, eta and their standard deviations (total, eta's share included).
-// The eta estimates of the cells the source has passed (centre at or behind it) are fused across
-// neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's prior that
-// neighbours are alike is not extrapolated into cells the camera has not yet seen react. Each
-// cell's m follows its eta's change along the sensitivity psi_m, as in the filter's coupling term.
+// Step 2, an active cell: eta's random walk leaves the cross-covariance psi- P unchanged, so the
+// joint covariance is re-split to read S- + psi- P- psi-^T with cross-covariance psi- P-.
+void WalkAbsorption(double absorption_noise, Prior& prior) {
+  const double p_eta = prior.absorption_variance;
+  prior.absorption_variance = p_eta + absorption_noise;
+  const double keep = p_eta / prior.absorption_variance;
+  prior.covariance += prior.sensitivity * prior.sensitivity.transpose() * (p_eta * (1.0 - keep));
+  prior.sensitivity *= keep;
+}
+
+// Step 3.
+StateCorrection CorrectState(const Prior& prior, double pixel, double r) {
+  StateCorrection out;
+  out.innovation = pixel - prior.state[kTemperature];
+  out.gain = ScalarGain<3>(prior.covariance, kMeasureT, r, &out.innovation_variance);
+  out.covariance = UpdateCovariance<3>(prior.covariance, kMeasureT, r, out.gain);
+  out.sensitivity = prior.sensitivity - out.gain * prior.sensitivity[kTemperature];
+  return out;
+}
+
+// Step 4, an active cell; a frozen one keeps eta and P-.
+AbsorptionCorrection CorrectAbsorption(double absorption, const Prior& prior,
+                                       const StateCorrection& state, const config::DekfConfig& c) {
+  const double c_eta = prior.sensitivity[kTemperature];
+  const double p_eta = prior.absorption_variance;
+  const double s = state.innovation_variance + c_eta * c_eta * p_eta;
+  return {std::clamp(absorption + p_eta * c_eta / s * state.innovation, c.absorption_min,
+                     c.absorption_max),
+          p_eta * state.innovation_variance / s};
+}
+
+// Step 5: the state follows eta's correction along the sensitivity.
+DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& state,
+                const AbsorptionCorrection& eta) {
+  DekfCell post;
+  post.state = prior.state + state.gain * state.innovation +
+               state.sensitivity * (eta.absorption - absorption);
+  post.state[kMonomer] = std::clamp(post.state[kMonomer], 0.0, 1.0);
+  post.state[kDose] = std::max(0.0, post.state[kDose]);
+  post.absorption = eta.absorption;
+  post.sensitivity = state.sensitivity;
+  post.covariance = state.covariance;
+  post.absorption_variance = eta.variance;
+  return post;
+}
+
+// Steps 1-5 of cell j.
+DekfCell UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, const Interval& in,
+                    Eigen::Index j, const DekfCell& cell, double pixel) {
+  Prior prior = Predict(model, cell, in, j);
+  const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
+  if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
+  const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
+  const AbsorptionCorrection eta =
+      frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance}
+             : CorrectAbsorption(cell.absorption, prior, state, c);
+  return Couple(cell.absorption, prior, state, eta);
+}
+
+// Step 6, the controller's view: m, eta and their standard deviations (total, eta's share
+// included). The eta estimates of the cells the source has passed (centre at or behind it) are
+// fused across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
+// prior that neighbours are alike is not extrapolated into cells the camera has not yet seen
+// react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
+// coupling term.
 void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double variation_weight) {
   const Eigen::Index n = cell_centres.size();
-  const Eigen::VectorXd& f = state.filter_state;
-  const double source_position = f[kBlocks * n + 1];
-  const Eigen::Index passed =
-      std::distance(cell_centres.begin(),
-                    std::upper_bound(cell_centres.begin(), cell_centres.end(), source_position));
-  FusedAbsorption fused{f.segment(kBlockEta * n, n), state.covariance.col(kPeta)};
+  const std::vector<DekfCell>& cells = state.cells;
+  const Eigen::Index passed = std::distance(
+      cell_centres.begin(),
+      std::upper_bound(cell_centres.begin(), cell_centres.end(), state.source_position_m));
+  FusedAbsorption fused{Eigen::VectorXd(n), Eigen::VectorXd(n)};
+  for (Eigen::Index j = 0; j < n; ++j) {
+    fused.absorption[j] = cells[j].absorption;
+    fused.variance[j] = cells[j].absorption_variance;
+  }
   if (passed > 0) {
     const FusedAbsorption head = FuseAbsorption(fused.absorption.head(passed),
                                                 fused.variance.head(passed), variation_weight);
@@ -71,11 +190,12 @@ void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double 
   e.monomer_std.resize(n);
   e.absorption_std = fused.variance.cwiseMax(0.0).cwiseSqrt();
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double psi_m = At(f, kBlockPsiM, n, j);
-    const double shift = fused.absorption[j] - At(f, kBlockEta, n, j);
-    e.monomer[j] = std::clamp(At(f, kBlockM, n, j) + psi_m * shift, 0.0, 1.0);
-    e.monomer_std[j] =
-        std::sqrt(std::max(0.0, state.covariance(j, kSmm) + psi_m * psi_m * fused.variance[j]));
+    const DekfCell& cell = cells[j];
+    const double psi_m = cell.sensitivity[kMonomer];
+    const double shift = fused.absorption[j] - cell.absorption;
+    e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
+    e.monomer_std[j] = std::sqrt(
+        std::max(0.0, cell.covariance(kMonomer, kMonomer) + psi_m * psi_m * fused.variance[j]));
   }
 }
 
@@ -130,124 +250,44 @@ void DekfEstimator::PublishEstimate(DekfState& state) const {
 }
 
 DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const {
-  const Eigen::Index n = cells_;
   const Eigen::VectorXd pixels = FilterPixels(first_frame.temperature);
-  DekfState state;
-  state.filter_state = Eigen::VectorXd::Zero(kBlocks * n + 2);
-  state.filter_state.segment(kBlockM * n, n).setOnes();
   // The film starts at one temperature up to `initial_temperature_spread`: each cell's prior is
   // the frame's mean over the panel, which the cell's own pixel then updates.
   const double r = PixelVariance();
   const double prior_variance =
-      config_.initial_temperature_spread * config_.initial_temperature_spread + r / n;
+      config_.initial_temperature_spread * config_.initial_temperature_spread + r / cells_;
   const double mean_temperature = pixels.mean();
   const double t_variance = prior_variance * r / (prior_variance + r);
-  state.filter_state.segment(kBlockT * n, n) =
+  const Eigen::VectorXd temperature =
       (pixels.array() * prior_variance + mean_temperature * r) / (prior_variance + r);
-  state.filter_state.segment(kBlockEta * n, n).setOnes();
-  state.filter_state[kBlocks * n] = first_frame.time_s;
-  state.filter_state[kBlocks * n + 1] = first_frame.source_position_m;
-  const double p_eta = config_.absorption_initial_std * config_.absorption_initial_std;
-  state.covariance = Eigen::MatrixXd::Zero(n, kColumns);
-  state.covariance.col(kSTT).setConstant(t_variance);
-  state.covariance.col(kPeta).setConstant(p_eta);
+  DekfState state;
+  state.cells.resize(cells_);
+  for (Eigen::Index j = 0; j < cells_; ++j) {
+    DekfCell& cell = state.cells[j];
+    cell.state = CellState(1.0, 0.0, temperature[j]);
+    cell.covariance(kTemperature, kTemperature) = t_variance;
+    cell.absorption_variance = config_.absorption_initial_std * config_.absorption_initial_std;
+  }
+  state.frame_time_s = first_frame.time_s;
+  state.source_position_m = first_frame.source_position_m;
   PublishEstimate(state);
   return state;
 }
 
 DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measurement& frame) const {
-  const Eigen::Index n = cells_;
-  const Eigen::VectorXd& f0 = prior.filter_state;
-  if (f0.size() != kBlocks * n + 2 || prior.covariance.rows() != n) {
+  if (prior.cells.size() != static_cast<std::size_t>(cells_)) {
     throw std::logic_error("dekf: state of the wrong size");
   }
   const Eigen::VectorXd pixels = FilterPixels(frame.temperature);
-  const double t_prev = f0[kBlocks * n];
-  const double x_prev = f0[kBlocks * n + 1];
-  const double dt = frame.time_s - t_prev;
-  if (!(dt > 0.0)) throw std::logic_error("dekf: frames must advance in time");
-
-  // The source over the interval: S substeps, each at its mid position.
-  const int substeps = plant::SubstepsPerPeriod(dt, model_step_s_);
-  const double h = dt / substeps;
-  const double power = frame.last_input.power_w;
-  Eigen::MatrixXd flux(substeps, n);  // column j: g_s of cell j
-  for (int s = 0; s < substeps; ++s) {
-    const double position = x_prev + (s + 0.5) / substeps * (frame.source_position_m - x_prev);
-    flux.row(s) = model_.UnitPhotonFlux(position, power).transpose();
-  }
-
-  const double r = PixelVariance();
-  Eigen::Matrix3d q = Eigen::Matrix3d::Zero();
-  q(kMonomer, kMonomer) = config_.monomer_noise_std * config_.monomer_noise_std * dt;
-  q(kTemperature, kTemperature) =
-      config_.temperature_noise_std * config_.temperature_noise_std * dt;
-  const double q_eta = config_.absorption_noise_std * config_.absorption_noise_std * dt;
-
-  // Conduction: a known input per cell, from the posterior temperatures at t_(k-1), sub-stepped
-  // over the interval (stable wherever the plant's FTCS is; held over it, it is not at 1 mm cells).
-  const Eigen::VectorXd conduction =
-      model_.ConductionPerSubstep(f0.segment(kBlockT * n, n), h, substeps);
-
+  const Interval interval =
+      PrepareInterval(model_, config_, model_step_s_, PixelVariance(), prior, frame);
   DekfState post;
-  post.filter_state = f0;
-  post.covariance = prior.covariance;
-  Eigen::VectorXd& f = post.filter_state;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const CellState x(At(f0, kBlockM, n, j), At(f0, kBlockD, n, j), At(f0, kBlockT, n, j));
-    const double eta = At(f0, kBlockEta, n, j);
-    const Eigen::Vector3d psi(At(f0, kBlockPsiM, n, j), At(f0, kBlockPsiD, n, j),
-                              At(f0, kBlockPsiT, n, j));
-    const Eigen::Matrix3d sigma = Unpack(prior.covariance, j);
-    const double p_eta = prior.covariance(j, kPeta);
-    const CellDrive drive{
-        {flux.col(j).data(), static_cast<std::size_t>(substeps)}, h, conduction[j]};
-
-    // Time update of both filters.
-    const CellPrediction pred = model_.Predict(x, eta, drive);
-    Eigen::Vector3d psi_prior = pred.jacobian * psi + pred.sensitivity;
-    Eigen::Matrix3d sigma_prior = PredictCovariance<3>(sigma, pred.jacobian, q);
-    const bool active = model_.PeakFraction(flux.col(j).mean()) >= config_.freeze_irradiance;
-    double p_eta_prior = p_eta;
-    if (active && q_eta > 0.0) {
-      // eta's random walk leaves the cross-covariance psi- P unchanged: re-split the joint
-      // covariance so that it still reads S- + psi- P- psi-^T with cross-covariance psi- P-.
-      p_eta_prior = p_eta + q_eta;
-      const double keep = p_eta / p_eta_prior;
-      sigma_prior += psi_prior * psi_prior.transpose() * (p_eta * (1.0 - keep));
-      psi_prior *= keep;
-    }
-
-    // Measurement update: the state filter given eta, then eta through the sensitivity.
-    const double innovation = pixels[j] - pred.state[kTemperature];
-    double s_x = 0.0;
-    const Eigen::Vector3d gain = ScalarGain<3>(sigma_prior, kMeasureT, r, &s_x);
-    const Eigen::Matrix3d sigma_post = UpdateCovariance<3>(sigma_prior, kMeasureT, r, gain);
-    const Eigen::Vector3d psi_post = psi_prior - gain * psi_prior[kTemperature];
-    double eta_post = eta;
-    double p_eta_post = p_eta_prior;
-    if (active) {
-      const double c = psi_prior[kTemperature];
-      const double s = s_x + c * c * p_eta_prior;
-      eta_post = std::clamp(eta + p_eta_prior * c / s * innovation, config_.absorption_min,
-                            config_.absorption_max);
-      p_eta_post = p_eta_prior * s_x / s;
-    }
-    CellState x_post = pred.state + gain * innovation + psi_post * (eta_post - eta);
-    x_post[kMonomer] = std::clamp(x_post[kMonomer], 0.0, 1.0);
-    x_post[kDose] = std::max(0.0, x_post[kDose]);
-
-    At(f, kBlockM, n, j) = x_post[kMonomer];
-    At(f, kBlockD, n, j) = x_post[kDose];
-    At(f, kBlockT, n, j) = x_post[kTemperature];
-    At(f, kBlockEta, n, j) = eta_post;
-    At(f, kBlockPsiM, n, j) = psi_post[kMonomer];
-    At(f, kBlockPsiD, n, j) = psi_post[kDose];
-    At(f, kBlockPsiT, n, j) = psi_post[kTemperature];
-    Pack(sigma_post, p_eta_post, post.covariance, j);
+  post.cells.reserve(cells_);
+  for (Eigen::Index j = 0; j < cells_; ++j) {
+    post.cells.push_back(UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j]));
   }
-  f[kBlocks * n] = frame.time_s;
-  f[kBlocks * n + 1] = frame.source_position_m;
+  post.frame_time_s = frame.time_s;
+  post.source_position_m = frame.source_position_m;
   PublishEstimate(post);
   return post;
 }
@@ -256,17 +296,14 @@ Eigen::Matrix3d DekfCell::TotalCovariance() const {
   return covariance + sensitivity * sensitivity.transpose() * absorption_variance;
 }
 
-DekfCell ReadDekfCell(const DekfState& state, Eigen::Index j) {
-  const Eigen::Index n = state.covariance.rows();
-  const Eigen::VectorXd& f = state.filter_state;
-  DekfCell cell;
-  cell.state = CellState(At(f, kBlockM, n, j), At(f, kBlockD, n, j), At(f, kBlockT, n, j));
-  cell.absorption = At(f, kBlockEta, n, j);
-  cell.sensitivity =
-      Eigen::Vector3d(At(f, kBlockPsiM, n, j), At(f, kBlockPsiD, n, j), At(f, kBlockPsiT, n, j));
-  cell.covariance = Unpack(state.covariance, j);
-  cell.absorption_variance = state.covariance(j, kPeta);
-  return cell;
+bool DekfCell::AllFinite() const {
+  return state.allFinite() && std::isfinite(absorption) && sensitivity.allFinite() &&
+         covariance.allFinite() && std::isfinite(absorption_variance);
+}
+
+bool DekfState::AllFinite() const {
+  return std::isfinite(frame_time_s) && std::isfinite(source_position_m) &&
+         std::all_of(cells.begin(), cells.end(), [](const DekfCell& c) { return c.AllFinite(); });
 }
 
 }  // namespace curesim::estimation

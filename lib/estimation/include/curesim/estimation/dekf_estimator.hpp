@@ -3,19 +3,23 @@
 // two-stage coupling of Friedland's separate-bias filter) on the IR camera frames, one small filter
 // pair per cell (docs/estimator.md). Per cell j and camera interval k-1 -> k:
 //
-//   state filter (x = (m, D, T), given eta):            parameter filter (eta, random walk):
-//     x-   = f(x, eta)                 (dekf_cell_model.hpp)     eta- = eta,  P- = P + q_eta^2 dt
-//     S-   = A S A^T + Q,  Q = diag(q_m^2, 0, q_T^2) dt
-//     psi- = A psi + b     (sensitivity dx/deta, carried recursively)
-//     e    = y - T-,   s_x = S-_TT + r,   K = S- H^T / s_x,   H = [0 0 1],   r = sigma_cam^2
-//     S    = (I - K H) S- (I - K H)^T + K r K^T            C = H psi-,  s = s_x + C^2 P-
-//     psi  = (I - K H) psi-                                   K_eta = P- C / s
-//     x    = x- + K e + psi (eta - eta-)                      eta = eta- + K_eta e,  P = P- s_x / s
+//   1. predict (x = (m, D, T), given eta):              (dekf_cell_model.hpp)
+//        x-   = f(x, eta),   S- = A S A^T + Q,   Q = diag(q_m^2, 0, q_T^2) dt
+//        psi- = A psi + b    (sensitivity dx/deta, carried recursively)
+//   2. freeze: where the cell's unit-absorption irradiance over the interval is below
+//      `freeze_irradiance` of the full-power peak, eta is frozen (no random walk, K_eta = 0);
+//      elsewhere eta walks: eta- = eta,  P- = P + q_eta^2 dt
+//   3. correct the state filter given eta, H = [0 0 1], r = sigma_cam^2:
+//        e = y - T-,   s_x = S-_TT + r,   K = S- H^T / s_x
+//        S = (I - K H) S- (I - K H)^T + K r K^T,   psi = (I - K H) psi-
+//   4. correct eta through the sensitivity (active cells):
+//        C = H psi-,  s = s_x + C^2 P-,  K_eta = P- C / s,  eta = eta- + K_eta e,  P = P- s_x / s
+//   5. couple: x = x- + K e + psi (eta - eta-)
+//   6. publish the estimate (below).
 //
 // S is the state covariance given eta; the state's total covariance is S + psi P psi^T, and the
 // cross-covariance is psi P, so on the linearised model the pair equals the joint EKF over
-// (m, D, T, eta). Where the cell's unit-absorption irradiance over the interval is below
-// `freeze_irradiance` of the full-power peak, eta is frozen: no random walk, K_eta = 0.
+// (m, D, T, eta).
 // Initial: m = 1, D = 0, T = the first frame's pixel fused with the frame's mean (prior variance
 // initial_temperature_spread^2 + r/N), S = diag(0, 0, that posterior variance), psi = 0, eta = 1,
 // P = absorption_initial_std^2. eta is kept in [absorption_min, absorption_max], m in [0, 1].
@@ -29,13 +33,9 @@
 // interpolated linearly to the plant's cells. Below ~1 cm the cells' eta is barely identifiable
 // from their own pixels, conduction spreading a cell's heat over several within a frame
 // (docs/estimator.md section 2.1).
-//
-// The filter is immutable; its memory DekfState carries, with N filter cells,
-//   filter_state = [m (N), D (N), T (N), eta (N), psi_m (N), psi_D (N), psi_T (N), t_k, x_a(t_k)]
-//   covariance   = N x 7, row j = (S_mm, S_mD, S_mT, S_DD, S_DT, S_TT, P_eta) of cell j.
-// The accessors below read them back.
 
 #include <Eigen/Dense>
+#include <vector>
 
 #include "curesim/config/scenario.hpp"
 #include "curesim/estimation/dekf_cell_model.hpp"
@@ -44,11 +44,27 @@
 
 namespace curesim::estimation {
 
-// The filter's memory between frames (layout above) and its estimate at the plant's cells.
+// One filter cell's pair of filters after a frame.
+struct DekfCell {
+  CellState state = CellState::Zero();                    // x = (m, D, T)
+  double absorption = 1.0;                                // eta
+  Eigen::Vector3d sensitivity = Eigen::Vector3d::Zero();  // psi = dx/deta
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();   // S, given eta
+  double absorption_variance = 0.0;                       // P
+
+  // S + psi P psi^T: the state's covariance including the uncertainty of eta.
+  Eigen::Matrix3d TotalCovariance() const;
+  bool AllFinite() const;
+};
+
+// The filter's memory between frames and its estimate at the plant's cells.
 struct DekfState {
-  signals::Estimate estimate;
-  Eigen::VectorXd filter_state;
-  Eigen::MatrixXd covariance;
+  signals::Estimate estimate;      // at the plant's cells
+  std::vector<DekfCell> cells;     // at the filter's cells
+  double frame_time_s = 0.0;       // t_k of the last frame
+  double source_position_m = 0.0;  // x_a(t_k)
+
+  bool AllFinite() const;
 };
 
 class DekfEstimator {
@@ -67,7 +83,7 @@ class DekfEstimator {
   // A per-filter-cell field at the plant's cells (linear between the filter's centres, constant
   // beyond the end ones).
   Eigen::VectorXd ToPlantCells(const Eigen::VectorXd& filter) const;
-  // Fills state.estimate (at the plant's cells) from the filter state.
+  // Step 6: fills state.estimate (at the plant's cells) from the filter cells.
   void PublishEstimate(DekfState& state) const;
   // Noise variance of a filter cell's averaged pixel.
   double PixelVariance() const {
@@ -81,18 +97,5 @@ class DekfEstimator {
   int group_;            // plant cells per filter cell
   Eigen::VectorXd plant_centres_;
 };
-
-// Readers of a DekfState (layout above).
-struct DekfCell {
-  CellState state;              // (m, D, T)
-  double absorption = 1.0;      // eta
-  Eigen::Vector3d sensitivity;  // psi = dx/deta
-  Eigen::Matrix3d covariance;   // S, given eta
-  double absorption_variance = 0.0;
-
-  // S + psi P psi^T: the state's covariance including the uncertainty of eta.
-  Eigen::Matrix3d TotalCovariance() const;
-};
-DekfCell ReadDekfCell(const DekfState& state, Eigen::Index cell);
 
 }  // namespace curesim::estimation
