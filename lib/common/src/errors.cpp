@@ -17,10 +17,12 @@ std::string FormatAll(const std::vector<Diagnostic>& diagnostics) {
 
 std::string Diagnostic::Format() const {
   std::string out = file;
-  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
-  out += ": ";
-  if (!key_path.empty()) out += key_path + (message.starts_with("= ") ? " " : ": ");
-  return out + message;
+  if (line > 0) {
+    out.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
+  }
+  out.append(": ");
+  if (!key_path.empty()) out.append(key_path).append(message.starts_with("= ") ? " " : ": ");
+  return out.append(message);
 }
 
 InputError::InputError(std::vector<Diagnostic> diagnostics)
