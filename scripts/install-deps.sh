@@ -6,7 +6,7 @@
 set -euo pipefail
 
 packages=(cmake g++ make pkg-config git
-          libeigen3-dev libnlopt-dev libyaml-cpp-dev libcli11-dev libhdf5-dev
+          libeigen3-dev libnlopt-dev libyaml-cpp-dev libcli11-dev libhdf5-dev nlohmann-json3-dev
           python3 python3-numpy python3-h5py python3-matplotlib python3-yaml)
 if [[ "${1:-build}" == test ]]; then
   packages+=(libgtest-dev libbenchmark-dev parallel slurmctld slurmd slurm-client munge)

@@ -397,6 +397,38 @@ TEST_F(CompareTest, JsonReportHasTheDocumentedTopLevelFields) {
   }
 }
 
+TEST_F(CompareTest, JsonWritesNonFiniteNumbersAsStrings) {
+  RunContent golden;
+  golden.history.solver_cost[0] = kInf;
+  Write(golden_, golden);
+  RunContent result = golden;
+  result.history.solver_cost[0] = -kInf;
+  result.history.plant_temperature[At(3, 4)] = kNaN;
+  const std::string json = FormatCompareJson(CompareWith(result));
+  EXPECT_NE(json.find(R"("first_nonfinite_failure": {"value": "inf", "index": [0], "time": 0, )"
+                      R"("x": null, "golden": "inf", "result": "-inf"})"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find(R"("index": [3, 4], "time": 0.15000000000000002, "x": 0.45, "golden": )"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find(R"(, "result": "nan"})"), std::string::npos) << json;
+}
+
+TEST_F(CompareTest, JsonEscapesStringsAndReplacesBytesThatAreNotUtf8) {
+  RunContent result;
+  result.scenario = "name: \"sm\\all\"\tx\x01\xe9\nseed: 1\nsetpoint:\n  cure: 0.6\n";
+  const std::string json = FormatCompareJson(CompareWith(result));
+  // The string report quotes the line (\" \\ \t), JSON escapes that again, and the byte that is
+  // not UTF-8 becomes U+FFFD, so the report stays valid JSON.
+  EXPECT_NE(json.find(R"("first_difference": "line 1: golden \"name: small\", result )"
+                      R"(\"name: \\\"sm\\\\all\\\"\\tx\u0001)"
+                      "\xef\xbf\xbd"
+                      R"(\""})"),
+            std::string::npos)
+      << json;
+}
+
 TEST_F(CompareTest, ReadsWhileOtherThreadsWriteRunFiles) {
   // The reader and the writer share one HDF5 lock; HDF5 itself is not assumed thread-safe.
   Write(result_, RunContent{});
