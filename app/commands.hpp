@@ -24,5 +24,6 @@ Command AddRunCommand(CLI::App& app);
 Command AddCheckCommand(CLI::App& app);
 Command AddCompareCommand(CLI::App& app);
 Command AddSweepCommand(CLI::App& app);
+Command AddLayoutCommand(CLI::App& app);
 
 }  // namespace curesim::app

@@ -23,14 +23,16 @@ int main(int argc, char** argv) {
 
   CLI::App app{"curesim: simulate, estimate and control UV curing with a moving source"};
   app.require_subcommand(1);
-  // One line per subcommand (the trailing comma keeps clang-format from packing them).
+  // One line per subcommand (clang-format packs five or more into columns).
+  // clang-format off
   const std::vector<Command> commands{
       AddRunCommand(app),
       AddCheckCommand(app),
       AddCompareCommand(app),
       AddSweepCommand(app),
+      AddLayoutCommand(app),
   };
-
+  // clang-format on
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "curesim/io/run_file_layout.hpp"
 #include "support/command.hpp"
 
 namespace curesim {
@@ -48,9 +49,9 @@ TEST(Cli, BadOverrideExitsTwoAndNamesTheOverride) {
   const fs::path scenario = dir / "ok.yaml";
   const fs::path out = dir / "out.h5";
   WriteFile(scenario, "name: ok\n");
-  const auto r = RunCuresim("run '" + scenario.string() + "' -o '" + out.string() +
-                                "' --set actuator.velocity_max=-1",
-                            dir);
+  const auto r = RunCuresim(
+      "run '" + scenario.string() + "' -o '" + out.string() + "' --set actuator.velocity_max=-1",
+      dir);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("actuator.velocity_max"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
@@ -71,13 +72,21 @@ TEST(Cli, RunWritesTheFileAtomicallyAndExitsZero) {
   const fs::path scenario = dir / "ok.yaml";
   const fs::path out = dir / "sub" / "out.h5";
   WriteFile(scenario, "name: ok\ntime: {t_end: 2.0}\n");
-  const auto r = RunCuresim("run '" + scenario.string() + "' -o '" + out.string() + "' --quiet", dir);
+  const auto r =
+      RunCuresim("run '" + scenario.string() + "' -o '" + out.string() + "' --quiet", dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(out));
   EXPECT_TRUE(r.out.empty()) << r.out;
   for (const auto& entry : fs::directory_iterator(out.parent_path())) {
     EXPECT_EQ(entry.path().filename(), "out.h5") << "leftover " << entry.path();
   }
+}
+
+TEST(Cli, LayoutPrintsTheRunFileLayoutTables) {
+  const fs::path dir = FreshDirectory("cli-layout");
+  const auto r = RunCuresim("layout", dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, io::FormatRunFileLayoutMarkdown());
 }
 
 }  // namespace

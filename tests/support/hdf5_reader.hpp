@@ -182,7 +182,7 @@ class H5Reader {
                   const hid_t object = H5Oopen(group, name, H5P_DEFAULT);
                   if (object < 0) return -1;
                   if (H5Iget_type(object) == H5I_DATASET)
-                    v.paths.push_back("/" + std::string(name));
+                    v.paths.push_back(std::string("/").append(name));
                   H5Oclose(object);
                   return 0;
                 },

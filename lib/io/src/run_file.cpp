@@ -17,16 +17,20 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <initializer_list>
+#include <map>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
-#include "curesim/version.hpp"
+#include "curesim/io/run_file_layout.hpp"
 #include "hdf5_lock.hpp"
 #include "hdf5_support.hpp"
 
@@ -184,120 +188,119 @@ class RunFileWriter {
   Handle file_;  // declared last: destroyed first, but every other object is closed by then
 };
 
-void AttachScales(const Handle& dataset, const std::string& path,
-                  std::initializer_list<const Handle*> scales) {
-  unsigned dimension = 0;
-  for (const Handle* scale : scales) {
-    Check(H5DSattach_scale(dataset.get(), scale->get(), dimension),
+// The extents of `dims` in this history: K control steps along time, N cells along x.
+std::vector<hsize_t> Extents(Dims dims, const loop::RunHistory& h) {
+  std::vector<hsize_t> extents;
+  for (std::string_view name : DimNames(dims)) {
+    extents.push_back(name == "time" ? h.steps() : h.cells());
+  }
+  return extents;
+}
+
+// "K x N", "K", "N": the extents as the layout names them.
+std::string ExtentNames(Dims dims) {
+  std::string out;
+  for (std::string_view name : DimNames(dims)) {
+    out += (out.empty() ? "" : " x ") + std::string(name == "time" ? "K" : "N");
+  }
+  return out;
+}
+
+std::size_t ValueCount(const DatasetValues& values) {
+  return std::visit(
+      [](const auto& v) -> std::size_t {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string_view>) {
+          return 1;
+        } else {
+          return v.size();
+        }
+      },
+      values);
+}
+
+// Every numeric dataset of the layout has K, N or K x N values in this history.
+void CheckHistory(const RunFileContent& content) {
+  for (const DatasetLayout& d : RunFileDatasets()) {
+    if (d.dims == Dims::kScalar) continue;
+    std::size_t expected = 1;
+    for (hsize_t extent : Extents(d.dims, content.history)) expected *= extent;
+    const std::size_t actual = ValueCount(d.values(content));
+    if (actual != expected) {
+      throw std::runtime_error(std::string(d.path) + " has " + std::to_string(actual) +
+                               " values, expected " + ExtentNames(d.dims) + " = " +
+                               std::to_string(expected));
+    }
+  }
+}
+
+std::string_view ParentGroup(std::string_view path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == 0 ? std::string_view("/") : path.substr(0, slash);
+}
+
+void WriteAttributes(RunFileWriter& w, hid_t object, const GroupLayout& group,
+                     const RunFileContent& content) {
+  const std::string object_path(group.path);
+  for (const AttributeLayout& a : RunFileAttributes()) {
+    if (a.object != group.path) continue;
+    if (a.name == kEachMetric) {
+      for (const auto& [name, value] : content.metrics)
+        w.WriteDouble(object, object_path, name, value);
+    } else if (a.type == ElementType::kInt64) {
+      w.WriteInt64(object, object_path, std::string(a.name),
+                   std::get<std::int64_t>(a.value(content)));
+    } else {
+      w.WriteString(object, object_path, std::string(a.name),
+                    std::string(std::get<std::string_view>(a.value(content))));
+    }
+  }
+}
+
+// The dimension scales (/x, /time) by dimension name: open until every dataset is attached.
+using Scales = std::map<std::string_view, Handle>;
+
+void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent& content,
+                  Scales& scales) {
+  const std::string path(d.path);
+  const std::string units(d.units);
+  const DatasetValues values = d.values(content);
+  if (d.type == ElementType::kString) {
+    w.WriteStringDataset(path, std::string(std::get<std::string_view>(values)), units.c_str());
+    return;
+  }
+  const std::vector<hsize_t> extents = Extents(d.dims, content.history);
+  Handle dataset = d.type == ElementType::kInt32
+                       ? w.WriteInt32s(path, std::get<std::span<const int>>(values).data(), extents,
+                                       units.c_str())
+                       : w.WriteDoubles(path, std::get<std::span<const double>>(values).data(),
+                                        extents, units.c_str());
+  const std::vector<std::string_view> names = DimNames(d.dims);
+  if (names.size() == 1 && d.path.substr(1) == names[0]) {  // /x is the scale of x
+    Check(H5DSset_scale(dataset.get(), std::string(names[0]).c_str()),
+          "making " + path + " a dimension scale");
+    scales.emplace(names[0], std::move(dataset));
+    return;
+  }
+  for (unsigned dimension = 0; dimension < names.size(); ++dimension) {
+    Check(H5DSattach_scale(dataset.get(), scales.at(names[dimension]).get(), dimension),
           "attaching dimension scale " + std::to_string(dimension) + " to " + path);
-    ++dimension;
   }
 }
 
-void CheckSize(std::size_t actual, std::size_t expected, const char* path, const char* shape) {
-  if (actual != expected) {
-    throw std::runtime_error(std::string(path) + " has " + std::to_string(actual) +
-                             " values, expected " + shape + " = " + std::to_string(expected));
-  }
-}
-
-void CheckHistory(const loop::RunHistory& h) {
-  const std::size_t k = h.steps();
-  const std::size_t n = h.cells();
-  const std::size_t kn = k * n;
-  CheckSize(static_cast<std::size_t>(h.absorption.size()), n, "/plant/absorption", "N");
-  CheckSize(h.position.size(), k, "/actuator/position", "K");
-  CheckSize(h.velocity.size(), k, "/actuator/velocity", "K");
-  CheckSize(h.power.size(), k, "/actuator/power", "K");
-  CheckSize(h.solve_time.size(), k, "/controller/solve_time", "K");
-  CheckSize(h.solver_status.size(), k, "/controller/status", "K");
-  CheckSize(h.solver_iterations.size(), k, "/controller/iterations", "K");
-  CheckSize(h.solver_cost.size(), k, "/controller/cost", "K");
-  CheckSize(h.plant_cure.size(), kn, "/plant/cure", "K x N");
-  CheckSize(h.plant_temperature.size(), kn, "/plant/temperature", "K x N");
-  CheckSize(h.sensor_temperature.size(), kn, "/sensor/temperature", "K x N");
-  CheckSize(h.estimate_cure.size(), kn, "/estimate/cure", "K x N");
-  CheckSize(h.estimate_absorption.size(), kn, "/estimate/absorption", "K x N");
-  CheckSize(h.estimate_cure_std.size(), kn, "/estimate/cure_std", "K x N");
-  CheckSize(h.estimate_absorption_std.size(), kn, "/estimate/absorption_std", "K x N");
-}
-
+// The groups in the layout's order, each with its attributes, then its datasets.
 void WriteContents(const std::string& file_name, const RunFileContent& content) {
-  const loop::RunHistory& h = content.history;
-  const std::vector<hsize_t> k{h.steps()};
-  const std::vector<hsize_t> n{h.cells()};
-  const std::vector<hsize_t> kn{h.steps(), h.cells()};
-
   RunFileWriter w(file_name);
   {
-    const Provenance& p = content.provenance;
-    const hid_t root = w.file();
-    w.WriteString(root, "/", "software", kSoftwareName);
-    w.WriteString(root, "/", "software_version", kSoftwareVersion);
-    w.WriteString(root, "/", "git_commit", kGitCommit);
-    w.WriteString(root, "/", "created", p.created);
-    w.WriteString(root, "/", "host", p.host);
-    w.WriteInt64(root, "/", "seed", p.seed);
-    w.WriteString(root, "/", "command_line", p.command_line);
-    w.WriteString(root, "/", "status", p.status);
-
-    Handle x = w.WriteDoubles("/x", h.x.data(), n, "m");
-    Check(H5DSset_scale(x.get(), "x"), "making /x a dimension scale");
-    Handle time = w.WriteDoubles("/time", h.time.data(), k, "s");
-    Check(H5DSset_scale(time.get(), "time"), "making /time a dimension scale");
-
-    const auto frames = [&](const char* path, const std::vector<double>& values,
-                            const char* units) {
-      Handle dataset = w.WriteDoubles(path, values.data(), kn, units);
-      AttachScales(dataset, path, {&time, &x});
-    };
-    const auto series = [&](const char* path, const auto& values, const char* units) {
-      Handle dataset = [&] {
-        if constexpr (std::is_same_v<std::decay_t<decltype(values)>, std::vector<int>>) {
-          return w.WriteInt32s(path, values.data(), k, units);
-        } else {
-          return w.WriteDoubles(path, values.data(), k, units);
-        }
-      }();
-      AttachScales(dataset, path, {&time});
-    };
-
-    w.CreateGroup("/plant");
-    frames("/plant/cure", h.plant_cure, "1");
-    frames("/plant/temperature", h.plant_temperature, "K");
-    {
-      Handle absorption = w.WriteDoubles("/plant/absorption", h.absorption.data(), n, "1");
-      AttachScales(absorption, "/plant/absorption", {&x});
+    Scales scales;
+    for (const GroupLayout& group : RunFileGroups()) {
+      const std::optional<Handle> created =
+          group.path == "/" ? std::nullopt
+                            : std::optional<Handle>(w.CreateGroup(std::string(group.path)));
+      WriteAttributes(w, created ? created->get() : w.file(), group, content);
+      for (const DatasetLayout& d : RunFileDatasets()) {
+        if (ParentGroup(d.path) == group.path) WriteDataset(w, d, content, scales);
+      }
     }
-
-    w.CreateGroup("/sensor");
-    frames("/sensor/temperature", h.sensor_temperature, "K");
-
-    w.CreateGroup("/estimate");
-    frames("/estimate/cure", h.estimate_cure, "1");
-    frames("/estimate/absorption", h.estimate_absorption, "1");
-    frames("/estimate/cure_std", h.estimate_cure_std, "1");
-    frames("/estimate/absorption_std", h.estimate_absorption_std, "1");
-
-    w.CreateGroup("/actuator");
-    series("/actuator/position", h.position, "m");
-    series("/actuator/velocity", h.velocity, "m/s");
-    series("/actuator/power", h.power, "W");
-
-    w.CreateGroup("/controller");
-    series("/controller/solve_time", h.solve_time, "s");
-    series("/controller/status", h.solver_status, "1");
-    series("/controller/iterations", h.solver_iterations, "1");
-    series("/controller/cost", h.solver_cost, "1");
-
-    Handle metrics = w.CreateGroup("/metrics");
-    for (const auto& [name, value] : content.metrics) {
-      w.WriteDouble(metrics.get(), "/metrics", name, value);
-    }
-
-    w.CreateGroup("/input");
-    // YAML text is not a physical quantity: its `units` is present but empty.
-    w.WriteStringDataset("/input/scenario", content.resolved_scenario_yaml, "");
   }  // every object handle is closed here, before the file
   w.Close(file_name);
 }
@@ -312,7 +315,7 @@ std::string TemporaryName(const std::string& path) {
 void WriteRunFile(const std::string& path, const RunFileContent& content) {
   const std::string prefix = "cannot write run file '" + path + "': ";
   try {
-    CheckHistory(content.history);
+    CheckHistory(content);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(prefix + e.what());
   }
