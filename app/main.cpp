@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/loop/closed_loop.hpp"
+#include "curesim/version.hpp"
 
 namespace curesim::app {
 namespace {
@@ -33,11 +34,18 @@ int main(int argc, char** argv) {
       AddLayoutCommand(app),
   };
   // clang-format on
+  // Provenance of the binary, as the run files record it (/@software_version, /@git_commit).
+  app.set_version_flag("--version", std::string(curesim::kSoftwareName) + " " +
+                                        curesim::kSoftwareVersion + " (git " + curesim::kGitCommit +
+                                        ")");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "curesim: " << e.what() << "\nrun 'curesim --help' for usage\n";

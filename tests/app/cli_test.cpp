@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "curesim/io/run_file_layout.hpp"
+#include "curesim/version.hpp"
 #include "support/command.hpp"
 
 namespace curesim {
@@ -80,6 +81,16 @@ TEST(Cli, RunWritesTheFileAtomicallyAndExitsZero) {
   for (const auto& entry : fs::directory_iterator(out.parent_path())) {
     EXPECT_EQ(entry.path().filename(), "out.h5") << "leftover " << entry.path();
   }
+}
+
+TEST(Cli, VersionPrintsTheVersionAndTheGitCommit) {
+  const fs::path dir = FreshDirectory("cli-version");
+  const auto r = RunCuresim("--version", dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out,
+            std::string(kSoftwareName) + " " + kSoftwareVersion + " (git " + kGitCommit + ")\n");
+  EXPECT_NE(std::string(kGitCommit), "");
+  EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
 TEST(Cli, LayoutPrintsTheRunFileLayoutTables) {
