@@ -1,5 +1,5 @@
-// The HDF5 output file of one run (layout: docs/interfaces.md, "Output file (HDF5)").
-// With io/compare.cpp and io/run_file_info.cpp, one of the translation units that include hdf5.h;
+// The HDF5 output file of one run, written by walking the layout tables (run_file_layout.hpp).
+// With read_run_file_items.cpp and run_file_info.cpp, a translation unit that includes hdf5.h;
 // all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is
 // checked and turned into an exception naming the object; handles are RAII, so an exception closes
 // everything before the temporary file is deleted. Object timestamps are off and the file format is
@@ -330,7 +330,7 @@ void WriteRunFile(const std::string& path, const RunFileContent& content) {
     }
   }
 
-  // One lock for every HDF5 call of the process, shared with the reader of io/compare.cpp.
+  // One lock for every HDF5 call of the process, shared with the readers.
   const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
   const QuietHdf5Errors quiet;
   const std::string temporary = TemporaryName(path);

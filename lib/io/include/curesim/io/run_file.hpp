@@ -1,5 +1,5 @@
 #pragma once
-// The HDF5 output file of one run (layout in docs/interfaces.md, copied in the README).
+// The HDF5 output file of one run (layout: run_file_layout.hpp, also in docs/interfaces.md).
 // Written to a temporary file in the destination directory and renamed when complete, so a reader
 // never sees a partial file at the requested path. Object timestamps are off: two identical runs
 // write identical datasets.
