@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/loop/closed_loop.hpp"
+#include "curesim/version.hpp"
 
 namespace curesim::app {
 namespace {
@@ -23,19 +24,28 @@ int main(int argc, char** argv) {
 
   CLI::App app{"curesim: simulate, estimate and control UV curing with a moving source"};
   app.require_subcommand(1);
-  // One line per subcommand (the trailing comma keeps clang-format from packing them).
+  // One line per subcommand (clang-format packs five or more into columns).
+  // clang-format off
   const std::vector<Command> commands{
       AddRunCommand(app),
       AddCheckCommand(app),
       AddCompareCommand(app),
       AddSweepCommand(app),
+      AddLayoutCommand(app),
   };
+  // clang-format on
+  // Provenance of the binary, as the run files record it (/@software_version, /@git_commit).
+  app.set_version_flag("--version", std::string(curesim::kSoftwareName) + " " +
+                                        curesim::kSoftwareVersion + " (git " + curesim::kGitCommit +
+                                        ")");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "curesim: " << e.what() << "\nrun 'curesim --help' for usage\n";
