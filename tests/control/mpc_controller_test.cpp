@@ -53,8 +53,8 @@ plant::PlantState RunLoop(const config::Scenario& s, const MpcController& contro
 TEST(Mpc, HoldsSafeInputWhenSolverFails) {
   // A realistic trigger: a hard cap of one iteration per step. It caps both methods of SolveQp, so
   // the active set only certifies a warm start whose own active set is optimal, and otherwise
-  // SLSQP, its fallback, stops after one evaluation (NLOPT_MAXEVAL_REACHED): a genuinely failed
-  // solve.
+  // SLSQP, its fallback, stops after one evaluation at its cap (kMaxIterations): a genuinely
+  // failed solve.
   config::Scenario s = MpcScenario();
   s.controller.mpc.solver.max_iterations = 1;
   // A weak pull to the plan's speed, so that one iteration rarely suffices: the default (0.1)
@@ -68,12 +68,12 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
           const signals::ControlContext& context, const MpcStep& step, const plant::PlantState&) {
         ++steps;
         if (!step.report.fallback) {
-          EXPECT_GE(step.report.status, 1);
-          EXPECT_LE(step.report.status, 4);
+          EXPECT_EQ(step.report.status, signals::SolveReport::kSolved);
           return;
         }
         ++fallbacks;
-        EXPECT_EQ(step.report.status, 5);  // NLOPT_MAXEVAL_REACHED, recorded
+        EXPECT_EQ(step.report.status, signals::SolveReport::kMaxIterations);  // recorded
+        EXPECT_EQ(step.report.method, signals::SolveReport::Method::kSlsqp);
         EXPECT_EQ(step.report.iterations, 1);
         // The safe input is the plan's own first move, guards applied.
         const signals::ActuatorInput safe =
@@ -93,7 +93,8 @@ TEST(Mpc, HoldsThePreviousInputOnANonFiniteEstimate) {
   estimate.monomer(70) = std::nan("");
   const MpcStep step = controller.Compute(controller.Initial(), estimate, {1.0, 0.6, {150.0, 0.2}});
   EXPECT_TRUE(step.report.fallback);
-  EXPECT_EQ(step.report.status, -2);
+  EXPECT_EQ(step.report.status, signals::SolveReport::kInvalidEstimate);
+  EXPECT_EQ(step.report.method, signals::SolveReport::Method::kNone);
   EXPECT_EQ(step.input.power_w, 150.0);
   EXPECT_EQ(step.input.velocity_mps, 0.2);
 }

@@ -129,7 +129,7 @@ TEST(MpcQp, UnconstrainedMpcEqualsTheClosedForm) {
     QpSolverOptions options;
     options.polish = polish;
     const QpSolution solution = SolveQp(qp, Eigen::VectorXd::Zero(2 * kHu), options);
-    EXPECT_TRUE(solution.converged) << NloptStatusName(solution.nlopt_status);
+    EXPECT_TRUE(solution.converged) << ToString(solution.status);
     EXPECT_LE((solution.z - exact).lpNorm<Eigen::Infinity>(),
               1e-6 * std::max(1.0, exact.lpNorm<Eigen::Infinity>()))
         << "polish " << polish;
@@ -185,7 +185,7 @@ TEST(MpcQp, PreviousInputJustOutsideItsBoundsKeepsTheQpFeasible) {
   const QpProblem qp = BuildMpcQp(s.prediction, s.spec);
   EXPECT_LE(qp.MaxViolation(Eigen::VectorXd::Zero(2 * kHu)), 0.0);
   const QpSolution solution = SolveQp(qp, Eigen::VectorXd::Zero(2 * kHu));
-  EXPECT_TRUE(solution.converged) << NloptStatusName(solution.nlopt_status);
+  EXPECT_TRUE(solution.converged) << ToString(solution.status);
   const Eigen::VectorXd inputs = InputSequence(s.previous, solution.z);
   for (int l = 0; l < kHu; ++l) EXPECT_LE(inputs(2 * l + 1), s.previous(kPosition) + 1e-9);
 }
@@ -194,7 +194,7 @@ TEST(MpcQp, DefaultStepSolvesWithinAllBounds) {
   const MpcCase s = DefaultCase();
   const QpProblem qp = BuildMpcQp(s.prediction, s.spec);
   const QpSolution solution = SolveQp(qp, Eigen::VectorXd::Zero(2 * kHu));
-  ASSERT_TRUE(solution.converged) << NloptStatusName(solution.nlopt_status);
+  ASSERT_TRUE(solution.converged) << ToString(solution.status);
   EXPECT_LE(solution.max_violation, 1e-9);
   EXPECT_LT(solution.cost, qp.Cost(Eigen::VectorXd::Zero(2 * kHu)));
   // KKT at the solution (44 constraints are too many to enumerate active sets here).
@@ -206,7 +206,7 @@ TEST(MpcQp, DefaultStepSolvesWithinAllBounds) {
   QpSolverOptions slsqp_only;
   slsqp_only.polish = false;
   const QpSolution slsqp = SolveQp(qp, Eigen::VectorXd::Zero(2 * kHu), slsqp_only);
-  EXPECT_TRUE(slsqp.converged) << NloptStatusName(slsqp.nlopt_status);
+  EXPECT_TRUE(slsqp.converged) << ToString(slsqp.status);
   EXPECT_LE((slsqp.z - solution.z).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 

@@ -17,9 +17,6 @@ namespace curesim::control {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kFtolReached = 3;     // NLOPT_FTOL_REACHED
-constexpr int kMaxevalReached = 5;  // NLOPT_MAXEVAL_REACHED
-constexpr int kInvalidArgs = -2;    // NLOPT_INVALID_ARGS
 
 std::string Name(QpScaling scaling) {
   switch (scaling) {
@@ -77,7 +74,7 @@ TEST_P(QpSolverVariants, UnconstrainedProblemEqualsTheClosedForm) {
     q.upper.setConstant(1e3);
     const Eigen::VectorXd exact = -q.hessian.llt().solve(q.gradient);
     const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(n), VariantOptions());
-    EXPECT_TRUE(s.converged) << "trial " << trial << ": " << NloptStatusName(s.nlopt_status);
+    EXPECT_TRUE(s.converged) << "trial " << trial << ": " << ToString(s.status);
     EXPECT_LE((s.z - exact).lpNorm<Eigen::Infinity>(),
               1e-6 * std::max(1.0, exact.lpNorm<Eigen::Infinity>()))
         << "trial " << trial << ", n = " << n << ", " << s.iterations << " evaluations";
@@ -105,7 +102,7 @@ TEST_P(QpSolverVariants, ConstrainedSolutionSatisfiesKktAndMatchesActiveSetEnume
     ASSERT_TRUE(reference.found);
 
     const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(n), VariantOptions());
-    EXPECT_TRUE(s.converged) << NloptStatusName(s.nlopt_status) << " after " << s.iterations;
+    EXPECT_TRUE(s.converged) << ToString(s.status) << " after " << s.iterations;
     EXPECT_TRUE(s.feasible);
     EXPECT_LE((s.z - reference.z).lpNorm<Eigen::Infinity>(), 1e-6);
 
@@ -185,8 +182,8 @@ TEST(QpSolver, ActiveSetSatisfiesKktAndMatchesPolishedSlsqpAtTheMpcSize) {
     const QpSolution active = SolveQp(q, start, Options(QpScaling::kCholesky));
     const QpSolution slsqp =
         SolveQp(q, start, Options(QpScaling::kCholesky, /*polish=*/true, /*active_set=*/false));
-    ASSERT_TRUE(active.converged) << NloptStatusName(active.nlopt_status);
-    ASSERT_TRUE(slsqp.converged) << NloptStatusName(slsqp.nlopt_status);
+    ASSERT_TRUE(active.converged) << ToString(active.status);
+    ASSERT_TRUE(slsqp.converged) << ToString(slsqp.status);
     EXPECT_TRUE(active.polished);
     without_slsqp += active.iterations == 0 ? 1 : 0;
 
@@ -222,7 +219,7 @@ TEST(QpSolver, IterationCapAppliesToTheActiveSetToo) {
     QpSolverOptions options;
     options.max_iterations = 1;
     const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(6), options);
-    EXPECT_EQ(s.nlopt_status, kMaxevalReached);
+    EXPECT_EQ(s.status, QpStatus::kMaxIterations);
     EXPECT_EQ(s.iterations, 1);
     EXPECT_FALSE(s.converged);
     EXPECT_FALSE(s.polished);
@@ -262,6 +259,8 @@ TEST(QpSolver, InfeasibleProblemIsReportedNotThrown) {
     EXPECT_FALSE(s.converged) << Name(scaling);
     EXPECT_FALSE(s.feasible) << Name(scaling);
     EXPECT_GE(s.max_violation, 0.9) << Name(scaling);
+    EXPECT_EQ(s.status, QpStatus::kInfeasible) << Name(scaling) << ": " << ToString(s.status);
+    EXPECT_EQ(s.method, QpMethod::kSlsqp) << Name(scaling);
     ASSERT_EQ(s.z.size(), 2);
     EXPECT_TRUE(s.z.allFinite());
   }
@@ -272,7 +271,8 @@ TEST(QpSolver, EmptyBoxIsReportedAsInvalid) {
   q.lower(1) = 1.0;
   q.upper(1) = 0.0;
   const QpSolution s = SolveQp(q, Eigen::Vector2d::Zero());
-  EXPECT_EQ(s.nlopt_status, kInvalidArgs);
+  EXPECT_EQ(s.status, QpStatus::kInvalidProblem);
+  EXPECT_EQ(s.method, QpMethod::kNone);
   EXPECT_FALSE(s.converged);
   EXPECT_FALSE(s.feasible);
 }
@@ -302,7 +302,7 @@ TEST(QpSolver, NonFiniteDataIsReportedAsInvalidWithoutThrowing) {
     }
     QpSolution s;
     EXPECT_NO_THROW(s = SolveQp(q, Eigen::Vector2d::Zero())) << "case " << which;
-    EXPECT_EQ(s.nlopt_status, kInvalidArgs) << "case " << which;
+    EXPECT_EQ(s.status, QpStatus::kInvalidProblem) << "case " << which;
     EXPECT_FALSE(s.converged) << "case " << which;
     EXPECT_EQ(s.z.size(), 2);
   }
@@ -321,7 +321,7 @@ TEST(QpSolver, IterationCapGivesANonConvergedFeasiblePoint) {
   options.polish = false;
   options.max_iterations = 2;
   const QpSolution s = SolveQp(q, Eigen::VectorXd::Zero(6), options);
-  EXPECT_EQ(s.nlopt_status, kMaxevalReached);
+  EXPECT_EQ(s.status, QpStatus::kMaxIterations);
   EXPECT_EQ(s.iterations, 2);
   EXPECT_FALSE(s.converged);
   EXPECT_TRUE(s.feasible);  // the best feasible point seen (0 is feasible)
@@ -348,12 +348,35 @@ TEST(QpSolver, SingularHessianFallsBackFromCholesky) {
   q.upper(1) = 2.0;
   for (const bool polish : {false, true}) {
     const QpSolution s = SolveQp(q, Eigen::Vector2d::Zero(), Options(QpScaling::kCholesky, polish));
-    EXPECT_TRUE(s.converged) << NloptStatusName(s.nlopt_status);
+    EXPECT_TRUE(s.converged) << ToString(s.status);
     EXPECT_GT(s.iterations, 0);  // the empty active set has a singular KKT matrix: SLSQP runs
     EXPECT_NEAR(s.z(0), 1.0, 1e-7);
     EXPECT_NEAR(s.z(1), 2.0, 1e-9);
     EXPECT_EQ(s.polished, polish);
   }
+}
+
+TEST(QpSolver, ReportsTheMethodThatGaveTheSolution) {
+  testing::TestRandom random(808);
+  const control::QpProblem q = testing::RandomStrictlyConvexQp(random, 6, 3);
+  const QpSolution cold = SolveQp(q, Eigen::VectorXd::Zero(6));
+  ASSERT_EQ(cold.status, QpStatus::kSolved);
+  EXPECT_EQ(cold.method, QpMethod::kActiveSet);
+  EXPECT_EQ(cold.slsqp_result, 0);  // SLSQP did not run: no NLopt code to report
+  // Without the active set, a warm start at the optimum is certified by its polish.
+  const QpSolution polished =
+      SolveQp(q, cold.z, Options(QpScaling::kCholesky, /*polish=*/true, /*active_set=*/false));
+  EXPECT_EQ(polished.status, QpStatus::kSolved);
+  EXPECT_EQ(polished.method, QpMethod::kPolished);
+  EXPECT_EQ(polished.iterations, 0);
+  // Without polishing only SLSQP runs, and its NLopt code stays available as a diagnostic.
+  const QpSolution slsqp =
+      SolveQp(q, Eigen::VectorXd::Zero(6), Options(QpScaling::kCholesky, /*polish=*/false));
+  EXPECT_EQ(slsqp.status, QpStatus::kSolved);
+  EXPECT_EQ(slsqp.method, QpMethod::kSlsqp);
+  EXPECT_GT(slsqp.iterations, 0);
+  EXPECT_GE(slsqp.slsqp_result, 1);  // one of NLopt's success codes, 1 .. 4
+  EXPECT_LE(slsqp.slsqp_result, 4);
 }
 
 TEST(QpSolver, IsDeterministic) {
@@ -363,7 +386,8 @@ TEST(QpSolver, IsDeterministic) {
   const QpSolution b = SolveQp(q, Eigen::VectorXd::Zero(6));
   EXPECT_EQ(a.z, b.z);
   EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_EQ(a.nlopt_status, b.nlopt_status);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.method, b.method);
   EXPECT_EQ(a.cost, b.cost);
 }
 
@@ -374,9 +398,11 @@ TEST(QpSolver, MismatchedDimensionsThrow) {
 }
 
 TEST(QpSolver, StatusNamesAreReadable) {
-  EXPECT_STREQ(NloptStatusName(kFtolReached), "NLOPT_FTOL_REACHED");
-  EXPECT_STREQ(NloptStatusName(kInvalidArgs), "NLOPT_INVALID_ARGS");
-  EXPECT_STREQ(NloptStatusName(42), "unknown");
+  EXPECT_STREQ(ToString(QpStatus::kMaxIterations), "max iterations");
+  EXPECT_STREQ(ToString(QpStatus::kInvalidProblem), "invalid problem");
+  EXPECT_STREQ(ToString(static_cast<QpStatus>(42)), "unknown");
+  EXPECT_STREQ(ToString(QpMethod::kActiveSet), "active set");
+  EXPECT_STREQ(ToString(static_cast<QpMethod>(42)), "unknown");
 }
 
 }  // namespace

@@ -17,7 +17,6 @@ constexpr double kAtPosition_m = 1e-9;
 constexpr double kMonomerFloor = 1e-9;
 constexpr double kCorrectionMax = 3.0;
 constexpr double kPowerOffFraction = 1e-3;  // below this fraction of phi_max the lamp is off
-constexpr int kInvalidArguments = -2;       // NLOPT_INVALID_ARGS
 
 ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
   ScanPlanSettings p;
@@ -40,9 +39,40 @@ double HalfWidth(const config::Scenario& s) {
   return w > 0.0 ? w : AreaMatchedHalfWidth(s.source.distance);
 }
 
+signals::SolveReport::Status ReportStatus(QpStatus status) {
+  switch (status) {
+    case QpStatus::kSolved:
+      return signals::SolveReport::kSolved;
+    case QpStatus::kMaxIterations:
+      return signals::SolveReport::kMaxIterations;
+    case QpStatus::kInfeasible:
+      return signals::SolveReport::kInfeasible;
+    case QpStatus::kInvalidProblem:
+      return signals::SolveReport::kInvalidProblem;
+    case QpStatus::kFailed:
+      break;
+  }
+  return signals::SolveReport::kFailed;
+}
+
+signals::SolveReport::Method ReportMethod(QpMethod method) {
+  switch (method) {
+    case QpMethod::kActiveSet:
+      return signals::SolveReport::Method::kActiveSet;
+    case QpMethod::kPolished:
+      return signals::SolveReport::Method::kPolished;
+    case QpMethod::kSlsqp:
+      return signals::SolveReport::Method::kSlsqp;
+    case QpMethod::kNone:
+      break;
+  }
+  return signals::SolveReport::Method::kNone;
+}
+
 signals::SolveReport Report(const QpSolution& solution) {
   signals::SolveReport report;
-  report.status = solution.nlopt_status;
+  report.status = ReportStatus(solution.status);
+  report.method = ReportMethod(solution.method);
   report.iterations = solution.iterations;
   report.cost = solution.cost;
   report.fallback = !solution.converged;
@@ -162,7 +192,7 @@ MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& e
     step.state = state;
     step.input = context.previous_input;
     if (context.source_position_m >= x_end_ - planner_.NearEnd()) step.input = {0.0, 0.0};
-    step.report.status = kInvalidArguments;
+    step.report.status = signals::SolveReport::kInvalidEstimate;
     step.report.fallback = true;
     return step;
   }

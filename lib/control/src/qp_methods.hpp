@@ -73,7 +73,10 @@ bool SolveByActiveSet(const QpProblem& q, const ConstraintRows& rows,
 struct SlsqpOutcome {
   Eigen::VectorXd z;  // the best point NLopt has seen (the start point if it returned none)
   int evaluations = 0;
-  int nlopt_result = 0;
+  // NLopt's stop in our terms: kSolved for its success codes (z still to be checked for
+  // feasibility), kMaxIterations for its evaluation (or time) limit, kFailed otherwise.
+  QpStatus status = QpStatus::kFailed;
+  int nlopt_result = 0;  // the nlopt_result itself, as a diagnostic
 };
 
 // NLopt's SLSQP on the problem scaled as `options.scaling` says, from `start` (inside the box).

@@ -114,6 +114,21 @@ struct OptimizerDeleter {
   void operator()(nlopt_opt opt) const { nlopt_destroy(opt); }
 };
 
+QpStatus StatusOf(nlopt_result result) {
+  switch (result) {
+    case NLOPT_SUCCESS:
+    case NLOPT_STOPVAL_REACHED:
+    case NLOPT_FTOL_REACHED:
+    case NLOPT_XTOL_REACHED:
+      return QpStatus::kSolved;
+    case NLOPT_MAXEVAL_REACHED:
+    case NLOPT_MAXTIME_REACHED:
+      return QpStatus::kMaxIterations;
+    default:  // NLOPT_FAILURE, NLOPT_INVALID_ARGS, NLOPT_OUT_OF_MEMORY, NLOPT_ROUNDOFF_LIMITED, ...
+      return QpStatus::kFailed;
+  }
+}
+
 }  // namespace
 
 SlsqpOutcome SolveBySlsqp(const QpProblem& q, const QpSolverOptions& options,
@@ -125,6 +140,7 @@ SlsqpOutcome SolveBySlsqp(const QpProblem& q, const QpSolverOptions& options,
       nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(q.num_variables())));
   if (!opt) {
     outcome.nlopt_result = NLOPT_OUT_OF_MEMORY;
+    outcome.status = StatusOf(NLOPT_OUT_OF_MEMORY);
     return outcome;
   }
   nlopt_set_min_objective(opt.get(), Objective, &scaled);
@@ -146,7 +162,9 @@ SlsqpOutcome SolveBySlsqp(const QpProblem& q, const QpSolverOptions& options,
   Eigen::VectorXd y = scaled.inverse * start;
   y = y.cwiseMax(scaled.lower).cwiseMin(scaled.upper);
   double minimum = kInfinity;
-  outcome.nlopt_result = nlopt_optimize(opt.get(), y.data(), &minimum);
+  const nlopt_result result = nlopt_optimize(opt.get(), y.data(), &minimum);
+  outcome.nlopt_result = result;
+  outcome.status = StatusOf(result);
   outcome.evaluations = scaled.evaluations;
   if (y.allFinite()) outcome.z = scaled.transform * y;
   return outcome;

@@ -2,8 +2,6 @@
 // (qp_methods.hpp) in that order, and classifies the outcome.
 #include "curesim/control/qp_solver.hpp"
 
-#include <nlopt.h>
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -60,18 +58,27 @@ bool IsWellPosed(const QpProblem& q) {
   return true;
 }
 
-void Finish(const QpProblem& q, const QpSolverOptions& options, QpSolution& s) {
+// Clips round-off (the box may be carried by rows of the scaled problem), evaluates z and
+// classifies the outcome. `reading` is what the method that produced z said of its stop: kSolved
+// for a certified point and for SLSQP's success codes, SLSQP's other stops as SlsqpOutcome says.
+void Finish(const QpProblem& q, const QpSolverOptions& options, QpStatus reading, QpSolution& s) {
   for (Eigen::Index j = 0; j < s.z.size(); ++j) {
-    // Clip round-off (the box may be carried by rows of the scaled problem).
     if (s.z(j) < q.lower(j)) s.z(j) = q.lower(j);
     if (s.z(j) > q.upper(j)) s.z(j) = q.upper(j);
   }
   s.cost = q.Cost(s.z);
   s.max_violation = q.MaxViolation(s.z);
   s.feasible = s.max_violation <= options.feasibility_tolerance;
-  const bool nlopt_success =
-      s.nlopt_status >= NLOPT_SUCCESS && s.nlopt_status <= NLOPT_XTOL_REACHED;
-  s.converged = s.feasible && std::isfinite(s.cost) && (s.polished || nlopt_success);
+  s.converged = s.feasible && std::isfinite(s.cost) && (s.polished || reading == QpStatus::kSolved);
+  if (s.converged) {
+    s.status = QpStatus::kSolved;
+  } else if (reading == QpStatus::kMaxIterations || reading == QpStatus::kInvalidProblem) {
+    s.status = reading;
+  } else if (!s.feasible) {
+    s.status = QpStatus::kInfeasible;
+  } else {
+    s.status = QpStatus::kFailed;
+  }
 }
 
 }  // namespace
@@ -86,14 +93,11 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
   const Eigen::Index n = problem.num_variables();
 
   if (!IsWellPosed(problem)) {
-    solution.nlopt_status = NLOPT_INVALID_ARGS;
-    Finish(problem, options, solution);
-    solution.converged = false;
+    Finish(problem, options, QpStatus::kInvalidProblem, solution);
     return solution;
   }
   if (n == 0) {
-    solution.nlopt_status = NLOPT_SUCCESS;
-    Finish(problem, options, solution);
+    Finish(problem, options, QpStatus::kSolved, solution);
     return solution;
   }
 
@@ -102,8 +106,8 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
   if (options.polish && options.active_set &&
       internal::SolveByActiveSet(problem, rows, options, solution.z, solution.z)) {
     solution.polished = true;
-    solution.nlopt_status = NLOPT_SUCCESS;
-    Finish(problem, options, solution);
+    solution.method = QpMethod::kActiveSet;
+    Finish(problem, options, QpStatus::kSolved, solution);
     return solution;
   }
   if (options.polish) {
@@ -112,16 +116,17 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
       // The warm start's active set is already optimal: no SLSQP iteration is needed.
       solution.z = polished;
       solution.polished = true;
-      solution.nlopt_status = NLOPT_SUCCESS;
-      Finish(problem, options, solution);
+      solution.method = QpMethod::kPolished;
+      Finish(problem, options, QpStatus::kSolved, solution);
       return solution;
     }
   }
 
   const internal::SlsqpOutcome slsqp = internal::SolveBySlsqp(problem, options, solution.z);
+  solution.method = QpMethod::kSlsqp;
   solution.z = slsqp.z;
   solution.iterations = slsqp.evaluations;
-  solution.nlopt_status = slsqp.nlopt_result;
+  solution.slsqp_result = slsqp.nlopt_result;
   if (options.polish && solution.z.allFinite()) {
     Eigen::VectorXd polished;
     if (internal::Polish(problem, rows, solution.z, options.feasibility_tolerance, polished)) {
@@ -129,37 +134,38 @@ QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
       solution.polished = true;
     }
   }
-  Finish(problem, options, solution);
+  Finish(problem, options, slsqp.status, solution);
   return solution;
 }
 
-const char* NloptStatusName(int nlopt_status) {
-  switch (nlopt_status) {
-    case NLOPT_FAILURE:
-      return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS:
-      return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY:
-      return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED:
-      return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP:
-      return "NLOPT_FORCED_STOP";
-    case NLOPT_SUCCESS:
-      return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED:
-      return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED:
-      return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED:
-      return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED:
-      return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED:
-      return "NLOPT_MAXTIME_REACHED";
-    default:
-      return "unknown";
+const char* ToString(QpStatus status) {
+  switch (status) {
+    case QpStatus::kSolved:
+      return "solved";
+    case QpStatus::kMaxIterations:
+      return "max iterations";
+    case QpStatus::kInfeasible:
+      return "infeasible";
+    case QpStatus::kInvalidProblem:
+      return "invalid problem";
+    case QpStatus::kFailed:
+      return "failed";
   }
+  return "unknown";
+}
+
+const char* ToString(QpMethod method) {
+  switch (method) {
+    case QpMethod::kNone:
+      return "none";
+    case QpMethod::kActiveSet:
+      return "active set";
+    case QpMethod::kPolished:
+      return "polished";
+    case QpMethod::kSlsqp:
+      return "SLSQP";
+  }
+  return "unknown";
 }
 
 }  // namespace curesim::control

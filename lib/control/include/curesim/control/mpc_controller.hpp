@@ -26,7 +26,9 @@
 //      power is off before x_end; within half a step of x_end land on it and follow the plan's end
 //      ramp until the power is 0.
 // A solve that does not converge is data: the plan's own first input (feasible by construction,
-// `PlannedInput`) is applied and SolveReport says so (fallback, NLopt status, evaluations, cost).
+// `PlannedInput`) is applied and SolveReport says so (fallback, status, method, evaluations, cost;
+// the status codes are tabled in signals/control_step.hpp and docs/mpc.md section 9). A non-finite
+// estimate holds the previous input with status kInvalidEstimate.
 //
 // `formulation: paper` is Eqs. 27-29 literally: m_ref = 1 - set point at every step and cell,
 // Q = q on the footprint, R on the increments themselves, linearised about U(k-1), no bleaching in

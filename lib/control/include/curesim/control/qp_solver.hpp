@@ -19,6 +19,8 @@
 // (its first iteration is the warm start's polish), then from 0 clipped into the box; if neither
 // certifies within `max_iterations` iterations, SLSQP runs exactly as with `active_set = false`.
 // The workspace is sized once per call; the iterations allocate nothing.
+// One method per file in lib/control/src: qp_active_set.cpp, qp_polish.cpp (with the KKT
+// certification both use), qp_slsqp.cpp; qp_solver.cpp checks, orders and classifies.
 //
 // Preconditioning. SLSQP approximates the Hessian by BFGS updates starting from the identity, so on
 // a badly scaled QP it needs many iterations. The solver therefore runs on y with z = T y:
@@ -40,12 +42,15 @@
 //     solution, an interior unconstrained optimum), SLSQP is not run (iterations = 0);
 //   * after SLSQP, to remove its residual error (about 1e-8) and settle the active constraints
 //     exactly on their bounds.
-// A polished point is marked `polished`; it counts as converged whatever SLSQP's status was.
+// A polished point is marked `polished`; it counts as converged whatever made SLSQP stop.
 //
 // Outcomes are data (style.md, failure channels): a solve never throws for an infeasible,
-// non-finite or unconverged problem. Only a QpProblem whose dimensions disagree (a programming
-// error) throws std::invalid_argument. Deterministic: SLSQP uses no random numbers and the solver
-// sets no time limit.
+// non-finite or unconverged problem. Its QpStatus is kInvalidProblem when the data are unusable
+// (no method runs); else kSolved when z is feasible and certified (active set, polish) or reported
+// converged by SLSQP (NLopt's success codes); else, in this order, kMaxIterations (SLSQP's cap),
+// kInfeasible (z violates a bound or row by more than the feasibility tolerance), kFailed. Only a
+// QpProblem whose dimensions disagree (a programming error) throws std::invalid_argument.
+// Deterministic: SLSQP uses no random numbers and the solver sets no time limit.
 
 #include <Eigen/Dense>
 #include <limits>
@@ -70,27 +75,45 @@ struct QpSolverOptions {
   QpScaling scaling = QpScaling::kCholesky;
   bool polish = true;
   // With `polish` and a safely positive definite H (the kCholesky test): the active-set solve
-  // (above) runs first; when it certifies its result SLSQP is not run (iterations = 0,
-  // NLOPT_SUCCESS, polished), otherwise SLSQP runs exactly as without it. Off: SLSQP as before
-  // (the solutions agree to round-off; only the reported iterations and status differ).
+  // (above) runs first; when it certifies its result SLSQP is not run (iterations = 0, kSolved,
+  // kActiveSet), otherwise SLSQP runs exactly as without it. Off: SLSQP as before (the solutions
+  // agree to round-off; only the reported iterations and method differ).
   bool active_set = true;
+};
+
+// How a solve ended: the solver's own codes (OSQP's idea); NLopt's codes are a detail of the
+// SLSQP method. `z` is always of size n, and inside the box when the box is non-empty.
+enum class QpStatus {
+  kSolved,          // z is feasible and a minimiser: certified, or SLSQP converged
+  kMaxIterations,   // SLSQP hit `max_iterations`; z is the best feasible point it saw
+  kInfeasible,      // no feasible point found; z is where SLSQP stopped
+  kInvalidProblem,  // non-finite data, lb > ub or d = -inf: no method ran; z is the start point
+  kFailed,          // SLSQP stopped otherwise (round-off limited, out of memory, ...)
+};
+
+// Which method produced `z`.
+enum class QpMethod {
+  kNone,       // none ran: an invalid problem, or n = 0
+  kActiveSet,  // the active set certified its result; SLSQP did not run
+  kPolished,   // the warm start's polish certified it; SLSQP did not run
+  kSlsqp,      // SLSQP ran (`polished` says whether its point was then polished)
 };
 
 struct QpSolution {
   Eigen::VectorXd z;  // the solution; if not converged, the best feasible point seen, else the last
   double cost = std::numeric_limits<double>::quiet_NaN();  // 0.5 z'Hz + g'z + c at z
-  // nlopt_result: 1..4 success, 5 max evaluations, < 0 failure; -2 (NLOPT_INVALID_ARGS) also for
-  // non-finite data or lb > ub, detected before NLopt is called.
-  // NLOPT_SUCCESS (1) also when the active set or the polished warm start made SLSQP unnecessary.
-  int nlopt_status = 0;
+  QpStatus status = QpStatus::kFailed;
+  QpMethod method = QpMethod::kNone;
   // SLSQP's objective evaluations (one per iteration plus line-search trials); 0 if SLSQP did not
   // run (the active set's iterations are not counted).
   int iterations = 0;
   bool polished = false;  // z is the exact KKT point of its active set (see above)
   double max_violation = std::numeric_limits<double>::infinity();  // of `z`, see QpProblem
-  bool feasible = false;  // max_violation <= feasibility_tolerance
-  // `z` is feasible and either polished or reported by NLopt as a success (1..4).
-  bool converged = false;
+  bool feasible = false;   // max_violation <= feasibility_tolerance
+  bool converged = false;  // status == QpStatus::kSolved
+  // NLopt's nlopt_result of the SLSQP run, 0 if SLSQP did not run: a diagnostic for logs, not an
+  // outcome (that is `status`).
+  int slsqp_result = 0;
 };
 
 // `warm_start` of the wrong size, or with non-finite entries, is replaced (entry-wise) by 0 clipped
@@ -98,7 +121,8 @@ struct QpSolution {
 QpSolution SolveQp(const QpProblem& problem, const Eigen::VectorXd& warm_start,
                    const QpSolverOptions& options = {});
 
-// Readable name of an nlopt_result code ("NLOPT_FTOL_REACHED", ...), for logs and reports.
-const char* NloptStatusName(int nlopt_status);
+// Readable names ("solved", "max iterations", ...; "active set", ...), for logs and reports.
+const char* ToString(QpStatus status);
+const char* ToString(QpMethod method);
 
 }  // namespace curesim::control

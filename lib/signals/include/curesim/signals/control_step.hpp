@@ -2,6 +2,7 @@
 // What a controller is told at each control step besides the estimate, and the outcome of its
 // solve: data, recorded per step, never an exception.
 
+#include <cstdint>
 #include <limits>
 
 #include "curesim/signals/actuator_input.hpp"
@@ -15,10 +16,41 @@ struct ControlContext {
 };
 
 struct SolveReport {
-  int status = 0;  // 0 ok / not applicable; solver-specific codes otherwise
-  int iterations = 0;
+  // How the step's solve ended, recorded per step as /controller/status (int32). These integers
+  // are the file's meaning: never renumber one, only add (the table is also in docs/mpc.md,
+  // section 9). Unscoped so that the recorder stores the integer without a cast.
+  //   0  not run           no solve at this step (a controller without one: open loop)
+  //   1  solved            the solver's result is applied
+  //   2  max iterations    the solver's iteration cap was hit; the fallback input is applied
+  //   3  infeasible        no feasible point was found; fallback
+  //   4  invalid problem   the QP's data were non-finite or its bounds empty; no solver ran;
+  //                        fallback
+  //   5  failed            the solver stopped otherwise (round-off limited, out of memory);
+  //                        fallback
+  //   6  invalid estimate  the estimate was non-finite or of the wrong size; no QP was built and
+  //                        the previous input is held
+  enum Status : std::int32_t {
+    kNotRun = 0,
+    kSolved = 1,
+    kMaxIterations = 2,
+    kInfeasible = 3,
+    kInvalidProblem = 4,
+    kFailed = 5,
+    kInvalidEstimate = 6,
+  };
+  // Which method gave the solution (not recorded in the run file).
+  enum class Method : std::int32_t {
+    kNone = 0,       // no solve, or no method ran
+    kActiveSet = 1,  // the dense active set, certified
+    kPolished = 2,   // the warm start's polish, certified
+    kSlsqp = 3,      // NLopt's SLSQP (polished afterwards when possible)
+  };
+
+  Status status = kNotRun;
+  Method method = Method::kNone;
+  int iterations = 0;  // the solver's own count (SLSQP's objective evaluations for the MPC)
   double cost = std::numeric_limits<double>::quiet_NaN();
-  bool fallback = false;  // the safe input was held because the solve failed
+  bool fallback = false;  // the safe input was applied because the solve failed
 };
 
 }  // namespace curesim::signals
