@@ -156,8 +156,8 @@ TEST(MpcScenario, PaperFormulationStallsAtTheStart) {
 }
 
 // A capped solver is data, not a failure: with one iteration per step (of the active set, then of
-// SLSQP) many solves stop at NLOPT_MAXEVAL_REACHED (5), the plan's own move is applied, and the
-// scan still meets its targets.
+// SLSQP) many solves stop at the cap (status kMaxIterations), the plan's own move is applied, and
+// the scan still meets its targets.
 TEST(MpcScenario, IterationCapFallsBackToThePlanAndStillRegulates) {
   // position_increment_weight 1e-3: a weak pull to the plan's speed, so that one iteration rarely
   // suffices (with the default 0.1 the warm start is optimal on most steps).
@@ -166,8 +166,8 @@ TEST(MpcScenario, IterationCapFallsBackToThePlanAndStillRegulates) {
                            {"controller.mpc.position_increment_weight=1e-3"}});
   const ScenarioRun run = RunScenario(s);
   ASSERT_EQ(run.outcome.reason, loop::EndReason::kReachedEnd);
-  const auto capped =
-      std::count(run.history.solver_status.begin(), run.history.solver_status.end(), 5);
+  const auto capped = std::count(run.history.solver_status.begin(), run.history.solver_status.end(),
+                                 signals::SolveReport::kMaxIterations);
   EXPECT_GT(capped, 10);
   EXPECT_LE(run.metrics.cure_rms_deviation, 0.01);
   EXPECT_LE(run.metrics.cure_max_deviation, 0.04);
