@@ -189,6 +189,12 @@ TEST(LinearisedCureModel, RejectsMismatchedSizesAndBadParameters) {
                std::invalid_argument);
   EXPECT_THROW(ReducedCureModel(TriangularSource(DefaultCells(), 0.1), kKappa, 0.0),
                std::invalid_argument);
+  try {
+    const ReducedCureModel bad(TriangularSource(DefaultCells(), 0.1), kKappa, -1e-3);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ReducedCureModel: control period = -0.001 s must be finite and > 0");
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "curesim/plant/actuator_limits.hpp"
 #include "curesim/plant/curing_plant.hpp"
@@ -84,6 +85,20 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
       });
   EXPECT_GT(fallbacks, 10) << "of " << steps;
   EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
+}
+
+TEST(Mpc, RejectsAControlHorizonLongerThanThePredictionNamingBoth) {
+  config::Scenario s = MpcScenario();
+  s.controller.horizon.prediction = 6;
+  s.controller.horizon.control = 8;
+  try {
+    const MpcController controller(s);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(
+        e.what(),
+        "mpc: controller.horizon.control = 8 must be <= controller.horizon.prediction = 6");
+  }
 }
 
 TEST(Mpc, HoldsThePreviousInputOnANonFiniteEstimate) {

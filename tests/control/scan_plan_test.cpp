@@ -1,9 +1,12 @@
 // The whole-scan plan: its fit on the true kernel, and its walk within the actuator's limits.
+#include "curesim/control/scan_plan.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
-#include "curesim/control/scan_plan.hpp"
 #include "curesim/control/triangular_source.hpp"
 #include "curesim/plant/curing_plant.hpp"
 
@@ -25,6 +28,52 @@ struct PlanFixture {
 
 // Effective exposure need for a uniform cure set point from fresh monomer.
 double Need(double setpoint) { return std::log(1.0 - setpoint) / kKappa; }
+
+TEST(ScanPlan, FixtureSettingsAreValid) {
+  const PlanFixture s;
+  std::string error;
+  EXPECT_TRUE(s.settings.IsValid(&error)) << error;
+  EXPECT_TRUE(s.settings.IsValid(nullptr));
+}
+
+TEST(ScanPlan, InvalidSettingsNameTheFieldAndTheBound) {
+  const auto error_of = [](void (*spoil)(ScanPlanSettings&)) {
+    PlanFixture s;
+    spoil(s.settings);
+    std::string error;
+    EXPECT_FALSE(s.settings.IsValid(&error));
+    return error;
+  };
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.x_end_m = 0.1; }),
+            "x_end_m = 0.1 must be > x_start_m = 0.2");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.distance_m = 0.0; }),
+            "distance_m = 0 must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.node_spacing_m = -0.01; }),
+            "node_spacing_m = -0.01 must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.amplitude_max = 0.0; }),
+            "amplitude_max = 0 must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.velocity_max = std::nan(""); }),
+            "velocity_max = nan must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.control_period_s = 0.0; }),
+            "control_period_s = 0 must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.power_slew = -0.2; }),
+            "power_slew = -0.2 must be > 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.bleach_rate = -1.0; }),
+            "bleach_rate = -1 must be >= 0");
+  EXPECT_EQ(error_of([](ScanPlanSettings& p) { p.smoothing = -1e-3; }),
+            "smoothing = -0.001 must be >= 0");
+}
+
+TEST(ScanPlan, PlannerRejectsInvalidSettingsWithTheirMessage) {
+  PlanFixture s;
+  s.settings.node_spacing_m = 0.0;
+  try {
+    const ScanPlanner planner(s.x, s.settings);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ScanPlanner: node_spacing_m = 0 must be > 0");
+  }
+}
 
 TEST(ScanPlan, FitsAUniformNeedOnTheTrueKernel) {
   const PlanFixture s;
@@ -50,7 +99,8 @@ TEST(ScanPlan, FitsAUniformNeedOnTheTrueKernel) {
   // path being missing (6.8 % at mid-panel; an infinite path would give need / (pi d0)).
   const Eigen::Index middle = plan.density.size() / 2;
   const double x = 0.5 * (plan.breaks(middle) + plan.breaks(middle + 1));
-  const double path = kDistance * (std::atan((1.2 - x) / kDistance) - std::atan((0.2 - x) / kDistance));
+  const double path =
+      kDistance * (std::atan((1.2 - x) / kDistance) - std::atan((0.2 - x) / kDistance));
   EXPECT_NEAR(plan.density(middle), Need(0.5) / path, 0.02 * plan.density(middle));
   EXPECT_GT(plan.density(middle), 1.05 * Need(0.5) / (M_PI * kDistance));
 }

@@ -118,6 +118,12 @@ TEST(TriangularSource, JacobianUsesTheStatedConventionsAtTheKinks) {
 TEST(TriangularSource, RejectsANonPositiveHalfWidth) {
   EXPECT_THROW(TriangularSource(DefaultCells(), 0.0), std::invalid_argument);
   EXPECT_THROW(TriangularSource(DefaultCells(), -1.0), std::invalid_argument);
+  try {
+    const TriangularSource bad(DefaultCells(), -1e-300);  // std::to_string would say -0.000000
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "TriangularSource: half width = -1e-300 m must be finite and > 0");
+  }
 }
 
 }  // namespace

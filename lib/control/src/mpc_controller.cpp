@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "curesim/control/condensed_prediction.hpp"
 #include "curesim/control/mpc_qp.hpp"
@@ -105,7 +106,9 @@ MpcController::MpcController(const config::Scenario& s)
       model_(TriangularSource(x_, HalfWidth(s)), kappa_, s.time.control_dt),
       planner_(x_, PlanSettings(s, amplitude_max_)) {
   if (control_horizon_ > prediction_horizon_) {
-    throw std::invalid_argument("mpc: controller.horizon.control must be <= prediction");
+    throw std::invalid_argument(
+        "mpc: controller.horizon.control = " + std::to_string(control_horizon_) +
+        " must be <= controller.horizon.prediction = " + std::to_string(prediction_horizon_));
   }
   solver_options_.max_iterations = config_.solver.max_iterations;
   solver_options_.step_relative_tolerance = config_.solver.tolerance;

@@ -5,6 +5,8 @@
 #include <string>
 #include <utility>
 
+#include "curesim/common/text.hpp"
+
 namespace curesim::control {
 namespace {
 
@@ -23,8 +25,9 @@ ReducedCureModel::ReducedCureModel(TriangularSource source, double kappa, double
     throw std::invalid_argument("ReducedCureModel: kappa must be finite");
   }
   if (!(control_period_s_ > 0.0) || !std::isfinite(control_period_s_)) {
-    throw std::invalid_argument("ReducedCureModel: control period = " +
-                                std::to_string(control_period_s_) + " must be finite and > 0");
+    throw std::invalid_argument(
+        "ReducedCureModel: control period = " + common::ShortestText(control_period_s_) +
+        " s must be finite and > 0");
   }
 }
 

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
+#include "curesim/common/text.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 
 namespace curesim::control {
@@ -23,13 +26,42 @@ double SquareIntegral(double s, double d0) {
 
 }  // namespace
 
+bool ScanPlanSettings::IsValid(std::string* error) const {
+  const auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  using common::ShortestText;
+  // Written as !(value > bound) so that NaN fails too.
+  if (!(x_end_m > x_start_m)) {
+    return fail("x_end_m = " + ShortestText(x_end_m) +
+                " must be > x_start_m = " + ShortestText(x_start_m));
+  }
+  const std::pair<const char*, double> positive[] = {{"distance_m", distance_m},
+                                                     {"node_spacing_m", node_spacing_m},
+                                                     {"amplitude_max", amplitude_max},
+                                                     {"velocity_max", velocity_max},
+                                                     {"control_period_s", control_period_s},
+                                                     {"power_slew", power_slew}};
+  for (const auto& [name, value] : positive) {
+    if (!(value > 0.0))
+      return fail(std::string(name) + " = " + ShortestText(value) + " must be > 0");
+  }
+  const std::pair<const char*, double> non_negative[] = {{"bleach_rate", bleach_rate},
+                                                         {"smoothing", smoothing}};
+  for (const auto& [name, value] : non_negative) {
+    if (!(value >= 0.0)) {
+      return fail(std::string(name) + " = " + ShortestText(value) + " must be >= 0");
+    }
+  }
+  return true;
+}
+
 ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings& settings)
     : x_(std::move(cell_centres_m)), settings_(settings) {
   const ScanPlanSettings& s = settings_;
-  if (!(s.x_end_m > s.x_start_m) || !(s.distance_m > 0.0) || !(s.node_spacing_m > 0.0) ||
-      !(s.amplitude_max > 0.0) || !(s.velocity_max > 0.0) || !(s.control_period_s > 0.0) ||
-      !(s.power_slew > 0.0) || !(s.bleach_rate >= 0.0) || !(s.smoothing >= 0.0)) {
-    throw std::invalid_argument("ScanPlanner: inconsistent settings");
+  if (std::string error; !s.IsValid(&error)) {
+    throw std::invalid_argument("ScanPlanner: " + error);
   }
   const int segments =
       std::max(1, static_cast<int>(std::lround((s.x_end_m - s.x_start_m) / s.node_spacing_m)));

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "curesim/common/text.hpp"
+
 namespace curesim::control {
 
 double AmplitudeFromPower(double power_w, double distance_m, double photon_energy_j_per_mol) {
@@ -31,8 +33,8 @@ Eigen::VectorXd SourceGain(const Eigen::VectorXd& absorption, const Eigen::Vecto
 TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, double half_width_m)
     : cell_centres_(std::move(cell_centres_m)), half_width_(half_width_m) {
   if (!(half_width_ > 0.0) || !std::isfinite(half_width_)) {
-    throw std::invalid_argument("TriangularSource: half width = " + std::to_string(half_width_) +
-                                " must be finite and > 0");
+    throw std::invalid_argument("TriangularSource: half width = " +
+                                common::ShortestText(half_width_) + " m must be finite and > 0");
   }
   if (!cell_centres_.allFinite()) {
     throw std::invalid_argument("TriangularSource: cell centres must be finite");

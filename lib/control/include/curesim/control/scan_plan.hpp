@@ -33,6 +33,7 @@
 // used up when it reaches zero.
 
 #include <Eigen/Dense>
+#include <string>
 #include <vector>
 
 namespace curesim::control {
@@ -48,6 +49,10 @@ struct ScanPlanSettings {
   double velocity_max = 0.2;   // m/s
   double control_period_s = 0.05;
   double power_slew = 0.2;  // fraction of phi_max per control step
+
+  // True if the planner can work with these settings; otherwise false, and `error` (if not null)
+  // names the first field out of bounds and the bound, e.g. "amplitude_max = 0 must be > 0".
+  bool IsValid(std::string* error) const;
 };
 
 struct ScanPlan {
@@ -72,7 +77,7 @@ struct PlannedInputs {
 
 class ScanPlanner {
  public:
-  // Throws std::invalid_argument for inconsistent settings (x_end <= x_start, d0 <= 0, ...).
+  // Throws std::invalid_argument, with IsValid's message, for invalid settings.
   ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings& settings);
 
   // Fits the plan from `position_m` for the needs N_j (>= 0, every cell; only those in
