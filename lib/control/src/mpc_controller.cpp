@@ -205,35 +205,46 @@ MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& e
              : ComputeTracking(state, std::move(prep));
 }
 
+// Steps 4-6 of the header (1-3 are Prepare).
 MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation prep) const {
-  const Eigen::Index n = x_.size();
-  const int hp = prediction_horizon_;
-  const int hu = control_horizon_;
-  const double u_max = amplitude_max_;
-  const double dx_max = velocity_max_ * control_dt_;
-  const double u_prev = prep.previous_amplitude;
-  const double position = prep.position_m;
+  const Eigen::VectorXd z_plan = PlanIncrements(prep);
+  const CondensedPrediction prediction = PredictAboutThePlan(prep);
+  const MpcQpSpec spec = TrackingSpec(prep, prediction, z_plan);
+  QpProblem qp = BuildMpcQp(prediction, spec);
+  AddPlanTerms(prep, z_plan, qp);
+  const QpSolution solution = SolveQp(qp, z_plan, solver_options_);
+  return TrackingStep(state, std::move(prep), solution);
+}
+
+Eigen::VectorXd MpcController::PlanIncrements(const MpcPreparation& prep) const {
   const PlannedInputs& walk = prep.walk;
-  const Eigen::VectorXd& monomer = prep.monomer;
-
-  // The plan's increments over the control horizon.
-  Eigen::VectorXd z_plan(2 * hu);
-  for (int i = 0; i < hu; ++i) {
-    z_plan(2 * i) = walk.amplitude(i) - (i == 0 ? u_prev : walk.amplitude(i - 1));
-    z_plan(2 * i + 1) = walk.position(i) - (i == 0 ? position : walk.position(i - 1));
+  Eigen::VectorXd z_plan(2 * control_horizon_);
+  for (int i = 0; i < control_horizon_; ++i) {
+    z_plan(2 * i) = walk.amplitude(i) - (i == 0 ? prep.previous_amplitude : walk.amplitude(i - 1));
+    z_plan(2 * i + 1) = walk.position(i) - (i == 0 ? prep.position_m : walk.position(i - 1));
   }
+  return z_plan;
+}
 
-  // 4. Linearise about the plan (power floored), predict, reference along the plan.
-  const int mid = (hu - 1) / 2;
-  const SourceInput u0(std::max(walk.amplitude(mid), config_.power_floor * u_max),
-                       walk.position(mid));
+CondensedPrediction MpcController::Predict(const MpcPreparation& prep, const Eigen::VectorXd& gain,
+                                           const SourceInput& linearised_about) const {
+  const LinearCureModel linear = model_.Linearise(prep.monomer, gain, linearised_about);
+  return Condense(linear, prep.monomer, SourceInput(prep.previous_amplitude, prep.position_m),
+                  prediction_horizon_, control_horizon_);
+}
+
+CondensedPrediction MpcController::PredictAboutThePlan(const MpcPreparation& prep) const {
+  // The plan's input in the middle of the control horizon, its power floored so that the
+  // position channel of B stays alive (docs/mpc.md section 3, the pitfall).
+  const int mid = (control_horizon_ - 1) / 2;
+  const SourceInput u0(std::max(prep.walk.amplitude(mid), config_.power_floor * amplitude_max_),
+                       prep.walk.position(mid));
   const Eigen::VectorXd bleaching = (-bleach_rate_ * prep.dose.array()).exp();
-  const Eigen::VectorXd gain = SourceGain(prep.absorption, bleaching);
-  const LinearCureModel linear = model_.Linearise(monomer, gain, u0);
-  const CondensedPrediction prediction =
-      Condense(linear, monomer, SourceInput(u_prev, position), hp, hu);
-  const Eigen::MatrixXd along_plan = prediction.Predict(z_plan);
+  return Predict(prep, SourceGain(prep.absorption, bleaching), u0);
+}
 
+Eigen::VectorXd MpcController::NeedCorrection(const MpcPreparation& prep) const {
+  const Eigen::Index n = x_.size();
   Eigen::VectorXd correction = Eigen::VectorXd::Ones(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     if (x_(j) < x_start_ || x_(j) > x_end_) continue;
@@ -245,9 +256,31 @@ MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation pre
       correction(j) = 1.0 + config_.need_correction * (kCorrectionMax - 1.0);
     }
   }
+  return correction;
+}
 
-  // 5. QP.
+MpcQpSpec MpcController::CommonSpec() const {
+  const double u_max = amplitude_max_;
+  const double dx_max = velocity_max_ * control_dt_;
   MpcQpSpec spec;
+  spec.increment_weight = Eigen::Vector2d(config_.power_increment_weight / (u_max * u_max),
+                                          config_.position_increment_weight / (dx_max * dx_max));
+  spec.input_lower = SourceInput(0.0, x_start_);
+  spec.input_upper = SourceInput(u_max, x_end_);
+  spec.increment_lower = SourceInput(-u_max, velocity_min_ * control_dt_);
+  spec.increment_upper = SourceInput(u_max, dx_max);
+  return spec;
+}
+
+MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
+                                      const CondensedPrediction& prediction,
+                                      const Eigen::VectorXd& z_plan) const {
+  const Eigen::Index n = x_.size();
+  const int hp = prediction_horizon_;
+  const Eigen::VectorXd& monomer = prep.monomer;
+  const Eigen::MatrixXd along_plan = prediction.Predict(z_plan);
+  const Eigen::VectorXd correction = NeedCorrection(prep);
+  MpcQpSpec spec = CommonSpec();
   spec.reference.resize(n, hp);
   for (int i = 0; i < hp; ++i) {
     spec.reference.col(i) =
@@ -257,18 +290,17 @@ MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation pre
   for (const Eigen::Index j : prediction.rows) {
     if (x_(j) < x_start_ || x_(j) > x_end_) continue;  // outside the scan range: no say
     double q = config_.state_weight;
-    if (x_(j) < position && correction(j) > 1.0) q *= config_.under_cure_weight;
+    if (x_(j) < prep.position_m && correction(j) > 1.0) q *= config_.under_cure_weight;
     spec.state_weight.row(j).setConstant(q);
   }
-  const Eigen::Vector2d r(config_.power_increment_weight / (u_max * u_max),
-                          config_.position_increment_weight / (dx_max * dx_max));
-  spec.increment_weight = r;
-  spec.input_lower = SourceInput(0.0, x_start_);
-  spec.input_upper = SourceInput(u_max, x_end_);
-  spec.increment_lower = SourceInput(-u_max, velocity_min_ * control_dt_);
-  spec.increment_upper = SourceInput(u_max, dx_max);
-  QpProblem qp = BuildMpcQp(prediction, spec);
-  for (int l = 0; l < hu; ++l) {
+  return spec;
+}
+
+void MpcController::AddPlanTerms(const MpcPreparation& prep, const Eigen::VectorXd& z_plan,
+                                 QpProblem& qp) const {
+  const double dx_max = velocity_max_ * control_dt_;
+  const Eigen::Vector2d r = CommonSpec().increment_weight;
+  for (int l = 0; l < control_horizon_; ++l) {
     // R on the deviation from the plan's increments (z - z_plan)' R (z - z_plan) ...
     qp.gradient(2 * l) -= 2.0 * r(0) * z_plan(2 * l);
     qp.gradient(2 * l + 1) -= 2.0 * r(1) * z_plan(2 * l + 1);
@@ -277,17 +309,20 @@ MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation pre
     // ... the progress reward -c_p x_a(k+H_u-1) / dx_max (x_a(k+H_u-1) = x_a(k-1) + sum dx) ...
     qp.gradient(2 * l + 1) -= config_.progress_reward / dx_max;
     // ... and the power slew at the planned amplitude (exact at l = 0).
-    const double u_before = l == 0 ? u_prev : walk.amplitude(l - 1);
+    const double u_before = l == 0 ? prep.previous_amplitude : prep.walk.amplitude(l - 1);
     qp.lower(2 * l) = std::max(qp.lower(2 * l), planner_.SlewDown(u_before) - u_before);
     qp.upper(2 * l) = std::min(qp.upper(2 * l), planner_.SlewUp(u_before) - u_before);
     qp.lower(2 * l) = std::min(qp.lower(2 * l), qp.upper(2 * l));
   }
-  const QpSolution solution = SolveQp(qp, z_plan, solver_options_);
+}
 
+MpcStep MpcController::TrackingStep(const MpcState& state, MpcPreparation prep,
+                                    const QpSolution& solution) const {
   MpcStep step;
   step.report = Report(solution);
-  step.input =
-      solution.converged ? Guard(prep, u_prev + solution.z(0), solution.z(1)) : PlannedInput(prep);
+  step.input = solution.converged
+                   ? Guard(prep, prep.previous_amplitude + solution.z(0), solution.z(1))
+                   : PlannedInput(prep);
   step.state = state;
   step.state.warm_start = ShiftIncrements(solution.z);
   // The plan as the next step will find it: the part of the dwells this step delivers is spent.
@@ -297,7 +332,7 @@ MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation pre
     prep.plan.packed(prep.plan.packed.size() - 1) =
         std::max(0.0, prep.plan.end_dwell - delivered_now);
   } else {
-    prep.plan.packed(0) = walk.start_dwell_left(0);
+    prep.plan.packed(0) = prep.walk.start_dwell_left(0);
   }
   step.state.plan = std::move(prep.plan.packed);
   step.state.dose = std::move(prep.dose);
@@ -306,30 +341,20 @@ MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation pre
 
 MpcStep MpcController::ComputePaper(const MpcState& state, MpcPreparation prep) const {
   const Eigen::Index n = x_.size();
-  const int hp = prediction_horizon_;
   const int hu = control_horizon_;
   const double u_max = amplitude_max_;
-  const double dx_max = velocity_max_ * control_dt_;
   const double u_prev = prep.previous_amplitude;
-  const SourceInput previous(u_prev, prep.position_m);
 
   // The paper's source model neglects bleaching (u ~ sqrt(I)); linearised about U(k-1).
-  const Eigen::VectorXd gain = SourceGain(prep.absorption, Eigen::VectorXd::Ones(n));
-  const LinearCureModel linear = model_.Linearise(prep.monomer, gain, previous);
-  const CondensedPrediction prediction = Condense(linear, prep.monomer, previous, hp, hu);
-
-  MpcQpSpec spec;
-  spec.reference = Eigen::MatrixXd::Constant(n, hp, target_monomer_);
-  spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
+  const CondensedPrediction prediction =
+      Predict(prep, SourceGain(prep.absorption, Eigen::VectorXd::Ones(n)),
+              SourceInput(u_prev, prep.position_m));
+  MpcQpSpec spec = CommonSpec();
+  spec.reference = Eigen::MatrixXd::Constant(n, prediction_horizon_, target_monomer_);
+  spec.state_weight = Eigen::MatrixXd::Zero(n, prediction_horizon_);
   for (const Eigen::Index j : prediction.rows) {
     spec.state_weight.row(j).setConstant(config_.state_weight);
   }
-  spec.increment_weight = Eigen::Vector2d(config_.power_increment_weight / (u_max * u_max),
-                                          config_.position_increment_weight / (dx_max * dx_max));
-  spec.input_lower = SourceInput(0.0, x_start_);
-  spec.input_upper = SourceInput(u_max, x_end_);
-  spec.increment_lower = SourceInput(-u_max, velocity_min_ * control_dt_);
-  spec.increment_upper = SourceInput(u_max, dx_max);
   QpProblem qp = BuildMpcQp(prediction, spec);
   qp.lower(0) = std::max(qp.lower(0), planner_.SlewDown(u_prev) - u_prev);
   qp.upper(0) = std::min(qp.upper(0), planner_.SlewUp(u_prev) - u_prev);

@@ -38,7 +38,9 @@
 #include <Eigen/Dense>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/control/condensed_prediction.hpp"
 #include "curesim/control/control_step.hpp"
+#include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
 #include "curesim/control/scan_plan.hpp"
@@ -91,6 +93,24 @@ class MpcController {
  private:
   MpcStep ComputeTracking(const MpcState& state, MpcPreparation prep) const;
   MpcStep ComputePaper(const MpcState& state, MpcPreparation prep) const;
+  // The condensed prediction from U(k-1) of the reduced model with `gain`, linearised about
+  // `linearised_about` (both formulations).
+  CondensedPrediction Predict(const MpcPreparation& prep, const Eigen::VectorXd& gain,
+                              const SourceInput& linearised_about) const;
+  // R and the input and increment bounds, the same in both formulations (docs/mpc.md section 9);
+  // the reference and Q are each formulation's own.
+  MpcQpSpec CommonSpec() const;
+  // The tracking formulation's pieces, in the order of steps 4-6.
+  Eigen::VectorXd PlanIncrements(const MpcPreparation& prep) const;           // z_plan
+  CondensedPrediction PredictAboutThePlan(const MpcPreparation& prep) const;  // U0, gain
+  Eigen::VectorXd NeedCorrection(const MpcPreparation& prep) const;           // c_j
+  MpcQpSpec TrackingSpec(const MpcPreparation& prep, const CondensedPrediction& prediction,
+                         const Eigen::VectorXd& z_plan) const;  // m_ref, Q
+  // (z - z_plan)' R (z - z_plan), the progress reward and the power slew at the planned amplitude.
+  void AddPlanTerms(const MpcPreparation& prep, const Eigen::VectorXd& z_plan, QpProblem& qp) const;
+  // The input (guards or fallback), the report and the memory for the next step.
+  MpcStep TrackingStep(const MpcState& state, MpcPreparation prep,
+                       const QpSolution& solution) const;
   // Step 6 on an amplitude and a position increment.
   signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
   // Dose over the control period that just ended, from the applied input (plant_dt sub-steps at
