@@ -114,59 +114,112 @@ ScanPlan ScanPlanner::Fit(double position_m, const Eigen::VectorXd& need,
   return plan;
 }
 
+// Where the remaining path starts and how the fit's variables [w_0, rho_first .. rho_last, w_E]
+// are laid out.
+struct ScanPlanner::FitLayout {
+  double p = 0.0;  // the current position, clamped to [x_start, x_end]
+  bool at_end = false;
+  int first = 0;  // grid segment of the first remaining segment (cut at p)
+  int num_segments = 0;
+  int start_var = -1;  // -1: no start dwell
+  int seg_var0 = 0;
+  int end_var = 0;
+  int num_vars = 0;
+};
+
+// The previous plan's `packed` (the bleaching path and the warm start), read as non-negative.
+struct ScanPlanner::PreviousPlan {
+  const Eigen::VectorXd& packed;
+  int n_grid;
+  bool have = packed.size() == n_grid + 2;
+  double Density(int grid_segment) const {
+    return have ? std::max(0.0, packed(1 + grid_segment)) : 0.0;
+  }
+  double Start() const { return have ? std::max(0.0, packed(0)) : 0.0; }
+  double End() const { return have ? std::max(0.0, packed(n_grid + 1)) : 0.0; }
+};
+
+// The least-squares data over the fitted cells: G (cells x variables), the target N_j minus the
+// minimum end dwell's exposure, and the end dwell's column.
+struct ScanPlanner::FitSystem {
+  Eigen::MatrixXd g;
+  Eigen::VectorXd target;
+  Eigen::VectorXd end_column;
+};
+
 ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
                               const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
                               const Eigen::VectorXd& previous_packed, double amplitude_now) const {
-  const ScanPlanSettings& st = settings_;
-  const double d0 = st.distance_m;
-  const double u_max = st.amplitude_max;
-  const int n_grid = num_grid_segments();
-  const double p = std::clamp(position_m, st.x_start_m, st.x_end_m);
-  const bool at_end = p >= st.x_end_m - NearEnd();
+  const FitLayout layout = Layout(position_m);
+  const PreviousPlan previous{previous_packed, num_grid_segments()};
+  ScanPlan plan;
+  plan.position_m = layout.p;
+  plan.breaks = Breaks(layout);
+  // Minimum end dwell: the ramp-down from the amplitude the source arrives with.
+  const double arrival =
+      layout.at_end ? amplitude_now
+                    : std::min(settings_.amplitude_max,
+                               previous.Density(num_grid_segments() - 1) * settings_.velocity_max);
+  const double end_minimum = RampDownExposure(arrival);
 
+  const FitSystem system = Exposures(layout, previous, need, absorption, dose, end_minimum);
+  Eigen::MatrixXd h = system.g.transpose() * system.g;
+  const Eigen::VectorXd f = system.g.transpose() * system.target;
+  Regularise(layout, plan.breaks, h);
+  const NonNegativeQpSolution solution =
+      SolveNonNegativeQp(h, f, WarmStart(layout, previous, end_minimum));
+  plan.iterations = solution.iterations;
+  plan.converged = solution.converged;
+  Unpack(layout, system, solution.v, end_minimum, plan);
+  return plan;
+}
+
+ScanPlanner::FitLayout ScanPlanner::Layout(double position_m) const {
+  const ScanPlanSettings& st = settings_;
+  const int n_grid = num_grid_segments();
+  FitLayout layout;
+  layout.p = std::clamp(position_m, st.x_start_m, st.x_end_m);
+  layout.at_end = layout.p >= st.x_end_m - NearEnd();
   // Grid segments still ahead: the first one is cut at p.
-  int first = at_end ? n_grid : n_grid - 1;
+  layout.first = layout.at_end ? n_grid : n_grid - 1;
   for (int i = 0; i < n_grid; ++i) {
-    if (grid_(i + 1) > p + kPositionTolerance_m) {
-      first = i;
+    if (grid_(i + 1) > layout.p + kPositionTolerance_m) {
+      layout.first = i;
       break;
     }
   }
-  const int num_segments = at_end ? 0 : n_grid - first;
-
-  ScanPlan plan;
-  plan.position_m = p;
-  plan.breaks.resize(num_segments + 1);
-  plan.breaks(0) = p;
-  for (int s = 1; s <= num_segments; ++s) plan.breaks(s) = grid_(first + s);
-  if (num_segments == 0) plan.breaks(0) = st.x_end_m;
-
-  // Previous plan (bleaching path, warm start).
-  const bool have_previous = previous_packed.size() == n_grid + 2;
-  auto previous_density = [&](int grid_segment) {
-    return have_previous ? std::max(0.0, previous_packed(1 + grid_segment)) : 0.0;
-  };
-  const double previous_start = have_previous ? std::max(0.0, previous_packed(0)) : 0.0;
-  const double previous_end = have_previous ? std::max(0.0, previous_packed(n_grid + 1)) : 0.0;
-
-  // Minimum end dwell: the ramp-down from the amplitude the source arrives with.
-  const double arrival =
-      at_end ? amplitude_now : std::min(u_max, previous_density(n_grid - 1) * st.velocity_max);
-  const double end_minimum = RampDownExposure(arrival);
-
-  // Variables: [w_0 (absent at the end), rho_first .. rho_last, w_E].
+  layout.num_segments = layout.at_end ? 0 : n_grid - layout.first;
   // The start dwell exists only at x_start: mid-scan, the first segment's density already says
   // "slow down here", and a dwell there would make the source stop and go at low power.
-  const bool at_start = p <= st.x_start_m + kPositionTolerance_m;
-  const int start_var = at_end || !at_start ? -1 : 0;
-  const int seg_var0 = start_var + 1;
-  const int end_var = seg_var0 + num_segments;
-  const int num_vars = end_var + 1;
-  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  const bool at_start = layout.p <= st.x_start_m + kPositionTolerance_m;
+  layout.start_var = layout.at_end || !at_start ? -1 : 0;
+  layout.seg_var0 = layout.start_var + 1;
+  layout.end_var = layout.seg_var0 + layout.num_segments;
+  layout.num_vars = layout.end_var + 1;
+  return layout;
+}
 
-  Eigen::MatrixXd g(m, num_vars);
-  Eigen::VectorXd target(m);
-  Eigen::VectorXd end_column(m);
+Eigen::VectorXd ScanPlanner::Breaks(const FitLayout& layout) const {
+  Eigen::VectorXd breaks(layout.num_segments + 1);
+  breaks(0) = layout.p;
+  for (int s = 1; s <= layout.num_segments; ++s) breaks(s) = grid_(layout.first + s);
+  if (layout.num_segments == 0) breaks(0) = settings_.x_end_m;
+  return breaks;
+}
+
+// P_j of the header note, column by column: each variable's effective exposure of each fitted
+// cell, with the bleaching factors along the previous plan's dose.
+ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const PreviousPlan& previous,
+                                              const Eigen::VectorXd& need,
+                                              const Eigen::VectorXd& absorption,
+                                              const Eigen::VectorXd& dose,
+                                              double end_minimum) const {
+  const ScanPlanSettings& st = settings_;
+  const double d0 = st.distance_m;
+  const double u_max = st.amplitude_max;
+  const double p = layout.p;
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  FitSystem system{Eigen::MatrixXd(m, layout.num_vars), Eigen::VectorXd(m), Eigen::VectorXd(m)};
   const double a = st.bleach_rate;
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
@@ -175,50 +228,58 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
     const double root_eta = std::sqrt(eta);
     double dose_so_far = dose(j);
     // Start dwell.
-    if (start_var >= 0) {
+    if (layout.start_var >= 0) {
       const double k = Kernel(xj - p, d0);
-      const double d = eta * u_max * previous_start * k * k;
-      g(r, start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+      const double d = eta * u_max * previous.Start() * k * k;
+      system.g(r, layout.start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
       dose_so_far += d;
     }
     // Segments; the first is cut at p.
     double atan_lo = d0 * std::atan((p - xj) / d0);
     double square_lo = SquareIntegral(p - xj, d0);
-    for (int s = 0; s < num_segments; ++s) {
-      const int gi = first + s + 1;  // grid node at the segment's end
+    for (int s = 0; s < layout.num_segments; ++s) {
+      const int gi = layout.first + s + 1;  // grid node at the segment's end
       const double kint = atan_(r, gi) - atan_lo;
       const double k2int = square_(r, gi) - square_lo;
       atan_lo = atan_(r, gi);
       square_lo = square_(r, gi);
-      const double rho = previous_density(first + s);
+      const double rho = previous.Density(layout.first + s);
       const double u = std::min(u_max, rho * st.velocity_max);
       const double d = eta * u * rho * k2int;
-      g(r, seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
+      system.g(r, layout.seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
       dose_so_far += d;
     }
     // End dwell.
     const double k = Kernel(xj - st.x_end_m, d0);
-    const double d = eta * u_max * (previous_end + end_minimum) * k * k;
-    end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
-    g(r, end_var) = end_column(r);
-    target(r) = std::max(0.0, need(j)) - end_minimum * end_column(r);
+    const double d = eta * u_max * (previous.End() + end_minimum) * k * k;
+    system.end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+    system.g(r, layout.end_var) = system.end_column(r);
+    system.target(r) = std::max(0.0, need(j)) - end_minimum * system.end_column(r);
   }
+  return system;
+}
 
-  Eigen::MatrixXd h = g.transpose() * g;
-  Eigen::VectorXd f = g.transpose() * target;
+// The smoothing term lambda sum_s (rho_s - rho_s+1)^2 on the normal matrix, and a tiny ridge.
+void ScanPlanner::Regularise(const FitLayout& layout, const Eigen::VectorXd& breaks,
+                             Eigen::MatrixXd& h) const {
+  const ScanPlanSettings& st = settings_;
+  const int num_segments = layout.num_segments;
   if (num_segments > 1 && st.smoothing > 0.0) {
     double mean_diagonal = 0.0;
-    for (int s = 0; s < num_segments; ++s) mean_diagonal += h(seg_var0 + s, seg_var0 + s);
+    for (int s = 0; s < num_segments; ++s) {
+      mean_diagonal += h(layout.seg_var0 + s, layout.seg_var0 + s);
+    }
     mean_diagonal /= num_segments;
     const double lambda = st.smoothing * mean_diagonal;
     // At x_start (while the start dwell is planned) the pairs within a kernel width (pi d0) of it
     // are left free: there the dwell and the first densities resolve the half kernel the first
     // cells see, and a smoothed density would take exposure from the dwell (the source would
     // leave before reaching full power).
-    const double free_until = start_var >= 0 ? st.x_start_m + std::numbers::pi * d0 : -1.0;
+    const double free_until =
+        layout.start_var >= 0 ? st.x_start_m + std::numbers::pi * st.distance_m : -1.0;
     for (int s = 0; s + 1 < num_segments; ++s) {
-      if (plan.breaks(s + 1) < free_until) continue;
-      const int i = seg_var0 + s;
+      if (breaks(s + 1) < free_until) continue;
+      const int i = layout.seg_var0 + s;
       h(i, i) += lambda;
       h(i + 1, i + 1) += lambda;
       h(i, i + 1) -= lambda;
@@ -226,31 +287,40 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
     }
   }
   h.diagonal().array() += 1e-10 * std::max(h.diagonal().maxCoeff(), 1e-300);
+}
 
+// The previous plan on the current layout; empty (a cold start) without one.
+Eigen::VectorXd ScanPlanner::WarmStart(const FitLayout& layout, const PreviousPlan& previous,
+                                       double end_minimum) const {
   Eigen::VectorXd warm;
-  if (have_previous) {
-    warm.resize(num_vars);
-    if (start_var >= 0) warm(start_var) = previous_start;
-    for (int s = 0; s < num_segments; ++s) warm(seg_var0 + s) = previous_density(first + s);
-    warm(end_var) = std::max(0.0, previous_end - end_minimum);
+  if (previous.have) {
+    warm.resize(layout.num_vars);
+    if (layout.start_var >= 0) warm(layout.start_var) = previous.Start();
+    for (int s = 0; s < layout.num_segments; ++s) {
+      warm(layout.seg_var0 + s) = previous.Density(layout.first + s);
+    }
+    warm(layout.end_var) = std::max(0.0, previous.End() - end_minimum);
   }
-  const NonNegativeQpSolution solution = SolveNonNegativeQp(h, f, warm);
-  plan.iterations = solution.iterations;
-  plan.converged = solution.converged;
+  return warm;
+}
 
-  plan.start_dwell = start_var >= 0 ? solution.v(start_var) : 0.0;
-  plan.density = solution.v.segment(seg_var0, num_segments);
-  plan.end_dwell = solution.v(end_var) + end_minimum;
+void ScanPlanner::Unpack(const FitLayout& layout, const FitSystem& system, const Eigen::VectorXd& v,
+                         double end_minimum, ScanPlan& plan) const {
+  const int n_grid = num_grid_segments();
+  plan.start_dwell = layout.start_var >= 0 ? v(layout.start_var) : 0.0;
+  plan.density = v.segment(layout.seg_var0, layout.num_segments);
+  plan.end_dwell = v(layout.end_var) + end_minimum;
   plan.delivered = Eigen::VectorXd::Zero(x_.size());
-  const Eigen::VectorXd fitted = g * solution.v + end_minimum * end_column;
-  for (Eigen::Index r = 0; r < m; ++r)
+  const Eigen::VectorXd fitted = system.g * v + end_minimum * system.end_column;
+  for (Eigen::Index r = 0; r < static_cast<Eigen::Index>(fit_cells_.size()); ++r) {
     plan.delivered(fit_cells_[static_cast<std::size_t>(r)]) = fitted(r);
-
+  }
   plan.packed = Eigen::VectorXd::Zero(n_grid + 2);
   plan.packed(0) = plan.start_dwell;
-  for (int s = 0; s < num_segments; ++s) plan.packed(1 + first + s) = plan.density(s);
+  for (int s = 0; s < layout.num_segments; ++s) {
+    plan.packed(1 + layout.first + s) = plan.density(s);
+  }
   plan.packed(n_grid + 1) = plan.end_dwell;
-  return plan;
 }
 
 PlannedInputs ScanPlanner::Walk(const ScanPlan& plan, double amplitude_now, int steps) const {

@@ -109,6 +109,22 @@ class ScanPlanner {
   ScanPlan FitOnce(double position_m, const Eigen::VectorXd& need,
                    const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
                    const Eigen::VectorXd& previous_packed, double amplitude_now) const;
+  // FitOnce's steps (the header note): the layout of the remaining path and of the variables, the
+  // exposure of every variable on every fitted cell, the smoothing of the normal equations, the
+  // warm start from the previous plan, and the plan read back from the solution.
+  struct FitLayout;
+  struct PreviousPlan;
+  struct FitSystem;
+  FitLayout Layout(double position_m) const;
+  Eigen::VectorXd Breaks(const FitLayout& layout) const;
+  FitSystem Exposures(const FitLayout& layout, const PreviousPlan& previous,
+                      const Eigen::VectorXd& need, const Eigen::VectorXd& absorption,
+                      const Eigen::VectorXd& dose, double end_minimum) const;
+  void Regularise(const FitLayout& layout, const Eigen::VectorXd& breaks, Eigen::MatrixXd& h) const;
+  Eigen::VectorXd WarmStart(const FitLayout& layout, const PreviousPlan& previous,
+                            double end_minimum) const;
+  void Unpack(const FitLayout& layout, const FitSystem& system, const Eigen::VectorXd& v,
+              double end_minimum, ScanPlan& plan) const;
 
   Eigen::VectorXd x_;                    // all cell centres
   std::vector<Eigen::Index> fit_cells_;  // cells with centres in [x_start, x_end]
