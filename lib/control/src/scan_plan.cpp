@@ -24,6 +24,13 @@ double SquareIntegral(double s, double d0) {
   return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
 }
 
+// The plan's density at `at`, advancing the segment cursor `s` (positions only increase).
+double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
+  const Eigen::Index num_segments = plan.density.size();
+  while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
+  return num_segments == 0 ? 0.0 : plan.density(s);
+}
+
 }  // namespace
 
 bool ScanPlanSettings::IsValid(std::string* error) const {
@@ -323,118 +330,143 @@ void ScanPlanner::Unpack(const FitLayout& layout, const FitSystem& system, const
   plan.packed(n_grid + 1) = plan.end_dwell;
 }
 
+// Where the walk is after a step.
+struct ScanPlanner::WalkState {
+  double y = 0.0;           // position [m]
+  double u = 0.0;           // amplitude over the step
+  double start_left = 0.0;  // w_0 still to deliver
+  double end_left = 0.0;    // w_E still to deliver
+  Eigen::Index seg = 0;     // the plan's segment at y
+};
+
 PlannedInputs ScanPlanner::Walk(const ScanPlan& plan, double amplitude_now, int steps) const {
   const ScanPlanSettings& st = settings_;
-  const double dt = st.control_period_s;
-  const double u_max = st.amplitude_max;
   PlannedInputs out;
   out.amplitude.resize(steps);
   out.position.resize(steps);
   out.start_dwell_left.resize(steps);
-  const Eigen::Index num_segments = plan.density.size();
-  double y = plan.position_m;
-  double u = std::clamp(amplitude_now, 0.0, u_max);
-  double start_left = plan.start_dwell;
-  double end_left = plan.end_dwell;
-  Eigen::Index seg = 0;
-  auto density_at = [&](double at, Eigen::Index& s) {
-    while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
-    return num_segments == 0 ? 0.0 : plan.density(s);
-  };
+  WalkState w;
+  w.y = plan.position_m;
+  w.u = std::clamp(amplitude_now, 0.0, st.amplitude_max);
+  w.start_left = plan.start_dwell;
+  w.end_left = plan.end_dwell;
   for (int i = 0; i < steps; ++i) {
-    const bool at_end = y >= st.x_end_m - NearEnd();
-    if (at_end) {
-      // Largest of (up, hold, down) whose step plus the ramp-down after it fits the end dwell;
-      // a rest smaller than half a step at the lowest switchable power is not worth keeping on.
-      const double tolerance = 1e-9 * u_max * dt;
-      double next = SlewDown(u);
-      if (end_left > 0.5 * SlewUp(0.0) * dt) {
-        for (const double candidate : {SlewUp(u), u}) {
-          if (candidate >= SlewUp(0.0) - tolerance &&
-              candidate * dt + RampDownExposure(candidate) <= end_left + tolerance) {
-            next = candidate;
-            break;
-          }
-        }
-      }
-      u = next;
-      end_left = std::max(0.0, end_left - u * dt);
-      y = st.x_end_m;
+    if (w.y >= st.x_end_m - NearEnd()) {
+      RampDownAtTheEnd(w);
     } else {
-      double target;
-      if (start_left > 0.0) {
-        // Full power, but ramp down in time for the density that follows the dwell: the dwell
-        // left after this step must cover the ramp from this step's power to the moving one.
-        const double next_density = num_segments == 0 ? 0.0 : plan.density(0);
-        const double moving = std::min(u_max, next_density * st.velocity_max);
-        target = u_max;
-        const double up = SlewUp(u);
-        if (start_left - up * dt <
-            RampDownExposure(up) - RampDownExposure(std::max(moving, SlewDown(up)))) {
-          target = std::max(moving, SlewDown(u));
-          if (start_left - u * dt >=
-              RampDownExposure(u) - RampDownExposure(std::max(moving, SlewDown(u)))) {
-            target = u;
-          }
-        }
-      } else {
-        // Mean density over the next step's maximum travel.
-        const double reach = std::min(st.x_end_m, y + st.velocity_max * dt);
-        Eigen::Index s = seg;
-        double mass = 0.0;
-        double at = y;
-        while (at < reach - kPositionTolerance_m && num_segments > 0) {
-          const double rho = density_at(at, s);
-          const double stop = std::min(reach, plan.breaks(s + 1));
-          mass += rho * (stop - at);
-          at = stop;
-          if (s + 1 >= num_segments) break;
-        }
-        const double mean = reach > y ? mass / (reach - y) : 0.0;
-        target = std::min(u_max, mean * st.velocity_max);
-        // Ramp down early for a lower density ahead: a lower power only slows the source (the
-        // density is kept), a power the slew cannot bring down in time over-delivers.
-        Eigen::Index s_ahead = seg;
-        for (int k = 1; k <= kLookAheadSteps; ++k) {
-          const double ahead = y + k * st.velocity_max * dt;
-          if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
-          double cap = std::min(u_max, density_at(ahead, s_ahead) * st.velocity_max);
-          for (int r = 0; r < k; ++r) cap = SlewUp(cap);
-          target = std::min(target, cap);
-        }
-      }
-      u = std::clamp(target, SlewDown(u), SlewUp(u));
-      double budget = u * dt;
-      const double take = std::min(budget, start_left);
-      start_left -= take;
-      budget -= take;
-      double travel = start_left > 0.0 ? 0.0 : st.velocity_max * dt;
-      // Along the density until the budget is spent (a zero density is crossed at v_max).
-      while (travel > 0.0 && y < st.x_end_m - kPositionTolerance_m) {
-        const double rho = density_at(y, seg);
-        const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(seg + 1);
-        const double length = std::min(stop - y, travel);
-        const double mass = rho * length;
-        if (rho > 0.0 && mass >= budget) {
-          y += budget / rho;
-          budget = 0.0;
-          break;
-        }
-        y += length;
-        budget -= mass;
-        travel -= length;
-      }
-      // A budget left with the travel used up is over-delivered on the way (speed limit).
-      if (y >= st.x_end_m - kPositionTolerance_m) {
-        y = st.x_end_m;
-        end_left = std::max(0.0, end_left - budget);
-      }
+      const double target = w.start_left > 0.0 ? StartDwellTarget(plan, w) : DensityTarget(plan, w);
+      w.u = std::clamp(target, SlewDown(w.u), SlewUp(w.u));
+      Advance(plan, w);
     }
-    out.amplitude(i) = u;
-    out.position(i) = y;
-    out.start_dwell_left(i) = start_left;
+    out.amplitude(i) = w.u;
+    out.position(i) = w.y;
+    out.start_dwell_left(i) = w.start_left;
   }
   return out;
+}
+
+void ScanPlanner::RampDownAtTheEnd(WalkState& w) const {
+  const double dt = settings_.control_period_s;
+  const double u_max = settings_.amplitude_max;
+  // Largest of (up, hold, down) whose step plus the ramp-down after it fits the end dwell; a rest
+  // smaller than half a step at the lowest switchable power is not worth keeping on.
+  const double tolerance = 1e-9 * u_max * dt;
+  double next = SlewDown(w.u);
+  if (w.end_left > 0.5 * SlewUp(0.0) * dt) {
+    for (const double candidate : {SlewUp(w.u), w.u}) {
+      if (candidate >= SlewUp(0.0) - tolerance &&
+          candidate * dt + RampDownExposure(candidate) <= w.end_left + tolerance) {
+        next = candidate;
+        break;
+      }
+    }
+  }
+  w.u = next;
+  w.end_left = std::max(0.0, w.end_left - w.u * dt);
+  w.y = settings_.x_end_m;
+}
+
+double ScanPlanner::StartDwellTarget(const ScanPlan& plan, const WalkState& w) const {
+  const double dt = settings_.control_period_s;
+  const double u_max = settings_.amplitude_max;
+  // Full power, but ramp down in time for the density that follows the dwell: the dwell left
+  // after this step must cover the ramp from this step's power to the moving one.
+  const double next_density = plan.density.size() == 0 ? 0.0 : plan.density(0);
+  const double moving = std::min(u_max, next_density * settings_.velocity_max);
+  double target = u_max;
+  const double up = SlewUp(w.u);
+  if (w.start_left - up * dt <
+      RampDownExposure(up) - RampDownExposure(std::max(moving, SlewDown(up)))) {
+    target = std::max(moving, SlewDown(w.u));
+    if (w.start_left - w.u * dt >=
+        RampDownExposure(w.u) - RampDownExposure(std::max(moving, SlewDown(w.u)))) {
+      target = w.u;
+    }
+  }
+  return target;
+}
+
+double ScanPlanner::DensityTarget(const ScanPlan& plan, const WalkState& w) const {
+  const ScanPlanSettings& st = settings_;
+  const double dt = st.control_period_s;
+  const double u_max = st.amplitude_max;
+  const Eigen::Index num_segments = plan.density.size();
+  // Mean density over the next step's maximum travel.
+  const double reach = std::min(st.x_end_m, w.y + st.velocity_max * dt);
+  Eigen::Index s = w.seg;
+  double mass = 0.0;
+  double at = w.y;
+  while (at < reach - kPositionTolerance_m && num_segments > 0) {
+    const double rho = DensityAt(plan, at, s);
+    const double stop = std::min(reach, plan.breaks(s + 1));
+    mass += rho * (stop - at);
+    at = stop;
+    if (s + 1 >= num_segments) break;
+  }
+  const double mean = reach > w.y ? mass / (reach - w.y) : 0.0;
+  double target = std::min(u_max, mean * st.velocity_max);
+  // Ramp down early for a lower density ahead: a lower power only slows the source (the density
+  // is kept), a power the slew cannot bring down in time over-delivers.
+  Eigen::Index s_ahead = w.seg;
+  for (int k = 1; k <= kLookAheadSteps; ++k) {
+    const double ahead = w.y + k * st.velocity_max * dt;
+    if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
+    double cap = std::min(u_max, DensityAt(plan, ahead, s_ahead) * st.velocity_max);
+    for (int r = 0; r < k; ++r) cap = SlewUp(cap);
+    target = std::min(target, cap);
+  }
+  return target;
+}
+
+void ScanPlanner::Advance(const ScanPlan& plan, WalkState& w) const {
+  const ScanPlanSettings& st = settings_;
+  const double dt = st.control_period_s;
+  const Eigen::Index num_segments = plan.density.size();
+  double budget = w.u * dt;
+  const double take = std::min(budget, w.start_left);
+  w.start_left -= take;
+  budget -= take;
+  double travel = w.start_left > 0.0 ? 0.0 : st.velocity_max * dt;
+  // Along the density until the budget is spent (a zero density is crossed at v_max).
+  while (travel > 0.0 && w.y < st.x_end_m - kPositionTolerance_m) {
+    const double rho = DensityAt(plan, w.y, w.seg);
+    const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(w.seg + 1);
+    const double length = std::min(stop - w.y, travel);
+    const double mass = rho * length;
+    if (rho > 0.0 && mass >= budget) {
+      w.y += budget / rho;
+      budget = 0.0;
+      break;
+    }
+    w.y += length;
+    budget -= mass;
+    travel -= length;
+  }
+  // A budget left with the travel used up is over-delivered on the way (speed limit).
+  if (w.y >= st.x_end_m - kPositionTolerance_m) {
+    w.y = st.x_end_m;
+    w.end_left = std::max(0.0, w.end_left - budget);
+  }
 }
 
 }  // namespace curesim::control

@@ -125,6 +125,13 @@ class ScanPlanner {
                             double end_minimum) const;
   void Unpack(const FitLayout& layout, const FitSystem& system, const Eigen::VectorXd& v,
               double end_minimum, ScanPlan& plan) const;
+  // Walk's steps (the header note): at x_end the end ramp; elsewhere the step's power target (the
+  // start dwell's, or the density's with the look-ahead), slewed, then the exposure budget spent.
+  struct WalkState;
+  void RampDownAtTheEnd(WalkState& w) const;
+  double StartDwellTarget(const ScanPlan& plan, const WalkState& w) const;
+  double DensityTarget(const ScanPlan& plan, const WalkState& w) const;
+  void Advance(const ScanPlan& plan, WalkState& w) const;
 
   Eigen::VectorXd x_;                    // all cell centres
   std::vector<Eigen::Index> fit_cells_;  // cells with centres in [x_start, x_end]
