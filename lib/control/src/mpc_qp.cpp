@@ -19,20 +19,11 @@ void CheckSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Ei
   }
 }
 
-}  // namespace
-
-QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
-  const Eigen::Index n_cells = prediction.num_cells();
+// H, g and c of the header: R on the diagonal, then per step i the footprint's X_i' Q_i X_i.
+void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpProblem& qp) {
   const int hp = prediction.prediction_horizon;
   const int hu = prediction.control_horizon;
   const Eigen::Index n = prediction.num_variables();
-  CheckSize("reference", spec.reference, n_cells, hp);
-  CheckSize("state_weight", spec.state_weight, n_cells, hp);
-  if ((spec.state_weight.array() < 0.0).any() || (spec.increment_weight.array() < 0.0).any()) {
-    throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
-  }
-
-  QpProblem qp;
   qp.hessian = Eigen::MatrixXd::Zero(n, n);
   qp.gradient = Eigen::VectorXd::Zero(n);
   for (int l = 0; l < hu; ++l)
@@ -66,12 +57,12 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
     qp.gradient.head(c).noalias() += w.transpose() * e_f;
   }
   qp.hessian = qp.hessian.selfadjointView<Eigen::Lower>();
+}
 
-  // Input bounds, widened to contain U(k-1) (see the header).
-  const SourceInput& previous = prediction.previous_input;
-  const SourceInput input_lower = spec.input_lower.cwiseMin(previous);
-  const SourceInput input_upper = spec.input_upper.cwiseMax(previous);
-
+// The box: the increment bounds, and at i = 0 the input bounds too.
+void SetBox(const MpcQpSpec& spec, int hu, const SourceInput& previous,
+            const SourceInput& input_lower, const SourceInput& input_upper, QpProblem& qp) {
+  const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
   qp.lower.resize(n);
   qp.upper.resize(n);
   for (int l = 0; l < hu; ++l) {
@@ -80,14 +71,18 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
   }
   qp.lower.head(2) = qp.lower.head(2).cwiseMax(input_lower - previous);
   qp.upper.head(2) = qp.upper.head(2).cwiseMin(input_upper - previous);
+}
 
-  // U(k+i) for i >= 1 through the cumulative sum: +-(sum_{l<=i} dU_c(l)) <= bound.
+// U(k+i) for i >= 1 through the cumulative sum: +-(sum_{l<=i} dU_c(l)) <= bound, without the rows
+// that no point of the box can violate (presolve).
+void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_lower,
+                  const SourceInput& input_upper, QpProblem& qp) {
+  const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
   std::vector<std::pair<Eigen::VectorXd, double>> rows;
   for (int i = 1; i < hu; ++i) {
     for (Eigen::Index c = 0; c < 2; ++c) {
       Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
       for (int l = 0; l <= i; ++l) sum(2 * l + c) = 1.0;
-      // A row that no point of the box can violate is left out (presolve).
       double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
       for (int l = 0; l <= i; ++l) {
         box_max += qp.upper(2 * l + c);
@@ -106,6 +101,26 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
     qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r].first.transpose();
     qp.inequality_bound(static_cast<Eigen::Index>(r)) = rows[r].second;
   }
+}
+
+}  // namespace
+
+QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
+  const Eigen::Index n_cells = prediction.num_cells();
+  const int hp = prediction.prediction_horizon;
+  CheckSize("reference", spec.reference, n_cells, hp);
+  CheckSize("state_weight", spec.state_weight, n_cells, hp);
+  if ((spec.state_weight.array() < 0.0).any() || (spec.increment_weight.array() < 0.0).any()) {
+    throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
+  }
+  QpProblem qp;
+  AddCost(prediction, spec, qp);
+  // Input bounds, widened to contain U(k-1) (see the header).
+  const SourceInput& previous = prediction.previous_input;
+  const SourceInput input_lower = spec.input_lower.cwiseMin(previous);
+  const SourceInput input_upper = spec.input_upper.cwiseMax(previous);
+  SetBox(spec, prediction.control_horizon, previous, input_lower, input_upper, qp);
+  SetInputRows(prediction.control_horizon, previous, input_lower, input_upper, qp);
   return qp;
 }
 
