@@ -65,6 +65,58 @@ void DropFromWorkingSet(Eigen::Index i, ActiveSetWorkspace& ws) {
   ws.working.erase(ws.working.begin() + i);
 }
 
+// The equality-constrained QP of the working set W: its minimiser z* into ws.target and its
+// multipliers into the leading entries of ws.lambda. False if the Schur complement is not
+// positive definite or the result is not finite.
+bool SolveOnWorkingSet(const Eigen::LLT<Eigen::MatrixXd>& llt, ActiveSetWorkspace& ws) {
+  const auto r = static_cast<Eigen::Index>(ws.working.size());
+  const auto y = ws.y.leftCols(r);
+  auto lambda = ws.lambda.head(r);
+  ws.target = ws.w;
+  if (r > 0) {
+    Eigen::Ref<Eigen::MatrixXd> schur = ws.schur.topLeftCorner(r, r);
+    // Small sizes: a lazy (coefficient-wise) product instead of the blocked GEMM kernels, and
+    // only the lower triangle, the one LLT reads.
+    schur.triangularView<Eigen::Lower>() = y.transpose().lazyProduct(y);
+    const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> schur_llt(schur);
+    if (schur_llt.info() != Eigen::Success) return false;
+    lambda.noalias() = y.transpose() * ws.w;
+    lambda -= ws.bound.head(r);
+    schur_llt.solveInPlace(lambda);
+    ws.target.noalias() -= y * lambda;
+  }
+  llt.matrixU().solveInPlace(ws.target);
+  return ws.target.allFinite() && lambda.allFinite();
+}
+
+// The step ws.step from ws.z towards ws.target, and the row outside W that blocks it first
+// (with the step length `alpha` that reaches it), or -1 if none does (alpha stays 1).
+Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, double& alpha) {
+  const Eigen::Index m = rows.b.size();
+  ws.step = ws.target - ws.z;
+  const double step_norm = ws.step.lpNorm<Eigen::Infinity>();
+  const double scale = 1.0 + ws.z.lpNorm<Eigen::Infinity>() + ws.target.lpNorm<Eigen::Infinity>();
+  Eigen::Index blocking = -1;
+  // With n rows in W (independent), z* is their vertex: no step is left.
+  if (static_cast<Eigen::Index>(ws.working.size()) < ws.n && step_norm > 1e-14 * scale) {
+    ws.change.noalias() = rows.a * ws.step;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
+      // on W, and adding it would make W singular.
+      if (ws.in_working[static_cast<std::size_t>(k)] ||
+          ws.change(k) <= 1e-12 * step_norm * ws.row_l1_norm(k)) {
+        continue;
+      }
+      const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
+      if (room < alpha * ws.change(k)) {
+        alpha = room / ws.change(k);
+        blocking = k;
+      }
+    }
+  }
+  return blocking;
+}
+
 // A primal active-set method for a strictly convex QP (Nocedal & Wright, Algorithm 16.3), on the
 // rows of `rows`, from the feasible point `start`, for at most `max_iterations` iterations. Each
 // iteration solves the equality-constrained QP of the working set W by the range space of
@@ -77,7 +129,6 @@ void DropFromWorkingSet(Eigen::Index i, ActiveSetWorkspace& ws) {
 bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
                     const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& start,
                     double feasibility_tolerance, int max_iterations, ActiveSetWorkspace& ws) {
-  const Eigen::Index n = ws.n;
   const Eigen::Index m = rows.b.size();
   ws.z = start;
   ws.change.noalias() = rows.a * ws.z;
@@ -91,54 +142,18 @@ bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
   ws.w = -q.gradient;
   llt.matrixL().solveInPlace(ws.w);
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    const auto r = static_cast<Eigen::Index>(ws.working.size());
-    const auto y = ws.y.leftCols(r);
-    auto lambda = ws.lambda.head(r);
-    ws.target = ws.w;
-    if (r > 0) {
-      Eigen::Ref<Eigen::MatrixXd> schur = ws.schur.topLeftCorner(r, r);
-      // Small sizes: a lazy (coefficient-wise) product instead of the blocked GEMM kernels, and
-      // only the lower triangle, the one LLT reads.
-      schur.triangularView<Eigen::Lower>() = y.transpose().lazyProduct(y);
-      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> schur_llt(schur);
-      if (schur_llt.info() != Eigen::Success) return false;
-      lambda.noalias() = y.transpose() * ws.w;
-      lambda -= ws.bound.head(r);
-      schur_llt.solveInPlace(lambda);
-      ws.target.noalias() -= y * lambda;
-    }
-    llt.matrixU().solveInPlace(ws.target);
-    if (!ws.target.allFinite() || !lambda.allFinite()) return false;
-    ws.step = ws.target - ws.z;
-    const double step_norm = ws.step.lpNorm<Eigen::Infinity>();
-    const double scale = 1.0 + ws.z.lpNorm<Eigen::Infinity>() + ws.target.lpNorm<Eigen::Infinity>();
+    if (!SolveOnWorkingSet(llt, ws)) return false;
     double alpha = 1.0;
-    Eigen::Index blocking = -1;
-    // With n rows in W (independent), z* is their vertex: no step is left.
-    if (r < n && step_norm > 1e-14 * scale) {
-      ws.change.noalias() = rows.a * ws.step;
-      for (Eigen::Index k = 0; k < m; ++k) {
-        // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
-        // on W, and adding it would make W singular.
-        if (ws.in_working[static_cast<std::size_t>(k)] ||
-            ws.change(k) <= 1e-12 * step_norm * ws.row_l1_norm(k)) {
-          continue;
-        }
-        const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
-        if (room < alpha * ws.change(k)) {
-          alpha = room / ws.change(k);
-          blocking = k;
-        }
-      }
-    }
+    const Eigen::Index blocking = BlockingRow(rows, ws, alpha);
     if (blocking >= 0) {
       ws.z += alpha * ws.step;
       AddToWorkingSet(rows, llt, blocking, ws);
       continue;
     }
     ws.z = ws.target;
+    const auto lambda = ws.lambda.head(static_cast<Eigen::Index>(ws.working.size()));
     Eigen::Index drop = 0;
-    if (r > 0 && lambda.minCoeff(&drop) < 0.0) {
+    if (lambda.size() > 0 && lambda.minCoeff(&drop) < 0.0) {
       DropFromWorkingSet(drop, ws);
       continue;
     }
