@@ -224,10 +224,24 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const ScanPlanSettings& st = settings_;
   const double d0 = st.distance_m;
   const double u_max = st.amplitude_max;
-  const double p = layout.p;
-  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
-  FitSystem system{Eigen::MatrixXd(m, layout.num_vars), Eigen::VectorXd(m), Eigen::VectorXd(m)};
   const double a = st.bleach_rate;
+  // Local copies: the loop calls std::exp, after which anything reachable from outside would
+  // have to be read again (measured: 5 % of the plan's time).
+  const double p = layout.p;
+  const int first = layout.first;
+  const int num_segments = layout.num_segments;
+  const int start_var = layout.start_var;
+  const int seg_var0 = layout.seg_var0;
+  const int end_var = layout.end_var;
+  const double previous_start = previous.Start();
+  const double previous_end = previous.End();
+  Eigen::VectorXd previous_density(num_segments);
+  for (int s = 0; s < num_segments; ++s) previous_density(s) = previous.Density(first + s);
+
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  Eigen::MatrixXd g(m, layout.num_vars);
+  Eigen::VectorXd target(m);
+  Eigen::VectorXd end_column(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
     const double xj = x_(j);
@@ -235,35 +249,35 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     const double root_eta = std::sqrt(eta);
     double dose_so_far = dose(j);
     // Start dwell.
-    if (layout.start_var >= 0) {
+    if (start_var >= 0) {
       const double k = Kernel(xj - p, d0);
-      const double d = eta * u_max * previous.Start() * k * k;
-      system.g(r, layout.start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+      const double d = eta * u_max * previous_start * k * k;
+      g(r, start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
       dose_so_far += d;
     }
     // Segments; the first is cut at p.
     double atan_lo = d0 * std::atan((p - xj) / d0);
     double square_lo = SquareIntegral(p - xj, d0);
-    for (int s = 0; s < layout.num_segments; ++s) {
-      const int gi = layout.first + s + 1;  // grid node at the segment's end
+    for (int s = 0; s < num_segments; ++s) {
+      const int gi = first + s + 1;  // grid node at the segment's end
       const double kint = atan_(r, gi) - atan_lo;
       const double k2int = square_(r, gi) - square_lo;
       atan_lo = atan_(r, gi);
       square_lo = square_(r, gi);
-      const double rho = previous.Density(layout.first + s);
+      const double rho = previous_density(s);
       const double u = std::min(u_max, rho * st.velocity_max);
       const double d = eta * u * rho * k2int;
-      system.g(r, layout.seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
+      g(r, seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
       dose_so_far += d;
     }
     // End dwell.
     const double k = Kernel(xj - st.x_end_m, d0);
-    const double d = eta * u_max * (previous.End() + end_minimum) * k * k;
-    system.end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
-    system.g(r, layout.end_var) = system.end_column(r);
-    system.target(r) = std::max(0.0, need(j)) - end_minimum * system.end_column(r);
+    const double d = eta * u_max * (previous_end + end_minimum) * k * k;
+    end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
+    g(r, end_var) = end_column(r);
+    target(r) = std::max(0.0, need(j)) - end_minimum * end_column(r);
   }
-  return system;
+  return {std::move(g), std::move(target), std::move(end_column)};
 }
 
 // The smoothing term lambda sum_s (rho_s - rho_s+1)^2 on the normal matrix, and a tiny ridge.
