@@ -5,7 +5,10 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
+#include "curesim/common/text.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
 
@@ -22,15 +25,51 @@ double SquareIntegral(double s, double d0) {
   return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
 }
 
+// The plan's density at `at`, advancing the segment cursor `s` (positions only increase).
+double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
+  const Eigen::Index num_segments = plan.density.size();
+  while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
+  return num_segments == 0 ? 0.0 : plan.density(s);
+}
+
 }  // namespace
+
+bool ScanPlanSettings::IsValid(std::string* error) const {
+  const auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  using common::ShortestText;
+  // Written as !(value > bound) so that NaN fails too.
+  if (!(x_end_m > x_start_m)) {
+    return fail("x_end_m = " + ShortestText(x_end_m) +
+                " must be > x_start_m = " + ShortestText(x_start_m));
+  }
+  const std::pair<const char*, double> positive[] = {{"distance_m", distance_m},
+                                                     {"node_spacing_m", node_spacing_m},
+                                                     {"amplitude_max", amplitude_max},
+                                                     {"velocity_max", velocity_max},
+                                                     {"control_period_s", control_period_s},
+                                                     {"power_slew", power_slew}};
+  for (const auto& [name, value] : positive) {
+    if (!(value > 0.0))
+      return fail(std::string(name) + " = " + ShortestText(value) + " must be > 0");
+  }
+  const std::pair<const char*, double> non_negative[] = {{"bleach_rate", bleach_rate},
+                                                         {"smoothing", smoothing}};
+  for (const auto& [name, value] : non_negative) {
+    if (!(value >= 0.0)) {
+      return fail(std::string(name) + " = " + ShortestText(value) + " must be >= 0");
+    }
+  }
+  return true;
+}
 
 ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings& settings)
     : x_(std::move(cell_centres_m)), settings_(settings) {
   const ScanPlanSettings& s = settings_;
-  if (!(s.x_end_m > s.x_start_m) || !(s.distance_m > 0.0) || !(s.node_spacing_m > 0.0) ||
-      !(s.amplitude_max > 0.0) || !(s.velocity_max > 0.0) || !(s.control_period_s > 0.0) ||
-      !(s.power_slew > 0.0) || !(s.bleach_rate >= 0.0) || !(s.smoothing >= 0.0)) {
-    throw std::invalid_argument("ScanPlanner: inconsistent settings");
+  if (std::string error; !s.IsValid(&error)) {
+    throw std::invalid_argument("ScanPlanner: " + error);
   }
   const int segments =
       std::max(1, static_cast<int>(std::lround((s.x_end_m - s.x_start_m) / s.node_spacing_m)));
@@ -83,60 +122,127 @@ ScanPlan ScanPlanner::Fit(double position_m, const Eigen::VectorXd& need,
   return plan;
 }
 
+// Where the remaining path starts and how the fit's variables [w_0, rho_first .. rho_last, w_E]
+// are laid out.
+struct ScanPlanner::FitLayout {
+  double p = 0.0;  // the current position, clamped to [x_start, x_end]
+  bool at_end = false;
+  int first = 0;  // grid segment of the first remaining segment (cut at p)
+  int num_segments = 0;
+  int start_var = -1;  // -1: no start dwell
+  int seg_var0 = 0;
+  int end_var = 0;
+  int num_vars = 0;
+};
+
+// The previous plan's `packed` (the bleaching path and the warm start), read as non-negative.
+struct ScanPlanner::PreviousPlan {
+  const Eigen::VectorXd& packed;
+  int n_grid;
+  bool have = packed.size() == n_grid + 2;
+  double Density(int grid_segment) const {
+    return have ? std::max(0.0, packed(1 + grid_segment)) : 0.0;
+  }
+  double Start() const { return have ? std::max(0.0, packed(0)) : 0.0; }
+  double End() const { return have ? std::max(0.0, packed(n_grid + 1)) : 0.0; }
+};
+
+// The least-squares data over the fitted cells: G (cells x variables), the target N_j minus the
+// minimum end dwell's exposure, and the end dwell's column.
+struct ScanPlanner::FitSystem {
+  Eigen::MatrixXd g;
+  Eigen::VectorXd target;
+  Eigen::VectorXd end_column;
+};
+
 ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
                               const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
                               const Eigen::VectorXd& previous_packed, double amplitude_now) const {
-  const ScanPlanSettings& st = settings_;
-  const double d0 = st.distance_m;
-  const double u_max = st.amplitude_max;
-  const int n_grid = num_grid_segments();
-  const double p = std::clamp(position_m, st.x_start_m, st.x_end_m);
-  const bool at_end = p >= st.x_end_m - NearEnd();
+  const FitLayout layout = Layout(position_m);
+  const PreviousPlan previous{previous_packed, num_grid_segments()};
+  ScanPlan plan;
+  plan.position_m = layout.p;
+  plan.breaks = Breaks(layout);
+  // Minimum end dwell: the ramp-down from the amplitude the source arrives with.
+  const double arrival =
+      layout.at_end ? amplitude_now
+                    : std::min(settings_.amplitude_max,
+                               previous.Density(num_grid_segments() - 1) * settings_.velocity_max);
+  const double end_minimum = RampDownExposure(arrival);
 
+  const FitSystem system = Exposures(layout, previous, need, absorption, dose, end_minimum);
+  Eigen::MatrixXd h = system.g.transpose() * system.g;
+  const Eigen::VectorXd f = system.g.transpose() * system.target;
+  Regularise(layout, plan.breaks, h);
+  const NonNegativeQpSolution solution =
+      SolveNonNegativeQp(h, f, WarmStart(layout, previous, end_minimum));
+  plan.iterations = solution.iterations;
+  plan.converged = solution.converged;
+  Unpack(layout, system, solution.v, end_minimum, plan);
+  return plan;
+}
+
+ScanPlanner::FitLayout ScanPlanner::Layout(double position_m) const {
+  const ScanPlanSettings& st = settings_;
+  const int n_grid = num_grid_segments();
+  FitLayout layout;
+  layout.p = std::clamp(position_m, st.x_start_m, st.x_end_m);
+  layout.at_end = layout.p >= st.x_end_m - NearEnd();
   // Grid segments still ahead: the first one is cut at p.
-  int first = at_end ? n_grid : n_grid - 1;
+  layout.first = layout.at_end ? n_grid : n_grid - 1;
   for (int i = 0; i < n_grid; ++i) {
-    if (grid_(i + 1) > p + kPositionTolerance_m) {
-      first = i;
+    if (grid_(i + 1) > layout.p + kPositionTolerance_m) {
+      layout.first = i;
       break;
     }
   }
-  const int num_segments = at_end ? 0 : n_grid - first;
-
-  ScanPlan plan;
-  plan.position_m = p;
-  plan.breaks.resize(num_segments + 1);
-  plan.breaks(0) = p;
-  for (int s = 1; s <= num_segments; ++s) plan.breaks(s) = grid_(first + s);
-  if (num_segments == 0) plan.breaks(0) = st.x_end_m;
-
-  // Previous plan (bleaching path, warm start).
-  const bool have_previous = previous_packed.size() == n_grid + 2;
-  auto previous_density = [&](int grid_segment) {
-    return have_previous ? std::max(0.0, previous_packed(1 + grid_segment)) : 0.0;
-  };
-  const double previous_start = have_previous ? std::max(0.0, previous_packed(0)) : 0.0;
-  const double previous_end = have_previous ? std::max(0.0, previous_packed(n_grid + 1)) : 0.0;
-
-  // Minimum end dwell: the ramp-down from the amplitude the source arrives with.
-  const double arrival =
-      at_end ? amplitude_now : std::min(u_max, previous_density(n_grid - 1) * st.velocity_max);
-  const double end_minimum = RampDownExposure(arrival);
-
-  // Variables: [w_0 (absent at the end), rho_first .. rho_last, w_E].
+  layout.num_segments = layout.at_end ? 0 : n_grid - layout.first;
   // The start dwell exists only at x_start: mid-scan, the first segment's density already says
   // "slow down here", and a dwell there would make the source stop and go at low power.
-  const bool at_start = p <= st.x_start_m + kPositionTolerance_m;
-  const int start_var = at_end || !at_start ? -1 : 0;
-  const int seg_var0 = start_var + 1;
-  const int end_var = seg_var0 + num_segments;
-  const int num_vars = end_var + 1;
-  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  const bool at_start = layout.p <= st.x_start_m + kPositionTolerance_m;
+  layout.start_var = layout.at_end || !at_start ? -1 : 0;
+  layout.seg_var0 = layout.start_var + 1;
+  layout.end_var = layout.seg_var0 + layout.num_segments;
+  layout.num_vars = layout.end_var + 1;
+  return layout;
+}
 
-  Eigen::MatrixXd g(m, num_vars);
+Eigen::VectorXd ScanPlanner::Breaks(const FitLayout& layout) const {
+  Eigen::VectorXd breaks(layout.num_segments + 1);
+  breaks(0) = layout.p;
+  for (int s = 1; s <= layout.num_segments; ++s) breaks(s) = grid_(layout.first + s);
+  if (layout.num_segments == 0) breaks(0) = settings_.x_end_m;
+  return breaks;
+}
+
+// P_j of the header note, column by column: each variable's effective exposure of each fitted
+// cell, with the bleaching factors along the previous plan's dose.
+ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const PreviousPlan& previous,
+                                              const Eigen::VectorXd& need,
+                                              const Eigen::VectorXd& absorption,
+                                              const Eigen::VectorXd& dose,
+                                              double end_minimum) const {
+  const ScanPlanSettings& st = settings_;
+  const double d0 = st.distance_m;
+  const double u_max = st.amplitude_max;
+  const double a = st.bleach_rate;
+  // Local copies: the loop calls std::exp, after which anything reachable from outside would
+  // have to be read again (measured: 5 % of the plan's time).
+  const double p = layout.p;
+  const int first = layout.first;
+  const int num_segments = layout.num_segments;
+  const int start_var = layout.start_var;
+  const int seg_var0 = layout.seg_var0;
+  const int end_var = layout.end_var;
+  const double previous_start = previous.Start();
+  const double previous_end = previous.End();
+  Eigen::VectorXd previous_density(num_segments);
+  for (int s = 0; s < num_segments; ++s) previous_density(s) = previous.Density(first + s);
+
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  Eigen::MatrixXd g(m, layout.num_vars);
   Eigen::VectorXd target(m);
   Eigen::VectorXd end_column(m);
-  const double a = st.bleach_rate;
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
     const double xj = x_(j);
@@ -159,7 +265,7 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
       const double k2int = square_(r, gi) - square_lo;
       atan_lo = atan_(r, gi);
       square_lo = square_(r, gi);
-      const double rho = previous_density(first + s);
+      const double rho = previous_density(s);
       const double u = std::min(u_max, rho * st.velocity_max);
       const double d = eta * u * rho * k2int;
       g(r, seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
@@ -172,22 +278,30 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
     g(r, end_var) = end_column(r);
     target(r) = std::max(0.0, need(j)) - end_minimum * end_column(r);
   }
+  return {std::move(g), std::move(target), std::move(end_column)};
+}
 
-  Eigen::MatrixXd h = g.transpose() * g;
-  Eigen::VectorXd f = g.transpose() * target;
+// The smoothing term lambda sum_s (rho_s - rho_s+1)^2 on the normal matrix, and a tiny ridge.
+void ScanPlanner::Regularise(const FitLayout& layout, const Eigen::VectorXd& breaks,
+                             Eigen::MatrixXd& h) const {
+  const ScanPlanSettings& st = settings_;
+  const int num_segments = layout.num_segments;
   if (num_segments > 1 && st.smoothing > 0.0) {
     double mean_diagonal = 0.0;
-    for (int s = 0; s < num_segments; ++s) mean_diagonal += h(seg_var0 + s, seg_var0 + s);
+    for (int s = 0; s < num_segments; ++s) {
+      mean_diagonal += h(layout.seg_var0 + s, layout.seg_var0 + s);
+    }
     mean_diagonal /= num_segments;
     const double lambda = st.smoothing * mean_diagonal;
     // At x_start (while the start dwell is planned) the pairs within a kernel width (pi d0) of it
     // are left free: there the dwell and the first densities resolve the half kernel the first
     // cells see, and a smoothed density would take exposure from the dwell (the source would
     // leave before reaching full power).
-    const double free_until = start_var >= 0 ? st.x_start_m + std::numbers::pi * d0 : -1.0;
+    const double free_until =
+        layout.start_var >= 0 ? st.x_start_m + std::numbers::pi * st.distance_m : -1.0;
     for (int s = 0; s + 1 < num_segments; ++s) {
-      if (plan.breaks(s + 1) < free_until) continue;
-      const int i = seg_var0 + s;
+      if (breaks(s + 1) < free_until) continue;
+      const int i = layout.seg_var0 + s;
       h(i, i) += lambda;
       h(i + 1, i + 1) += lambda;
       h(i, i + 1) -= lambda;
@@ -195,145 +309,179 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
     }
   }
   h.diagonal().array() += 1e-10 * std::max(h.diagonal().maxCoeff(), 1e-300);
+}
 
+// The previous plan on the current layout; empty (a cold start) without one.
+Eigen::VectorXd ScanPlanner::WarmStart(const FitLayout& layout, const PreviousPlan& previous,
+                                       double end_minimum) const {
   Eigen::VectorXd warm;
-  if (have_previous) {
-    warm.resize(num_vars);
-    if (start_var >= 0) warm(start_var) = previous_start;
-    for (int s = 0; s < num_segments; ++s) warm(seg_var0 + s) = previous_density(first + s);
-    warm(end_var) = std::max(0.0, previous_end - end_minimum);
+  if (previous.have) {
+    warm.resize(layout.num_vars);
+    if (layout.start_var >= 0) warm(layout.start_var) = previous.Start();
+    for (int s = 0; s < layout.num_segments; ++s) {
+      warm(layout.seg_var0 + s) = previous.Density(layout.first + s);
+    }
+    warm(layout.end_var) = std::max(0.0, previous.End() - end_minimum);
   }
-  const NonNegativeQpSolution solution = SolveNonNegativeQp(h, f, warm);
-  plan.iterations = solution.iterations;
-  plan.converged = solution.converged;
+  return warm;
+}
 
-  plan.start_dwell = start_var >= 0 ? solution.v(start_var) : 0.0;
-  plan.density = solution.v.segment(seg_var0, num_segments);
-  plan.end_dwell = solution.v(end_var) + end_minimum;
+void ScanPlanner::Unpack(const FitLayout& layout, const FitSystem& system, const Eigen::VectorXd& v,
+                         double end_minimum, ScanPlan& plan) const {
+  const int n_grid = num_grid_segments();
+  plan.start_dwell = layout.start_var >= 0 ? v(layout.start_var) : 0.0;
+  plan.density = v.segment(layout.seg_var0, layout.num_segments);
+  plan.end_dwell = v(layout.end_var) + end_minimum;
   plan.delivered = Eigen::VectorXd::Zero(x_.size());
-  const Eigen::VectorXd fitted = g * solution.v + end_minimum * end_column;
-  for (Eigen::Index r = 0; r < m; ++r)
+  const Eigen::VectorXd fitted = system.g * v + end_minimum * system.end_column;
+  for (Eigen::Index r = 0; r < static_cast<Eigen::Index>(fit_cells_.size()); ++r) {
     plan.delivered(fit_cells_[static_cast<std::size_t>(r)]) = fitted(r);
-
+  }
   plan.packed = Eigen::VectorXd::Zero(n_grid + 2);
   plan.packed(0) = plan.start_dwell;
-  for (int s = 0; s < num_segments; ++s) plan.packed(1 + first + s) = plan.density(s);
+  for (int s = 0; s < layout.num_segments; ++s) {
+    plan.packed(1 + layout.first + s) = plan.density(s);
+  }
   plan.packed(n_grid + 1) = plan.end_dwell;
-  return plan;
 }
+
+// Where the walk is after a step.
+struct ScanPlanner::WalkState {
+  double y = 0.0;           // position [m]
+  double u = 0.0;           // amplitude over the step
+  double start_left = 0.0;  // w_0 still to deliver
+  double end_left = 0.0;    // w_E still to deliver
+  Eigen::Index seg = 0;     // the plan's segment at y
+};
 
 PlannedInputs ScanPlanner::Walk(const ScanPlan& plan, double amplitude_now, int steps) const {
   const ScanPlanSettings& st = settings_;
-  const double dt = st.control_period_s;
-  const double u_max = st.amplitude_max;
   PlannedInputs out;
   out.amplitude.resize(steps);
   out.position.resize(steps);
   out.start_dwell_left.resize(steps);
-  const Eigen::Index num_segments = plan.density.size();
-  double y = plan.position_m;
-  double u = std::clamp(amplitude_now, 0.0, u_max);
-  double start_left = plan.start_dwell;
-  double end_left = plan.end_dwell;
-  Eigen::Index seg = 0;
-  auto density_at = [&](double at, Eigen::Index& s) {
-    while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
-    return num_segments == 0 ? 0.0 : plan.density(s);
-  };
+  WalkState w;
+  w.y = plan.position_m;
+  w.u = std::clamp(amplitude_now, 0.0, st.amplitude_max);
+  w.start_left = plan.start_dwell;
+  w.end_left = plan.end_dwell;
   for (int i = 0; i < steps; ++i) {
-    const bool at_end = y >= st.x_end_m - NearEnd();
-    if (at_end) {
-      // Largest of (up, hold, down) whose step plus the ramp-down after it fits the end dwell;
-      // a rest smaller than half a step at the lowest switchable power is not worth keeping on.
-      const double tolerance = 1e-9 * u_max * dt;
-      double next = SlewDown(u);
-      if (end_left > 0.5 * SlewUp(0.0) * dt) {
-        for (const double candidate : {SlewUp(u), u}) {
-          if (candidate >= SlewUp(0.0) - tolerance &&
-              candidate * dt + RampDownExposure(candidate) <= end_left + tolerance) {
-            next = candidate;
-            break;
-          }
-        }
-      }
-      u = next;
-      end_left = std::max(0.0, end_left - u * dt);
-      y = st.x_end_m;
+    if (w.y >= st.x_end_m - NearEnd()) {
+      RampDownAtTheEnd(w);
     } else {
-      double target;
-      if (start_left > 0.0) {
-        // Full power, but ramp down in time for the density that follows the dwell: the dwell
-        // left after this step must cover the ramp from this step's power to the moving one.
-        const double next_density = num_segments == 0 ? 0.0 : plan.density(0);
-        const double moving = std::min(u_max, next_density * st.velocity_max);
-        target = u_max;
-        const double up = SlewUp(u);
-        if (start_left - up * dt <
-            RampDownExposure(up) - RampDownExposure(std::max(moving, SlewDown(up)))) {
-          target = std::max(moving, SlewDown(u));
-          if (start_left - u * dt >=
-              RampDownExposure(u) - RampDownExposure(std::max(moving, SlewDown(u)))) {
-            target = u;
-          }
-        }
-      } else {
-        // Mean density over the next step's maximum travel.
-        const double reach = std::min(st.x_end_m, y + st.velocity_max * dt);
-        Eigen::Index s = seg;
-        double mass = 0.0;
-        double at = y;
-        while (at < reach - kPositionTolerance_m && num_segments > 0) {
-          const double rho = density_at(at, s);
-          const double stop = std::min(reach, plan.breaks(s + 1));
-          mass += rho * (stop - at);
-          at = stop;
-          if (s + 1 >= num_segments) break;
-        }
-        const double mean = reach > y ? mass / (reach - y) : 0.0;
-        target = std::min(u_max, mean * st.velocity_max);
-        // Ramp down early for a lower density ahead: a lower power only slows the source (the
-        // density is kept), a power the slew cannot bring down in time over-delivers.
-        Eigen::Index s_ahead = seg;
-        for (int k = 1; k <= kLookAheadSteps; ++k) {
-          const double ahead = y + k * st.velocity_max * dt;
-          if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
-          double cap = std::min(u_max, density_at(ahead, s_ahead) * st.velocity_max);
-          for (int r = 0; r < k; ++r) cap = SlewUp(cap);
-          target = std::min(target, cap);
-        }
-      }
-      u = std::clamp(target, SlewDown(u), SlewUp(u));
-      double budget = u * dt;
-      const double take = std::min(budget, start_left);
-      start_left -= take;
-      budget -= take;
-      double travel = start_left > 0.0 ? 0.0 : st.velocity_max * dt;
-      // Along the density until the budget is spent (a zero density is crossed at v_max).
-      while (travel > 0.0 && y < st.x_end_m - kPositionTolerance_m) {
-        const double rho = density_at(y, seg);
-        const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(seg + 1);
-        const double length = std::min(stop - y, travel);
-        const double mass = rho * length;
-        if (rho > 0.0 && mass >= budget) {
-          y += budget / rho;
-          budget = 0.0;
-          break;
-        }
-        y += length;
-        budget -= mass;
-        travel -= length;
-      }
-      // A budget left with the travel used up is over-delivered on the way (speed limit).
-      if (y >= st.x_end_m - kPositionTolerance_m) {
-        y = st.x_end_m;
-        end_left = std::max(0.0, end_left - budget);
-      }
+      const double target = w.start_left > 0.0 ? StartDwellTarget(plan, w) : DensityTarget(plan, w);
+      w.u = std::clamp(target, SlewDown(w.u), SlewUp(w.u));
+      Advance(plan, w);
     }
-    out.amplitude(i) = u;
-    out.position(i) = y;
-    out.start_dwell_left(i) = start_left;
+    out.amplitude(i) = w.u;
+    out.position(i) = w.y;
+    out.start_dwell_left(i) = w.start_left;
   }
   return out;
+}
+
+void ScanPlanner::RampDownAtTheEnd(WalkState& w) const {
+  const double dt = settings_.control_period_s;
+  const double u_max = settings_.amplitude_max;
+  // Largest of (up, hold, down) whose step plus the ramp-down after it fits the end dwell; a rest
+  // smaller than half a step at the lowest switchable power is not worth keeping on.
+  const double tolerance = 1e-9 * u_max * dt;
+  double next = SlewDown(w.u);
+  if (w.end_left > 0.5 * SlewUp(0.0) * dt) {
+    for (const double candidate : {SlewUp(w.u), w.u}) {
+      if (candidate >= SlewUp(0.0) - tolerance &&
+          candidate * dt + RampDownExposure(candidate) <= w.end_left + tolerance) {
+        next = candidate;
+        break;
+      }
+    }
+  }
+  w.u = next;
+  w.end_left = std::max(0.0, w.end_left - w.u * dt);
+  w.y = settings_.x_end_m;
+}
+
+double ScanPlanner::StartDwellTarget(const ScanPlan& plan, const WalkState& w) const {
+  const double dt = settings_.control_period_s;
+  const double u_max = settings_.amplitude_max;
+  // Full power, but ramp down in time for the density that follows the dwell: the dwell left
+  // after this step must cover the ramp from this step's power to the moving one.
+  const double next_density = plan.density.size() == 0 ? 0.0 : plan.density(0);
+  const double moving = std::min(u_max, next_density * settings_.velocity_max);
+  double target = u_max;
+  const double up = SlewUp(w.u);
+  if (w.start_left - up * dt <
+      RampDownExposure(up) - RampDownExposure(std::max(moving, SlewDown(up)))) {
+    target = std::max(moving, SlewDown(w.u));
+    if (w.start_left - w.u * dt >=
+        RampDownExposure(w.u) - RampDownExposure(std::max(moving, SlewDown(w.u)))) {
+      target = w.u;
+    }
+  }
+  return target;
+}
+
+double ScanPlanner::DensityTarget(const ScanPlan& plan, const WalkState& w) const {
+  const ScanPlanSettings& st = settings_;
+  const double dt = st.control_period_s;
+  const double u_max = st.amplitude_max;
+  const Eigen::Index num_segments = plan.density.size();
+  // Mean density over the next step's maximum travel.
+  const double reach = std::min(st.x_end_m, w.y + st.velocity_max * dt);
+  Eigen::Index s = w.seg;
+  double mass = 0.0;
+  double at = w.y;
+  while (at < reach - kPositionTolerance_m && num_segments > 0) {
+    const double rho = DensityAt(plan, at, s);
+    const double stop = std::min(reach, plan.breaks(s + 1));
+    mass += rho * (stop - at);
+    at = stop;
+    if (s + 1 >= num_segments) break;
+  }
+  const double mean = reach > w.y ? mass / (reach - w.y) : 0.0;
+  double target = std::min(u_max, mean * st.velocity_max);
+  // Ramp down early for a lower density ahead: a lower power only slows the source (the density
+  // is kept), a power the slew cannot bring down in time over-delivers.
+  Eigen::Index s_ahead = w.seg;
+  for (int k = 1; k <= kLookAheadSteps; ++k) {
+    const double ahead = w.y + k * st.velocity_max * dt;
+    if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
+    double cap = std::min(u_max, DensityAt(plan, ahead, s_ahead) * st.velocity_max);
+    for (int r = 0; r < k; ++r) cap = SlewUp(cap);
+    target = std::min(target, cap);
+  }
+  return target;
+}
+
+void ScanPlanner::Advance(const ScanPlan& plan, WalkState& w) const {
+  const ScanPlanSettings& st = settings_;
+  const double dt = st.control_period_s;
+  const Eigen::Index num_segments = plan.density.size();
+  double budget = w.u * dt;
+  const double take = std::min(budget, w.start_left);
+  w.start_left -= take;
+  budget -= take;
+  double travel = w.start_left > 0.0 ? 0.0 : st.velocity_max * dt;
+  // Along the density until the budget is spent (a zero density is crossed at v_max).
+  while (travel > 0.0 && w.y < st.x_end_m - kPositionTolerance_m) {
+    const double rho = DensityAt(plan, w.y, w.seg);
+    const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(w.seg + 1);
+    const double length = std::min(stop - w.y, travel);
+    const double mass = rho * length;
+    if (rho > 0.0 && mass >= budget) {
+      w.y += budget / rho;
+      budget = 0.0;
+      break;
+    }
+    w.y += length;
+    budget -= mass;
+    travel -= length;
+  }
+  // A budget left with the travel used up is over-delivered on the way (speed limit).
+  if (w.y >= st.x_end_m - kPositionTolerance_m) {
+    w.y = st.x_end_m;
+    w.end_left = std::max(0.0, w.end_left - budget);
+  }
 }
 
 }  // namespace curesim::control

@@ -26,7 +26,9 @@
 //      power is off before x_end; within half a step of x_end land on it and follow the plan's end
 //      ramp until the power is 0.
 // A solve that does not converge is data: the plan's own first input (feasible by construction,
-// `PlannedInput`) is applied and SolveReport says so (fallback, NLopt status, evaluations, cost).
+// `PlannedInput`) is applied and SolveReport says so (fallback, status, method, evaluations, cost;
+// the status codes are tabled in signals/control_step.hpp and docs/mpc.md section 9). A non-finite
+// estimate holds the previous input with status kInvalidEstimate.
 //
 // `formulation: paper` is Eqs. 27-29 literally: m_ref = 1 - set point at every step and cell,
 // Q = q on the footprint, R on the increments themselves, linearised about U(k-1), no bleaching in
@@ -36,7 +38,9 @@
 #include <Eigen/Dense>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/control/condensed_prediction.hpp"
 #include "curesim/control/control_step.hpp"
+#include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
 #include "curesim/control/scan_plan.hpp"
@@ -89,6 +93,24 @@ class MpcController {
  private:
   MpcStep ComputeTracking(const MpcState& state, MpcPreparation prep) const;
   MpcStep ComputePaper(const MpcState& state, MpcPreparation prep) const;
+  // The condensed prediction from U(k-1) of the reduced model with `gain`, linearised about
+  // `linearised_about` (both formulations).
+  CondensedPrediction Predict(const MpcPreparation& prep, const Eigen::VectorXd& gain,
+                              const SourceInput& linearised_about) const;
+  // R and the input and increment bounds, the same in both formulations (docs/mpc.md section 9);
+  // the reference and Q are each formulation's own.
+  MpcQpSpec CommonSpec() const;
+  // The tracking formulation's pieces, in the order of steps 4-6.
+  Eigen::VectorXd PlanIncrements(const MpcPreparation& prep) const;           // z_plan
+  CondensedPrediction PredictAboutThePlan(const MpcPreparation& prep) const;  // U0, gain
+  Eigen::VectorXd NeedCorrection(const MpcPreparation& prep) const;           // c_j
+  MpcQpSpec TrackingSpec(const MpcPreparation& prep, const CondensedPrediction& prediction,
+                         const Eigen::VectorXd& z_plan) const;  // m_ref, Q
+  // (z - z_plan)' R (z - z_plan), the progress reward and the power slew at the planned amplitude.
+  void AddPlanTerms(const MpcPreparation& prep, const Eigen::VectorXd& z_plan, QpProblem& qp) const;
+  // The input (guards or fallback), the report and the memory for the next step.
+  MpcStep TrackingStep(const MpcState& state, MpcPreparation prep,
+                       const QpSolution& solution) const;
   // Step 6 on an amplitude and a position increment.
   signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
   // Dose over the control period that just ended, from the applied input (plant_dt sub-steps at

@@ -33,6 +33,7 @@
 // used up when it reaches zero.
 
 #include <Eigen/Dense>
+#include <string>
 #include <vector>
 
 namespace curesim::control {
@@ -48,6 +49,10 @@ struct ScanPlanSettings {
   double velocity_max = 0.2;   // m/s
   double control_period_s = 0.05;
   double power_slew = 0.2;  // fraction of phi_max per control step
+
+  // True if the planner can work with these settings; otherwise false, and `error` (if not null)
+  // names the first field out of bounds and the bound, e.g. "amplitude_max = 0 must be > 0".
+  bool IsValid(std::string* error) const;
 };
 
 struct ScanPlan {
@@ -72,7 +77,7 @@ struct PlannedInputs {
 
 class ScanPlanner {
  public:
-  // Throws std::invalid_argument for inconsistent settings (x_end <= x_start, d0 <= 0, ...).
+  // Throws std::invalid_argument, with IsValid's message, for invalid settings.
   ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings& settings);
 
   // Fits the plan from `position_m` for the needs N_j (>= 0, every cell; only those in
@@ -104,6 +109,29 @@ class ScanPlanner {
   ScanPlan FitOnce(double position_m, const Eigen::VectorXd& need,
                    const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
                    const Eigen::VectorXd& previous_packed, double amplitude_now) const;
+  // FitOnce's steps (the header note): the layout of the remaining path and of the variables, the
+  // exposure of every variable on every fitted cell, the smoothing of the normal equations, the
+  // warm start from the previous plan, and the plan read back from the solution.
+  struct FitLayout;
+  struct PreviousPlan;
+  struct FitSystem;
+  FitLayout Layout(double position_m) const;
+  Eigen::VectorXd Breaks(const FitLayout& layout) const;
+  FitSystem Exposures(const FitLayout& layout, const PreviousPlan& previous,
+                      const Eigen::VectorXd& need, const Eigen::VectorXd& absorption,
+                      const Eigen::VectorXd& dose, double end_minimum) const;
+  void Regularise(const FitLayout& layout, const Eigen::VectorXd& breaks, Eigen::MatrixXd& h) const;
+  Eigen::VectorXd WarmStart(const FitLayout& layout, const PreviousPlan& previous,
+                            double end_minimum) const;
+  void Unpack(const FitLayout& layout, const FitSystem& system, const Eigen::VectorXd& v,
+              double end_minimum, ScanPlan& plan) const;
+  // Walk's steps (the header note): at x_end the end ramp; elsewhere the step's power target (the
+  // start dwell's, or the density's with the look-ahead), slewed, then the exposure budget spent.
+  struct WalkState;
+  void RampDownAtTheEnd(WalkState& w) const;
+  double StartDwellTarget(const ScanPlan& plan, const WalkState& w) const;
+  double DensityTarget(const ScanPlan& plan, const WalkState& w) const;
+  void Advance(const ScanPlan& plan, WalkState& w) const;
 
   Eigen::VectorXd x_;                    // all cell centres
   std::vector<Eigen::Index> fit_cells_;  // cells with centres in [x_start, x_end]
