@@ -181,7 +181,7 @@ void TimeController(const curesim::config::Scenario& s, int repeats, ControllerT
   const plant::CuringPlant truth(s);
   const plant::ActuatorLimits limits(s);
   const int last = static_cast<int>(s.time.t_end / s.time.control_dt);
-  const int substeps = static_cast<int>(std::lround(s.time.control_dt / s.time.plant_dt));
+  const int substeps = plant::SubstepsPerPeriod(s.time.control_dt, s.time.plant_dt);
   for (int r = 0; r < repeats; ++r) {
     plant::PlantState state = truth.Initial();
     control::MpcState cs = controller.Initial();

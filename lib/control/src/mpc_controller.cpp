@@ -9,13 +9,12 @@
 #include "curesim/control/condensed_prediction.hpp"
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/triangular_source.hpp"
-#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
 namespace curesim::control {
 namespace {
 
-constexpr double kAtPosition_m = plant::kArrivalTolerance_m;
 constexpr double kMonomerFloor = 1e-9;
 constexpr double kCorrectionMax = 3.0;
 constexpr double kPowerOffFraction = 1e-3;  // below this fraction of phi_max the lamp is off
@@ -164,8 +163,8 @@ signals::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double a
     dx = x_end_ - prep.position_m;  // land on x_end and stay there
     u = prep.walk.amplitude.size() > 0 ? prep.walk.amplitude(0) : 0.0;  // the end ramp
   } else {
-    if (prep.position_m <= x_start_ + kAtPosition_m && prep.walk.start_dwell_left.size() > 0 &&
-        prep.walk.start_dwell_left(0) > 0.0) {
+    if (prep.position_m <= x_start_ + plant::kArrivalTolerance_m &&
+        prep.walk.start_dwell_left.size() > 0 && prep.walk.start_dwell_left(0) > 0.0) {
       dx = 0.0;                    // the start dwell first,
       u = prep.walk.amplitude(0);  // at the plan's slew-limited ramp to full power
     }

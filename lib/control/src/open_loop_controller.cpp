@@ -1,7 +1,7 @@
 // Open-loop scan: constant or scheduled velocity and power, power off at x_end.
 #include "curesim/control/open_loop_controller.hpp"
 
-#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
 namespace curesim::control {

@@ -15,7 +15,6 @@
 namespace curesim::control {
 namespace {
 
-constexpr double kPositionTolerance_m = plant::kArrivalTolerance_m;
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
 
 double Kernel(double s, double d0) { return d0 * d0 / (s * s + d0 * d0); }
@@ -28,7 +27,7 @@ double SquareIntegral(double s, double d0) {
 // The plan's density at `at`, advancing the segment cursor `s` (positions only increase).
 double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
   const Eigen::Index num_segments = plan.density.size();
-  while (s + 1 < num_segments && at >= plan.breaks(s + 1) - kPositionTolerance_m) ++s;
+  while (s + 1 < num_segments && at >= plan.breaks(s + 1) - plant::kArrivalTolerance_m) ++s;
   return num_segments == 0 ? 0.0 : plan.density(s);
 }
 
@@ -191,7 +190,7 @@ ScanPlanner::FitLayout ScanPlanner::Layout(double position_m) const {
   // Grid segments still ahead: the first one is cut at p.
   layout.first = layout.at_end ? n_grid : n_grid - 1;
   for (int i = 0; i < n_grid; ++i) {
-    if (grid_(i + 1) > layout.p + kPositionTolerance_m) {
+    if (grid_(i + 1) > layout.p + plant::kArrivalTolerance_m) {
       layout.first = i;
       break;
     }
@@ -199,7 +198,7 @@ ScanPlanner::FitLayout ScanPlanner::Layout(double position_m) const {
   layout.num_segments = layout.at_end ? 0 : n_grid - layout.first;
   // The start dwell exists only at x_start: mid-scan, the first segment's density already says
   // "slow down here", and a dwell there would make the source stop and go at low power.
-  const bool at_start = layout.p <= st.x_start_m + kPositionTolerance_m;
+  const bool at_start = layout.p <= st.x_start_m + plant::kArrivalTolerance_m;
   layout.start_var = layout.at_end || !at_start ? -1 : 0;
   layout.seg_var0 = layout.start_var + 1;
   layout.end_var = layout.seg_var0 + layout.num_segments;
@@ -431,7 +430,7 @@ double ScanPlanner::DensityTarget(const ScanPlan& plan, const WalkState& w) cons
   Eigen::Index s = w.seg;
   double mass = 0.0;
   double at = w.y;
-  while (at < reach - kPositionTolerance_m && num_segments > 0) {
+  while (at < reach - plant::kArrivalTolerance_m && num_segments > 0) {
     const double rho = DensityAt(plan, at, s);
     const double stop = std::min(reach, plan.breaks(s + 1));
     mass += rho * (stop - at);
@@ -445,7 +444,7 @@ double ScanPlanner::DensityTarget(const ScanPlan& plan, const WalkState& w) cons
   Eigen::Index s_ahead = w.seg;
   for (int k = 1; k <= kLookAheadSteps; ++k) {
     const double ahead = w.y + k * st.velocity_max * dt;
-    if (ahead >= st.x_end_m - kPositionTolerance_m || num_segments == 0) break;
+    if (ahead >= st.x_end_m - plant::kArrivalTolerance_m || num_segments == 0) break;
     double cap = std::min(u_max, DensityAt(plan, ahead, s_ahead) * st.velocity_max);
     for (int r = 0; r < k; ++r) cap = SlewUp(cap);
     target = std::min(target, cap);
@@ -463,7 +462,7 @@ void ScanPlanner::Advance(const ScanPlan& plan, WalkState& w) const {
   budget -= take;
   double travel = w.start_left > 0.0 ? 0.0 : st.velocity_max * dt;
   // Along the density until the budget is spent (a zero density is crossed at v_max).
-  while (travel > 0.0 && w.y < st.x_end_m - kPositionTolerance_m) {
+  while (travel > 0.0 && w.y < st.x_end_m - plant::kArrivalTolerance_m) {
     const double rho = DensityAt(plan, w.y, w.seg);
     const double stop = num_segments == 0 ? st.x_end_m : plan.breaks(w.seg + 1);
     const double length = std::min(stop - w.y, travel);
@@ -478,7 +477,7 @@ void ScanPlanner::Advance(const ScanPlan& plan, WalkState& w) const {
     travel -= length;
   }
   // A budget left with the travel used up is over-delivered on the way (speed limit).
-  if (w.y >= st.x_end_m - kPositionTolerance_m) {
+  if (w.y >= st.x_end_m - plant::kArrivalTolerance_m) {
     w.y = st.x_end_m;
     w.end_left = std::max(0.0, w.end_left - budget);
   }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
 namespace curesim::estimation {

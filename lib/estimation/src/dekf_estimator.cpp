@@ -8,7 +8,7 @@
 
 #include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/kalman_step.hpp"
-#include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
 namespace curesim::estimation {

@@ -25,20 +25,11 @@
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 #include "curesim/signals/actuator_input.hpp"
 
 namespace curesim::plant {
-
-// Linear interpolation of the table (x, values) at `at`, held constant beyond its ends; `x` sorted.
-double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
-                                  double at);
-
-// eta(x) of a profile at the points `x` (linear interpolation, constant beyond the table).
-Eigen::VectorXd EvaluateProfile(const config::Profile& profile, const Eigen::VectorXd& x);
-
-// Cell centres x_j = (j + 1/2) L / N.
-Eigen::VectorXd CellCentres(double length_m, int cells);
 
 struct PlantState {
   double time_s = 0.0;
