@@ -276,9 +276,9 @@ TEST(Dekf, GroupsFinePlantCellsIntoFilterCells) {
   EXPECT_NEAR(state.estimate.absorption_std[350], s.estimator.dekf.absorption_initial_std, 1e-15);
 }
 
-// The issue's estimate targets hold on a 2 mm grid too (filter on 1 cm cells): scenario 1 scanned
-// open loop at 0.2 m/s, 160 W. (On its own 2 mm cells the filter gave a cure error of 0.015, eta
-// 9.5 % RMS and a cure NEES of 22: docs/estimator.md section 2.1.)
+// The estimate targets (docs/estimator.md, "Targets") hold on a 2 mm grid too (filter on 1 cm
+// cells): scenario 1 scanned open loop at 0.2 m/s, 160 W. (On its own 2 mm cells the filter gave a
+// cure error of 0.015, eta 9.5 % RMS and a cure NEES of 22: docs/estimator.md section 2.1.)
 TEST(Dekf, MeetsTheEstimateTargetsOnAFineGrid) {
   const config::Scenario s = config::LoadScenarioFile(SourcePath("scenarios/uniform-low.yaml"),
                                                       {{"target.cells=700"},
@@ -367,12 +367,13 @@ TEST_P(DekfOnUnevenPanel, FinalCureNeesIsWithinChiSquareBounds) {
   EXPECT_LT(average, hi);
 }
 
-// Issue 4's estimate targets with the default 0.1 K camera noise: final cure estimate RMS error
+// The estimate targets (docs/estimator.md, "Targets") with the default 0.1 K camera noise: final
+// cure estimate RMS error
 // <= 0.01 over the scan range; eta within 5 % over the passed cells away from the start and end,
 // read as the RMS relative error in each zone. The per-cell maximum is printed, not asserted, here:
 // at these fixed scan rates it is 1.4-5.9 % (above 5 % on Slow300W seeds 1 and 2, next to a ramp;
 // docs/estimator.md, section 6); the closed loop's per-cell target is asserted on the shipped
-// scenarios in tests/sim/closed_loop_dekf_test.cpp.
+// scenarios in tests/runner/closed_loop_dekf_test.cpp.
 TEST_P(DekfOnUnevenPanel, MeetsTheEstimateAccuracyTargets) {
   const OperatingPoint op = GetParam();
   for (int seed = 1; seed <= 3; ++seed) {

@@ -1,4 +1,4 @@
-// The full closed loop of issue 4 on the shipped scenarios: the MPC acts on the dual EKF's estimate
+// The full closed loop on the shipped scenarios: the MPC acts on the dual EKF's estimate
 // (camera noise 0.1 K), never on the plant. Targets on the final cure over [x_start, x_end], the
 // final cure estimate, the operating modes on the uneven panel, and the open-loop baseline.
 #include <gtest/gtest.h>
@@ -60,7 +60,8 @@ double Fraction(const loop::RunHistory& h, double lo, double hi, Predicate keep)
   return inside == 0 ? 0.0 : static_cast<double>(kept) / inside;
 }
 
-// The modes of paper Fig. 8 with the DEKF in the loop, issue 4's targets: in the low zone power at
+// The modes of paper Fig. 8 with the DEKF in the loop (docs/estimator.md, "Targets"): in the low
+// zone power at
 // >= 95 % of max while the velocity drops below its maximum, in the high zone velocity at >= 95 %
 // of max while the power drops below its maximum (measured 1.00 on all four fractions, seeds 1-4,
 // with the defaults position_increment_weight 0.1, plan.smoothing 0.1; docs/mpc.md section 11).

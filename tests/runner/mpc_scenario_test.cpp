@@ -1,4 +1,4 @@
-// Closed-loop outcome targets of the MPC (issue 3; docs/mpc.md section 11) on the shipped scenario
+// Closed-loop outcome targets of the MPC (docs/mpc.md section 11) on the shipped scenario
 // files, with the perfect estimator and the default camera noise: final cure over
 // [x_start, x_end], the paper's operating modes, and no stall over the set points 0.3 .. 0.9.
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@
 namespace curesim::runner {
 namespace {
 
-// The shipped scenario with the perfect estimator (issue 3 isolates the controller; the DEKF in
+// The shipped scenario with the perfect estimator (isolating the controller; the DEKF in
 // the loop is tested in closed_loop_dekf_test.cpp).
 config::Scenario Load(const std::string& name, std::vector<config::Override> overrides = {}) {
   overrides.insert(overrides.begin(), {"estimator.type=perfect"});
