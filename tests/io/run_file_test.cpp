@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -20,8 +21,10 @@
 #include <thread>
 #include <vector>
 
+#include "curesim/common/temporary_files.hpp"
 #include "curesim/version.hpp"
 #include "support/hdf5_reader.hpp"
+#include "support/tmpfs_mount.hpp"
 
 namespace curesim::io {
 namespace {
@@ -536,6 +539,45 @@ TEST_F(RunFile, ConcurrentWritesFromSeveralThreadsAllSucceed) {
     }
   }
   EXPECT_EQ(DirectoryEntries(dir_).size(), static_cast<std::size_t>(kThreads * kFilesPerThread));
+}
+
+TEST_F(RunFile, FullDiskThrowsNamingThePathAndLeavesNoTemporary) {
+  const testing::TmpfsMount mount(dir_ / "full", "size=300k");
+  if (!mount.mounted()) GTEST_SKIP() << mount.why_not();
+  loop::RunHistory history = MakeHistory(400, 200);  // about 5 MB of values
+  for (std::size_t i = 0; i < history.plant_cure.size(); ++i) {
+    history.plant_cure[i] = std::sin(1e3 * static_cast<double>(i));  // does not compress away
+  }
+  const std::string path = PathOf("full/run.h5");
+  ::testing::internal::CaptureStderr();
+  std::string message;
+  try {
+    Write(path, history);
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  ASSERT_FALSE(message.empty()) << "expected std::runtime_error";
+  EXPECT_NE(message.find("cannot write run file '" + path + "'"), std::string::npos) << message;
+  EXPECT_NE(message.find("No space left on device"), std::string::npos) << message;
+  EXPECT_TRUE(DirectoryEntries(dir_ / "full").empty());
+  EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << "HDF5 objects left open";
+
+  // The disk is usable again once there is room: a small file is written in full.
+  Write(path, MakeHistory());
+  const H5Reader file(path);
+  EXPECT_EQ(file.ReadDoubles("/plant/cure").values, MakeHistory().plant_cure);
+}
+
+TEST_F(RunFile, TemporaryNamesCarryTheHostAndTheProcess) {
+  // What a later run needs to tell a dead writer's leftover from a live one's file.
+  const std::string path = PathOf("run.h5");
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  const std::string expected_prefix =
+      std::string("run.h5.tmp-") + host + "-" + std::to_string(getpid()) + "-";
+  const std::string temporary = common::TemporaryFileName(path);
+  EXPECT_EQ(fs::path(temporary).filename().string().rfind(expected_prefix, 0), 0u) << temporary;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "curesim/common/errors.hpp"
+#include "curesim/common/temporary_files.hpp"
 
 namespace curesim::common {
 
@@ -30,9 +31,7 @@ std::string ReadInputFile(const std::string& path, const std::string& what) {
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& text) {
-  static std::atomic<unsigned long> counter{0};
-  const std::string temporary =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(++counter);
+  const std::string temporary = TemporaryFileName(path);
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << text;
@@ -44,12 +43,19 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
     }
   }
   std::error_code error;
+  try {
+    SyncFile(temporary);  // before the rename: a crash must not leave an empty file at `path`
+  } catch (const std::runtime_error& e) {
+    fs::remove(temporary, error);
+    throw std::runtime_error("cannot write '" + path + "': " + e.what());
+  }
   fs::rename(temporary, path, error);
   if (error) {
     std::error_code ignored;
     fs::remove(temporary, ignored);
     throw std::runtime_error("cannot write '" + path + "': " + error.message());
   }
+  SyncDirectory(fs::path(path).parent_path().string());
 }
 
 }  // namespace curesim::common

@@ -2,17 +2,19 @@
 // With read_run_file_items.cpp and run_file_info.cpp, a translation unit that includes hdf5.h;
 // all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is
 // checked and turned into an exception naming the object; handles are RAII, so an exception closes
-// everything before the temporary file is deleted. Object timestamps are off and the file format is
-// pinned (1.8 object formats), so equal content and provenance give byte-identical files.
+// everything. HDF5 builds the file in memory; its bytes are then written to a temporary file,
+// synced and renamed, so every I/O error (a full disk) is a plain errno here, not a failure inside
+// HDF5. Object timestamps are off and the file format is pinned (1.8 object formats), so equal
+// content and provenance give byte-identical files.
 
 #include "curesim/io/run_file.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include <variant>
 #include <vector>
 
+#include "curesim/common/temporary_files.hpp"
 #include "curesim/io/run_file_layout.hpp"
 #include "hdf5_lock.hpp"
 #include "hdf5_support.hpp"
@@ -50,6 +53,8 @@ using internal::ThrowHdf5Failure;
 constexpr hsize_t kChunkValues = 16384;
 constexpr hsize_t kChunkMaxCells = 1024;
 constexpr unsigned kDeflateLevel = 4;
+// The in-memory file grows in steps of 1 MiB.
+constexpr std::size_t kImageIncrement = std::size_t{1} << 20;
 
 std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims) {
   std::vector<hsize_t> chunk(dims.size());
@@ -142,7 +147,19 @@ class RunFileWriter {
 
   hid_t file() const { return file_.get(); }
 
-  void Close(const std::string& file_name) { file_.Close("closing " + file_name); }
+  // The finished file's bytes, then the file closed. The file lives in memory only (the core
+  // driver without a backing store), so neither this nor the close can meet an I/O error.
+  std::vector<char> TakeImage(const std::string& file_name) {
+    Check(H5Fflush(file_.get(), H5F_SCOPE_LOCAL), "flushing " + file_name);
+    const ssize_t size = H5Fget_file_image(file_.get(), nullptr, 0);
+    if (size < 0) ThrowHdf5Failure("measuring the image of " + file_name);
+    std::vector<char> image(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(file_.get(), image.data(), image.size()) != size) {
+      ThrowHdf5Failure("copying the image of " + file_name);
+    }
+    file_.Close("closing " + file_name);
+    return image;
+  }
 
  private:
   static Handle MakeStringType() {
@@ -164,6 +181,10 @@ class RunFileWriter {
     // Closing the file fails if an object is still open: a leaked handle is an error, not a
     // silently half-closed file.
     Check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "setting the file close degree");
+    // Built in memory and written out by WriteImage: a full disk or a failing mount is then an
+    // error of write(2) with errno, never a failure inside HDF5's flush on close, after which
+    // HDF5 1.10 keeps a half-closed file that crashes the library's shutdown at exit.
+    Check(H5Pset_fapl_core(fapl.get(), kImageIncrement, false), "choosing the in-memory driver");
     return Handle(H5Fcreate(file_name.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
                   "creating file " + file_name);
   }
@@ -287,8 +308,9 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
   }
 }
 
-// The groups in the layout's order, each with its attributes, then its datasets.
-void WriteContents(const std::string& file_name, const RunFileContent& content) {
+// The bytes of the run file: the groups in the layout's order, each with its attributes, then
+// its datasets. `file_name` names the file in HDF5's messages; nothing is written there.
+std::vector<char> BuildImage(const std::string& file_name, const RunFileContent& content) {
   RunFileWriter w(file_name);
   {
     Scales scales;
@@ -302,12 +324,34 @@ void WriteContents(const std::string& file_name, const RunFileContent& content) 
       }
     }
   }  // every object handle is closed here, before the file
-  w.Close(file_name);
+  return w.TakeImage(file_name);
 }
 
-std::string TemporaryName(const std::string& path) {
-  static std::atomic<unsigned long> counter{0};
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(++counter);
+std::string ErrnoText(int error) {
+  return std::error_code(error, std::generic_category()).message();
+}
+
+// Creates `path` (exclusively: a temporary name is never reused) with `bytes`, synced to disk.
+void WriteImage(const std::string& path, const std::vector<char>& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) throw std::runtime_error("creating '" + path + "' failed: " + ErrnoText(errno));
+  std::size_t written = 0;
+  int error = 0;
+  while (written < bytes.size() && error == 0) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n > 0) {
+      written += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno != EINTR) {
+      error = errno;
+    } else if (n == 0) {
+      error = EIO;
+    }
+  }
+  // On disk before the rename: after a crash of the machine, the destination is the old file or
+  // the whole new one, never an empty or partial file.
+  if (error == 0 && ::fsync(fd) != 0) error = errno;
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error != 0) throw std::runtime_error("writing '" + path + "' failed: " + ErrnoText(error));
 }
 
 }  // namespace
@@ -330,16 +374,23 @@ void WriteRunFile(const std::string& path, const RunFileContent& content) {
     }
   }
 
-  // One lock for every HDF5 call of the process, shared with the readers.
-  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
-  const QuietHdf5Errors quiet;
-  const std::string temporary = TemporaryName(path);
+  const std::string temporary = common::TemporaryFileName(path);
+  std::vector<char> image;
+  try {
+    // One lock for every HDF5 call of the process, shared with the readers; the disk is written
+    // after it is released.
+    const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
+    const QuietHdf5Errors quiet;
+    image = BuildImage(temporary, content);  // all handles are closed when this returns or throws
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(prefix + e.what());
+  }
   const auto remove_temporary = [&] {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);
   };
   try {
-    WriteContents(temporary, content);  // all handles are closed when this returns or throws
+    WriteImage(temporary, image);
   } catch (const std::runtime_error& e) {
     remove_temporary();
     throw std::runtime_error(prefix + e.what());
@@ -351,6 +402,11 @@ void WriteRunFile(const std::string& path, const RunFileContent& content) {
     const std::error_code error(errno, std::generic_category());
     remove_temporary();
     throw std::runtime_error(prefix + "renaming '" + temporary + "' failed: " + error.message());
+  }
+  try {
+    common::SyncDirectory(parent.string());  // the rename itself survives a crash
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(prefix + e.what());
   }
 }
 
