@@ -5,12 +5,15 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "commands.hpp"
+#include "curesim/common/temporary_files.hpp"
 #include "curesim/config/load.hpp"
+#include "curesim/io/output_target.hpp"
 #include "curesim/io/run_file.hpp"
 #include "curesim/runner/run_scenario.hpp"
 #include "provenance.hpp"
@@ -29,7 +32,7 @@ std::vector<config::Override> ToOverrides(const std::vector<std::string>& sets) 
 
 struct RunOptions {
   std::string scenario_path;
-  std::string output_path;
+  std::optional<std::string> output_path;  // `-o ""` is an error, not "use the default"
   std::vector<std::string> sets;
   std::optional<std::int64_t> seed;
   bool quiet = false;
@@ -39,8 +42,10 @@ int Run(const RunOptions& options) {
   auto overrides = ToOverrides(options.sets);
   if (options.seed) overrides.push_back({"seed=" + std::to_string(*options.seed)});
   const config::Scenario scenario = config::LoadScenarioFile(options.scenario_path, overrides);
-  const std::string path =
-      options.output_path.empty() ? config::ResolvedOutputPath(scenario) : options.output_path;
+  // Before the run: a target that cannot be written is bad input, not a failure after it.
+  const std::string path = io::CheckedRunOutputPath(
+      scenario, options.scenario_path, options.output_path ? &*options.output_path : nullptr);
+  common::RemoveStaleTemporaryFiles(std::filesystem::path(path).parent_path().string());
 
   std::signal(SIGTERM, OnTerminate);
   std::signal(SIGINT, OnTerminate);

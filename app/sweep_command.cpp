@@ -24,6 +24,7 @@
 #include "curesim/common/text.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/config/sweep_file.hpp"
+#include "curesim/io/output_target.hpp"
 #include "curesim/runner/sweep.hpp"
 #include "provenance.hpp"
 
@@ -36,7 +37,7 @@ extern "C" void OnSweepStopSignal(int) { g_sweep_stop_requested.store(true); }
 struct SweepCommandOptions {
   std::string sweep_path;
   std::optional<int> workers;
-  std::string directory;
+  std::optional<std::string> directory;  // `-o ""` is an error, not "use the default"
   bool resume = false;
   bool list = false;
   std::optional<std::size_t> index;
@@ -125,8 +126,8 @@ void PrintSummary(const config::Sweep& sweep, const runner::SweepSummary& summar
 
 int Sweep(const SweepCommandOptions& options) {
   const config::Sweep sweep = config::LoadSweepFile(options.sweep_path);
-  const std::string directory =
-      options.directory.empty() ? "results/" + sweep.name : options.directory;
+  const std::string directory = options.directory.value_or("results/" + sweep.name);
+  if (!options.list) io::CheckOutputDirectory(directory, "-o");
 
   if (options.list) {
     for (std::size_t i = 0; i < sweep.runs.size(); ++i) {

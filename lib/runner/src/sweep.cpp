@@ -23,8 +23,10 @@
 
 #include "curesim/common/errors.hpp"
 #include "curesim/common/files.hpp"
+#include "curesim/common/temporary_files.hpp"
 #include "curesim/common/text.hpp"
 #include "curesim/config/load.hpp"
+#include "curesim/io/output_target.hpp"
 #include "curesim/io/run_file.hpp"
 #include "curesim/io/run_file_info.hpp"
 #include "curesim/loop/closed_loop.hpp"
@@ -115,6 +117,17 @@ SweepRunOutcome RunOne(const RunContext& c, std::size_t index) {
   return Unfinished(SweepRunState::kFailed, failure, status_path);
 }
 
+// Before any run: the directory and each requested run's file can be written, and none of them
+// is the sweep file or its scenario. Throws common::InputError (exit 2).
+void CheckSweepOutput(const config::Sweep& sweep, const std::vector<std::size_t>& indices,
+                      const std::string& directory) {
+  io::CheckOutputDirectory(directory.empty() ? "." : directory, "-o");
+  const std::vector<std::string> inputs = {sweep.file, sweep.scenario_path};
+  for (const std::size_t i : indices) {
+    io::CheckRunFileTarget(SweepRunPath(sweep, directory, i), "-o", inputs);
+  }
+}
+
 bool IsTimingMetric(const std::string& name) { return name.starts_with("solve_time"); }
 
 std::string OverrideValue(const config::SweepRun& run, const std::string& key) {
@@ -174,6 +187,7 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
     }
   }
 
+  CheckSweepOutput(sweep, indices, options.directory);
   if (!options.directory.empty()) {
     std::error_code error;
     fs::create_directories(options.directory, error);
@@ -182,6 +196,7 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
                                "': " + error.message());
     }
   }
+  common::RemoveStaleTemporaryFiles(options.directory);
 
   std::mutex progress_mutex;
   std::size_t done = 0;
