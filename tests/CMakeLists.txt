@@ -30,6 +30,14 @@ endforeach()
 add_test(NAME Architecture.IncludeGraphBetweenAreasIsAcyclic
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_graph_test.sh)
 
+# kill -9 of `curesim run` at random moments leaves no temporary after the next run, and never a
+# file at the target that differs from a clean run's.
+add_test(NAME RunFile.KillNineAtRandomMomentsLeavesNothingOrTheWholeFile
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/kill_run_test.sh $<TARGET_FILE:curesim>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(RunFile.KillNineAtRandomMomentsLeavesNothingOrTheWholeFile PROPERTIES
+                     TIMEOUT 120)
+
 # The shell paths of `curesim sweep`, end to end: GNU parallel (scripts/sweep-parallel.sh), and a
 # Slurm job array (scripts/slurm/submit.sh) on a single-node cluster that the test starts on
 # localhost (needs root, skipped otherwise). Both compare their files with a local -j1 sweep.
