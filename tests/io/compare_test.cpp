@@ -447,5 +447,125 @@ TEST_F(CompareTest, ReadsWhileOtherThreadsWriteRunFiles) {
   for (std::thread& thread : threads) thread.join();
 }
 
+// A dimension scale deleted from a file leaves references to it that dangle. Comparing either way
+// reports the missing /x, keeps the time coordinate of a difference, prints nothing of HDF5's
+// own, and leaves no HDF5 object open.
+TEST_F(CompareTest, DanglingDimensionScaleReferencesAreReportedQuietlyAndLeakNothing) {
+  RunContent changed;
+  changed.history.plant_cure[At(2, 3)] += 1e-3;
+  Write(result_, changed);
+  DeleteDataset(result_, "/x");
+  for (const bool damaged_is_golden : {false, true}) {
+    ::testing::internal::CaptureStderr();
+    const CompareReport report =
+        damaged_is_golden ? CompareRunFiles(result_, golden_) : CompareRunFiles(golden_, result_);
+    const std::string printed = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(printed, "");
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << "HDF5 objects left open";
+    EXPECT_EQ(Item(report, "/x").status,
+              damaged_is_golden ? ItemStatus::kMissingInGolden : ItemStatus::kMissingInResult);
+    const ItemComparison& cure = Item(report, "/plant/cure");
+    EXPECT_EQ(cure.status, ItemStatus::kDiffers);
+    ASSERT_TRUE(cure.max_abs_error);
+    EXPECT_EQ(cure.max_abs_error->index, (std::vector<std::uint64_t>{2, 3}));
+    ASSERT_TRUE(cure.max_abs_error->time_s);
+    EXPECT_DOUBLE_EQ(*cure.max_abs_error->time_s, 0.1);
+    if (damaged_is_golden) {
+      EXPECT_FALSE(cure.max_abs_error->x_m) << "the golden's x scale is gone";
+    } else {
+      ASSERT_TRUE(cure.max_abs_error->x_m);
+      EXPECT_DOUBLE_EQ(*cure.max_abs_error->x_m, 0.35);
+    }
+  }
+}
+
+// Objects and links the golden file does not have are reported: an extra group (even an empty
+// one), a soft link, an external link; a link on both sides with another target differs.
+TEST_F(CompareTest, ExtraGroupsAndSoftOrExternalLinksAreReported) {
+  Write(result_, RunContent{});
+  {
+    const H5Id file(H5Fopen(result_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose, "opening");
+    const H5Id group(H5Gcreate2(file.get(), "/extra", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                     H5Gclose, "creating /extra");
+    H5Check(H5Lcreate_soft("/plant/cure", file.get(), "/plant/alias", H5P_DEFAULT, H5P_DEFAULT),
+            "soft link");
+    H5Check(H5Lcreate_soft("/plant/cure", file.get(), "/both", H5P_DEFAULT, H5P_DEFAULT),
+            "soft link");
+    H5Check(
+        H5Lcreate_external("other.h5", "/data", file.get(), "/outside", H5P_DEFAULT, H5P_DEFAULT),
+        "external link");
+  }
+  {
+    const H5Id file(H5Fopen(golden_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose, "opening");
+    H5Check(H5Lcreate_soft("/plant/temperature", file.get(), "/both", H5P_DEFAULT, H5P_DEFAULT),
+            "soft link");
+  }
+  const CompareReport report = CompareRunFiles(golden_, result_);
+  EXPECT_TRUE(report.Differs());
+  EXPECT_EQ(Item(report, "/extra").status, ItemStatus::kMissingInGolden);
+  EXPECT_EQ(Item(report, "/extra").result_type, "group");
+  EXPECT_EQ(Item(report, "/plant/alias").status, ItemStatus::kMissingInGolden);
+  EXPECT_EQ(Item(report, "/plant/alias").result_type, "soft link to /plant/cure");
+  EXPECT_EQ(Item(report, "/outside").result_type, "external link to other.h5:/data");
+  EXPECT_EQ(Item(report, "/both").status, ItemStatus::kTypeMismatch);
+  EXPECT_EQ(Item(report, "/plant/cure").status, ItemStatus::kWithinTolerance);
+  for (const ItemComparison& item : report.items) {
+    EXPECT_NE(item.path, "/plant") << "groups on both sides are not items";
+  }
+  const std::string table = FormatCompareTable(report);
+  EXPECT_NE(table.find("not in golden (result: group)\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("not in golden (result: soft link to /plant/cure)\n"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("golden soft link to /plant/temperature, result soft link to /plant/cure"),
+            std::string::npos)
+      << table;
+  const std::string json = FormatCompareJson(report);
+  EXPECT_NE(json.find("{\"path\": \"/extra\", \"kind\": \"group\", \"status\": "
+                      "\"missing_in_golden\""),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("{\"path\": \"/outside\", \"kind\": \"link\""), std::string::npos) << json;
+}
+
+// A dataset of several blocks (2^20 values each) is compared whole: every element counted, the
+// extremes found in the last block, where they are.
+TEST_F(CompareTest, LargeDatasetsAreComparedBlockByBlockEveryElementCounted) {
+  const fs::path big_golden = dir_ / "big-golden.h5";
+  const fs::path big_result = dir_ / "big-result.h5";
+  const std::size_t rows = 2600;
+  const std::size_t columns = 1000;  // 2.6 M values: three blocks
+  std::vector<double> values(rows * columns);
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = 0.5 + 1e-6 * static_cast<double>(i);
+  const auto write = [&](const fs::path& path, const std::vector<double>& data) {
+    const H5Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                    "creating");
+    const hsize_t dims[2] = {rows, columns};
+    const hsize_t chunk[2] = {16, 1000};
+    const H5Id space(H5Screate_simple(2, dims, nullptr), H5Sclose, "dataspace");
+    const H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dcpl");
+    H5Check(H5Pset_chunk(dcpl.get(), 2, chunk), "chunk");
+    H5Check(H5Pset_deflate(dcpl.get(), 1), "deflate");
+    const H5Id dataset(H5Dcreate2(file.get(), "/frame", H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                  dcpl.get(), H5P_DEFAULT),
+                       H5Dclose, "creating /frame");
+    H5Check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+            "writing /frame");
+  };
+  write(big_golden, values);
+  values[(rows - 1) * columns + 7] += 1.0;  // in the last block: the largest absolute error
+  values[1] *= 1.9;                         // in the first: the largest relative error
+  write(big_result, values);
+  const CompareReport report = CompareRunFiles(big_golden.string(), big_result.string());
+  const ItemComparison& frame = Item(report, "/frame");
+  EXPECT_EQ(frame.count, rows * columns);
+  EXPECT_EQ(frame.failing, 2u);
+  ASSERT_TRUE(frame.max_abs_error);
+  EXPECT_EQ(frame.max_abs_error->index, (std::vector<std::uint64_t>{rows - 1, 7}));
+  EXPECT_NEAR(frame.max_abs_error->error, 1.0, 1e-12);
+  ASSERT_TRUE(frame.max_rel_error);
+  EXPECT_EQ(frame.max_rel_error->index, (std::vector<std::uint64_t>{0, 1}));
+  EXPECT_NEAR(frame.max_rel_error->error, 0.9, 1e-12);
+}
+
 }  // namespace
 }  // namespace curesim::io

@@ -1,16 +1,19 @@
-// `curesim compare` (compare.hpp): the comparison of two files' items once they are in memory
-// (read_run_file_items.cpp); no HDF5 here. The reports are written by compare_text.cpp and
-// compare_json.cpp.
+// `curesim compare` (compare.hpp): the comparison of two files' items, read through
+// RunFileReader (read_run_file_items.cpp): attributes from memory, datasets block by block, so
+// that memory stays bounded whatever the files hold; no HDF5 here. The reports are written by
+// compare_text.cpp and compare_json.cpp.
 
 #include "curesim/io/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "hdf5_lock.hpp"
 #include "run_file_items.hpp"
 
 namespace curesim::io {
@@ -88,21 +91,43 @@ config::Tolerance ResolveTolerance(const ItemKey& key, const CompareOptions& opt
   return {rtol.value_or(options.defaults.rtol), atol.value_or(options.defaults.atol)};
 }
 
+// Values per block: about 8 MB of doubles per side.
+constexpr std::uint64_t kBlockValues = std::uint64_t{1} << 20;
+
+using internal::Block;
+using internal::ObjectKind;
+using internal::RunFileReader;
+
+// The golden file's /time and /x, read one value at a time where a report needs one.
 struct Coordinates {
-  const std::vector<double>* time = nullptr;
-  const std::vector<double>* x = nullptr;
+  const RunFileReader& golden;
+  std::uint64_t time_count = 0;  // 0 when the file has no 1-D numeric /time
+  std::uint64_t x_count = 0;
+
+  std::optional<double> At(const std::string& scale, std::uint64_t index) const {
+    const std::uint64_t count = scale == "/time" ? time_count : scale == "/x" ? x_count : 0;
+    if (index >= count) return std::nullopt;
+    std::vector<double> value;
+    golden.ReadBlock(scale, Block{index, 1, {index}, {1}}, value);
+    return value.at(0);
+  }
 };
 
-const std::vector<double>* NumbersOf(const FileItems& items, const std::string& path) {
+std::uint64_t LengthOf(const FileItems& items, const std::string& path) {
   const auto it = items.find({path, ""});
-  if (it == items.end() || it->second.kind != ValueKind::kNumeric || it->second.shape.size() != 1) {
-    return nullptr;
+  if (it == items.end() || it->second.object != ObjectKind::kDataset ||
+      it->second.kind != ValueKind::kNumeric || it->second.shape.size() != 1) {
+    return 0;
   }
-  return &it->second.numbers;
+  return it->second.shape[0];
 }
 
-ValueLocation Locate(const StoredItem& golden, std::uint64_t flat, const Coordinates& coordinates) {
+ValueLocation Locate(const StoredItem& golden, std::uint64_t flat, double g, double r, double error,
+                     const Coordinates& coordinates) {
   ValueLocation location;
+  location.golden = g;
+  location.result = r;
+  location.error = error;
   const std::size_t rank = golden.shape.size();
   location.index.resize(rank);
   for (std::size_t d = rank; d-- > 0;) {
@@ -113,65 +138,90 @@ ValueLocation Locate(const StoredItem& golden, std::uint64_t flat, const Coordin
     std::string scale = d < golden.scales.size() ? golden.scales[d] : "";
     if (scale.empty()) {
       // No scale attached (a file from another writer): guess by length when unambiguous.
-      const std::size_t k = coordinates.time ? coordinates.time->size() : 0;
-      const std::size_t n = coordinates.x ? coordinates.x->size() : 0;
+      const std::uint64_t k = coordinates.time_count;
+      const std::uint64_t n = coordinates.x_count;
       if (golden.shape[d] == k && k != n) scale = "/time";
       if (golden.shape[d] == n && k != n) scale = "/x";
     }
-    const auto at = [&](const std::vector<double>* values) -> std::optional<double> {
-      if (values == nullptr || location.index[d] >= values->size()) return std::nullopt;
-      return (*values)[location.index[d]];
-    };
-    if (scale == "/time") location.time_s = at(coordinates.time);
-    if (scale == "/x") location.x_m = at(coordinates.x);
+    if (scale == "/time") location.time_s = coordinates.At(scale, location.index[d]);
+    if (scale == "/x") location.x_m = coordinates.At(scale, location.index[d]);
   }
   return location;
 }
 
-void CompareNumbers(const StoredItem& golden, const StoredItem& result,
-                    const Coordinates& coordinates, ItemComparison& out) {
+// The values of an item, block by block: an attribute's from memory, a dataset's from its file.
+struct Values {
+  const RunFileReader& file;
+  const std::string& path;
+  const StoredItem& item;
+
+  void Read(const Block& block, std::vector<double>& out) const {
+    if (item.object == ObjectKind::kDataset) return file.ReadBlock(path, block, out);
+    const auto first = item.numbers.begin() + static_cast<std::ptrdiff_t>(block.first);
+    out.assign(first, first + static_cast<std::ptrdiff_t>(block.size));
+  }
+  void Read(const Block& block, std::vector<std::string>& out) const {
+    if (item.object == ObjectKind::kDataset) return file.ReadBlock(path, block, out);
+    const auto first = item.strings.begin() + static_cast<std::ptrdiff_t>(block.first);
+    out.assign(first, first + static_cast<std::ptrdiff_t>(block.size));
+  }
+};
+
+std::vector<Block> BlocksOf(const Values& golden) {
+  if (golden.item.object == ObjectKind::kDataset) {
+    return internal::SplitIntoBlocks(golden.item.shape, golden.item.chunk, kBlockValues);
+  }
+  const std::uint64_t count = golden.item.kind == ValueKind::kNumeric ? golden.item.numbers.size()
+                                                                      : golden.item.strings.size();
+  if (count == 0) return {};
+  return {Block{0, count, {}, {}}};
+}
+
+struct Extreme {
+  double error = 0.0;
+  std::optional<std::uint64_t> at;
+  double golden = 0.0, result = 0.0;
+};
+
+void CompareNumbers(const Values& golden, const Values& result, const Coordinates& coordinates,
+                    ItemComparison& out) {
   const config::Tolerance t = *out.tolerance;
-  double max_abs = 0.0, max_rel = 0.0;
-  std::optional<std::uint64_t> max_abs_at, max_rel_at;
-  for (std::uint64_t i = 0; i < golden.numbers.size(); ++i) {
-    const double g = golden.numbers[i];
-    const double r = result.numbers[i];
-    bool pass = false;
-    if (std::isfinite(g) && std::isfinite(r)) {
-      const double abs_error = std::abs(r - g);
-      pass = abs_error <= t.atol + t.rtol * std::abs(g);
-      if (abs_error > max_abs) {
-        max_abs = abs_error;
-        max_abs_at = i;
-      }
-      if (g != 0.0 && abs_error / std::abs(g) > max_rel) {
-        max_rel = abs_error / std::abs(g);
-        max_rel_at = i;
-      }
-    } else {
-      pass = (std::isnan(g) && std::isnan(r)) || g == r;  // same infinity
-      if (!pass) {
-        ++out.nonfinite_failing;
-        if (!out.first_nonfinite_failure) {
-          out.first_nonfinite_failure = Locate(golden, i, coordinates);
-          out.first_nonfinite_failure->golden = g;
-          out.first_nonfinite_failure->result = r;
-          out.first_nonfinite_failure->error = std::abs(r - g);
+  Extreme max_abs, max_rel;
+  std::vector<double> g_values, r_values;
+  for (const Block& block : BlocksOf(golden)) {
+    golden.Read(block, g_values);
+    result.Read(block, r_values);
+    for (std::uint64_t b = 0; b < block.size; ++b) {
+      const std::uint64_t i = block.first + b;
+      const double g = g_values[b];
+      const double r = r_values[b];
+      bool pass = false;
+      if (std::isfinite(g) && std::isfinite(r)) {
+        const double abs_error = std::abs(r - g);
+        pass = abs_error <= t.atol + t.rtol * std::abs(g);
+        if (abs_error > max_abs.error) max_abs = {abs_error, i, g, r};
+        if (g != 0.0 && abs_error / std::abs(g) > max_rel.error) {
+          max_rel = {abs_error / std::abs(g), i, g, r};
+        }
+      } else {
+        pass = (std::isnan(g) && std::isnan(r)) || g == r;  // same infinity
+        if (!pass) {
+          ++out.nonfinite_failing;
+          if (!out.first_nonfinite_failure) {
+            out.first_nonfinite_failure =
+                Locate(golden.item, i, g, r, std::abs(r - g), coordinates);
+          }
         }
       }
+      if (!pass) ++out.failing;
     }
-    if (!pass) ++out.failing;
+    out.count += block.size;
   }
-  out.count = golden.numbers.size();
-  const auto location = [&](std::uint64_t i, double error) {
-    ValueLocation l = Locate(golden, i, coordinates);
-    l.golden = golden.numbers[i];
-    l.result = result.numbers[i];
-    l.error = error;
-    return l;
+  const auto location = [&](const Extreme& e) {
+    return Locate(golden.item, *e.at, e.golden, e.result, e.error, coordinates);
   };
-  if (max_abs_at) out.max_abs_error = location(*max_abs_at, max_abs);
-  if (max_rel_at) out.max_rel_error = location(*max_rel_at, max_rel);
+  if (max_abs.at) out.max_abs_error = location(max_abs);
+  if (max_rel.at) out.max_rel_error = location(max_rel);
 }
 
 std::string Quote(std::string_view text) {
@@ -216,26 +266,36 @@ std::string FirstDifference(std::string_view golden, std::string_view result) {
          side(r, line);
 }
 
-void CompareStrings(const StoredItem& golden, const StoredItem& result, ItemComparison& out) {
-  out.count = golden.strings.size();
-  for (std::size_t i = 0; i < golden.strings.size(); ++i) {
-    if (golden.strings[i] == result.strings[i]) continue;
-    if (out.failing++ == 0) {
-      out.first_difference = (golden.shape.empty() ? "" : "element " + std::to_string(i) + ": ") +
-                             FirstDifference(golden.strings[i], result.strings[i]);
+void CompareStrings(const Values& golden, const Values& result, ItemComparison& out) {
+  std::vector<std::string> g_values, r_values;
+  for (const Block& block : BlocksOf(golden)) {
+    golden.Read(block, g_values);
+    result.Read(block, r_values);
+    for (std::uint64_t b = 0; b < block.size; ++b) {
+      if (g_values[b] == r_values[b]) continue;
+      if (out.failing++ == 0) {
+        out.first_difference =
+            (golden.item.shape.empty() ? "" : "element " + std::to_string(block.first + b) + ": ") +
+            FirstDifference(g_values[b], r_values[b]);
+      }
     }
+    out.count += block.size;
   }
 }
 
 // Both sides present with the same type and shape: the values, unless they are ignored.
-void CompareValues(const ItemKey& key, const StoredItem& golden, const StoredItem& result,
+void CompareValues(const ItemKey& key, const Values& golden, const Values& result,
                    const CompareOptions& options, const Coordinates& coordinates,
                    std::vector<std::string>& used, ItemComparison& out) {
-  if (IgnoredByDefault(key) || golden.kind == ValueKind::kOther) {
+  if (golden.item.object == ObjectKind::kGroup || golden.item.object == ObjectKind::kLink) {
+    out.status = ItemStatus::kWithinTolerance;  // same kind and, for a link, the same target
+    return;
+  }
+  if (IgnoredByDefault(key) || golden.item.kind == ValueKind::kOther) {
     out.status = ItemStatus::kIgnored;
     return;
   }
-  if (golden.kind == ValueKind::kNumeric) {
+  if (golden.item.kind == ValueKind::kNumeric) {
     out.tolerance = ResolveTolerance(key, options, used);
     CompareNumbers(golden, result, coordinates, out);
   } else {
@@ -245,14 +305,19 @@ void CompareValues(const ItemKey& key, const StoredItem& golden, const StoredIte
 }
 
 // Structure first (present on both sides, same type, same shape), then the values.
-ItemComparison CompareItem(const ItemKey& key, const FileItems& golden, const FileItems& result,
-                           const CompareOptions& options, const Coordinates& coordinates,
-                           std::vector<std::string>& used) {
+ItemComparison CompareItem(const ItemKey& key, const RunFileReader& golden_file,
+                           const RunFileReader& result_file, const CompareOptions& options,
+                           const Coordinates& coordinates, std::vector<std::string>& used) {
+  const FileItems& golden = golden_file.items();
+  const FileItems& result = result_file.items();
   ItemComparison out;
   out.path = ItemPath(key);
   out.is_attribute = !key.second.empty();
   const auto g = golden.find(key);
   const auto r = result.find(key);
+  const StoredItem& either = (g != golden.end() ? g : r)->second;
+  if (either.object == ObjectKind::kGroup) out.object_type = "group";
+  if (either.object == ObjectKind::kLink) out.object_type = "link";
   if (g != golden.end()) {
     out.golden_type = g->second.type_name;
     out.golden_shape = g->second.shape;
@@ -270,15 +335,27 @@ ItemComparison CompareItem(const ItemKey& key, const FileItems& golden, const Fi
   } else if (g->second.shape != r->second.shape) {
     out.status = ItemStatus::kShapeMismatch;
   } else {
-    CompareValues(key, g->second, r->second, options, coordinates, used, out);
+    CompareValues(key, {golden_file, key.first, g->second}, {result_file, key.first, r->second},
+                  options, coordinates, used, out);
   }
   return out;
+}
+
+// A group is an item only where it is on one side alone: groups on both sides are the structure
+// that the items' paths already show.
+bool GroupOnBothSides(const ItemKey& key, const FileItems& golden, const FileItems& result) {
+  const auto g = golden.find(key);
+  const auto r = result.find(key);
+  return g != golden.end() && r != result.end() && g->second.object == ObjectKind::kGroup &&
+         r->second.object == ObjectKind::kGroup;
 }
 
 // The items of either file, sorted: each object followed by its attributes.
 std::vector<ItemKey> UnionOfKeys(const FileItems& golden, const FileItems& result) {
   std::vector<ItemKey> keys;
-  for (const auto& [key, item] : golden) keys.push_back(key);
+  for (const auto& [key, item] : golden) {
+    if (!GroupOnBothSides(key, golden, result)) keys.push_back(key);
+  }
   for (const auto& [key, item] : result) {
     if (!golden.contains(key)) keys.push_back(key);
   }
@@ -290,17 +367,21 @@ std::vector<ItemKey> UnionOfKeys(const FileItems& golden, const FileItems& resul
 
 CompareReport CompareRunFiles(const std::string& golden_path, const std::string& result_path,
                               const CompareOptions& options) {
-  const FileItems golden = internal::ReadRunFileItems(golden_path);
-  const FileItems result = internal::ReadRunFileItems(result_path);
+  // Both files stay open for the whole comparison, under the one HDF5 lock of the process.
+  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
+  const RunFileReader golden_file(golden_path);
+  const RunFileReader result_file(result_path);
+  const FileItems& golden = golden_file.items();
+  const FileItems& result = result_file.items();
 
   CompareReport report;
   report.golden_path = golden_path;
   report.result_path = result_path;
   report.defaults = options.defaults;
-  const Coordinates coordinates{NumbersOf(golden, "/time"), NumbersOf(golden, "/x")};
+  const Coordinates coordinates{golden_file, LengthOf(golden, "/time"), LengthOf(golden, "/x")};
   std::vector<std::string> used;
   for (const ItemKey& key : UnionOfKeys(golden, result)) {
-    report.items.push_back(CompareItem(key, golden, result, options, coordinates, used));
+    report.items.push_back(CompareItem(key, golden_file, result_file, options, coordinates, used));
   }
   for (const auto& [path, tolerance] : options.tolerances) {
     if (std::find(used.begin(), used.end(), path) == used.end()) {

@@ -48,7 +48,9 @@ Json ItemJson(const ItemComparison& item) {
   const bool in_result = !item.result_type.empty();
   Json out;
   out["path"] = item.path;
-  out["kind"] = item.is_attribute ? "attribute" : "dataset";
+  out["kind"] = item.is_attribute          ? "attribute"
+                : item.object_type.empty() ? "dataset"
+                                           : item.object_type;
   out["status"] = ToString(item.status);
   out["dtype"] = {{"golden", OrNull(in_golden, item.golden_type)},
                   {"result", OrNull(in_result, item.result_type)}};

@@ -76,8 +76,10 @@ std::string Header(const CompareReport& report) {
 std::string StructureSection(const CompareReport& report) {
   Rows structure;
   for (const ItemComparison& item : report.items) {
-    const std::string golden = item.golden_type + " " + Shape(item.golden_shape);
-    const std::string result = item.result_type + " " + Shape(item.result_shape);
+    // A group or a link has a type (`group`, `soft link to /x`) and no shape.
+    const bool shaped = item.object_type.empty();
+    const std::string golden = item.golden_type + (shaped ? " " + Shape(item.golden_shape) : "");
+    const std::string result = item.result_type + (shaped ? " " + Shape(item.result_shape) : "");
     switch (item.status) {
       case ItemStatus::kMissingInResult:
         structure.push_back({"MISSING", item.path, "in result (golden: " + golden + ")"});
@@ -122,8 +124,9 @@ std::string ValuesSection(const CompareReport& report) {
       ignored += (ignored.empty() ? "" : ", ") + item.path;
       continue;
     }
-    if (item.status != ItemStatus::kWithinTolerance && item.status != ItemStatus::kDiffers) {
-      continue;
+    if ((item.status != ItemStatus::kWithinTolerance && item.status != ItemStatus::kDiffers) ||
+        !item.object_type.empty()) {
+      continue;  // structure only: in the structure section when it differs
     }
     const std::string status = item.status == ItemStatus::kDiffers ? "DIFFERS" : "ok";
     if (!item.tolerance) {

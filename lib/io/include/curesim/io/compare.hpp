@@ -18,6 +18,14 @@
 //    always fails). Integers are read as doubles (exact up to 2^53).
 // 3. Strings (datasets and attributes): exactly.
 //
+// 4. Groups and links: a group on one side only, and any soft, external or user-defined link (never
+//    followed), are items too, of type `group` or `soft link to /x` (`external link to FILE:/x`):
+//    missing on a side, or a link with another target (a dtype mismatch), differs. Groups on both
+//    sides are not items.
+//
+// Memory is bounded whatever the files hold: datasets are compared block by block (about 2^20
+// values per side at a time, whole chunks where they fit), not read whole.
+//
 // Ignored by default: structure is checked, values are not. The provenance attributes of `/`
 // (created, host, git_commit, command_line, software_version) and the wall-clock timing
 // (`/controller/solve_time`, `/metrics@solve_time_*`). Not compared at all: attributes that are
@@ -64,6 +72,7 @@ struct ValueLocation {
 struct ItemComparison {
   std::string path;
   bool is_attribute = false;
+  std::string object_type;  // "group" or "link" for those items (4. above); empty otherwise
   ItemStatus status = ItemStatus::kWithinTolerance;
   std::string golden_type, result_type;  // "float64", "int32", "string", ...; empty if missing
   std::vector<std::uint64_t> golden_shape, result_shape;  // empty for a scalar
