@@ -80,8 +80,8 @@ controller:
     plan:                       # whole-scan plan (tracking formulation), re-fitted every step
       node_spacing: 0.02        # m, length of the plan's constant-density segments
       smoothing: 1.0e-1         # [-], weight of the density's squared differences (relative)
-    solver:                     # NLopt SLSQP on the QP
-      max_iterations: 200       # cap on objective evaluations
+    solver:                     # the QP: dense active set, NLopt SLSQP as its fallback
+      max_iterations: 200       # cap on the iterations of either method
       tolerance: 1.0e-10        # relative step tolerance (xtol_rel)
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5
