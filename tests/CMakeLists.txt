@@ -30,6 +30,14 @@ endforeach()
 add_test(NAME Architecture.IncludeGraphBetweenAreasIsAcyclic
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_graph_test.sh)
 
+# Every loader of user input under libFuzzer (clang, ASan + UBSan): the regression corpus once, then
+# a bounded fuzz from the seed corpus (tests/fuzz/run_fuzzers.sh; skipped without clang).
+add_test(NAME Fuzz.LoadersSurviveTheRegressionCorpusAndABoundedFuzz
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/fuzz 20)
+set_tests_properties(Fuzz.LoadersSurviveTheRegressionCorpusAndABoundedFuzz PROPERTIES
+                     LABELS "fuzz" TIMEOUT 900 SKIP_RETURN_CODE 77)
+
 # The shell paths of `curesim sweep`, end to end: GNU parallel (scripts/sweep-parallel.sh), and a
 # Slurm job array (scripts/slurm/submit.sh) on a single-node cluster that the test starts on
 # localhost (needs root, skipped otherwise). Both compare their files with a local -j1 sweep.
