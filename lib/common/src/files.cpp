@@ -1,12 +1,15 @@
 // Whole-file reading and writing.
 #include "curesim/common/files.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -16,17 +19,65 @@ namespace curesim::common {
 
 namespace fs = std::filesystem;
 
-std::string ReadInputFile(const std::string& path, const std::string& what) {
-  std::error_code error;
-  if (fs::is_directory(path, error)) {
-    throw InputError({{path, 0, 0, "", "is a directory, not a " + what}});
+namespace {
+
+// "a FIFO", "a character device", ...: what a path is when it is not a regular file.
+std::string FileType(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+[[noreturn]] void Refuse(const std::string& path, const std::string& message) {
+  throw InputError({{path, 0, 0, "", message}});
+}
+
+void CheckRegularFile(const std::string& path, const std::string& what, const struct stat& info,
+                      std::size_t max_bytes) {
+  if (S_ISDIR(info.st_mode)) Refuse(path, "is a directory, not a " + what);
+  if (!S_ISREG(info.st_mode)) {
+    Refuse(path, "is not a regular file (" + FileType(info.st_mode) + "); expected a " + what);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError({{path, 0, 0, "", "cannot open file"}});
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError({{path, 0, 0, "", "cannot read file"}});
-  return text.str();
+  if (static_cast<std::uintmax_t>(info.st_size) > max_bytes) {
+    Refuse(path,
+           "is " + std::to_string(info.st_size) + " bytes; at most " + std::to_string(max_bytes));
+  }
+}
+
+}  // namespace
+
+std::string ReadInputFile(const std::string& path, const std::string& what, std::size_t max_bytes) {
+  // The type is checked before the file is opened, and opening never blocks: a FIFO would wait
+  // for a writer, a device such as /dev/zero never ends.
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0) Refuse(path, "cannot open file");
+  CheckRegularFile(path, what, info, max_bytes);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) Refuse(path, "cannot open file");
+  std::string text;
+  try {
+    if (::fstat(fd, &info) != 0) Refuse(path, "cannot read file");
+    CheckRegularFile(path, what, info, max_bytes);  // the path may name another file by now
+    // One byte more than the cap tells a file that grew since fstat.
+    text.resize(max_bytes + 1);
+    std::size_t size = 0;
+    while (size < text.size()) {
+      const ssize_t n = ::read(fd, text.data() + size, text.size() - size);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) Refuse(path, "cannot read file");
+      if (n == 0) break;
+      size += static_cast<std::size_t>(n);
+    }
+    if (size > max_bytes) Refuse(path, "is more than " + std::to_string(max_bytes) + " bytes");
+    text.resize(size);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  return text;
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& text) {
