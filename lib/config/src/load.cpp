@@ -147,13 +147,19 @@ class Writer {
   YamlEmitter& out_;
 };
 
-}  // namespace
+// What an empty document means: for text (tests, tools) the defaults; for a file named on the
+// command line an error, since an empty or truncated file most likely is not what was meant.
+enum class EmptyFile { kDefaults, kError };
 
-Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
-                          const std::vector<Override>& overrides) {
+Scenario LoadScenario(const std::string& text, const std::string& file_name,
+                      const std::vector<Override>& overrides, EmptyFile empty) {
   Diagnostics diagnostics(file_name);
   Node root = ParseDocument(text, TextSource{}, Origin{0, 1, 1}, diagnostics, "");
   if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());  // no tree to check
+  if (root.kind == Node::Kind::kNull && empty == EmptyFile::kError) {
+    diagnostics.Add(Origin{0, 1, 1}, "", "scenario " + file_name + " is empty");
+    throw InputError(diagnostics.Sorted());
+  }
   if (root.kind != Node::Kind::kMapping) {
     if (root.kind != Node::Kind::kNull) {
       diagnostics.Add(root.origin, "", "expected a mapping of keys, got " + Describe(root));
@@ -169,8 +175,16 @@ Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
   return scenario;
 }
 
+}  // namespace
+
+Scenario LoadScenarioText(const std::string& text, const std::string& file_name,
+                          const std::vector<Override>& overrides) {
+  return LoadScenario(text, file_name, overrides, EmptyFile::kDefaults);
+}
+
 Scenario LoadScenarioFile(const std::string& path, const std::vector<Override>& overrides) {
-  return LoadScenarioText(common::ReadInputFile(path, "scenario file"), path, overrides);
+  return LoadScenario(common::ReadInputFile(path, "scenario file"), path, overrides,
+                      EmptyFile::kError);
 }
 
 std::string ScenarioToYaml(const Scenario& scenario) {

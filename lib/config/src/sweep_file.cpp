@@ -377,8 +377,8 @@ std::size_t CountRuns(const SweepSpec& spec, const Origin& at, Diagnostics& diag
   return run_count;
 }
 
-// Step 5: the base scenario's tree, parsed once; an empty file is an empty mapping. A file that
-// cannot be read is reported at the sweep file's `scenario:`.
+// Step 5: the base scenario's tree, parsed once; an empty file is an error, as for `curesim run`.
+// A file that cannot be read is reported at the sweep file's `scenario:`.
 Node ParseBaseScenario(const std::string& scenario_path, const SweepSpec& spec,
                        Diagnostics& diagnostics) {
   std::string text;
@@ -396,11 +396,10 @@ Node ParseBaseScenario(const std::string& scenario_path, const SweepSpec& spec,
       base_diagnostics.empty()) {
     base_diagnostics.Add(base.origin, "", "expected a mapping of keys, got " + Describe(base));
   }
-  if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
-  if (base.kind == Node::Kind::kNull) {
-    base = Node{};
-    base.kind = Node::Kind::kMapping;
+  if (base.kind == Node::Kind::kNull && base_diagnostics.empty()) {
+    base_diagnostics.Add(Origin{0, 1, 1}, "", "scenario " + scenario_path + " is empty");
   }
+  if (!base_diagnostics.empty()) throw InputError(base_diagnostics.Sorted());
   return base;
 }
 
