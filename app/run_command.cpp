@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -13,10 +14,13 @@
 #include "curesim/config/load.hpp"
 #include "curesim/io/run_file.hpp"
 #include "curesim/runner/run_scenario.hpp"
+#include "integer_option.hpp"
 #include "provenance.hpp"
 
 namespace curesim::app {
 namespace {
+
+constexpr std::int64_t kMaxSeed = std::numeric_limits<std::int64_t>::max();
 
 std::atomic<bool> g_stop_requested{false};
 extern "C" void OnTerminate(int) { g_stop_requested.store(true); }
@@ -31,13 +35,15 @@ struct RunOptions {
   std::string scenario_path;
   std::string output_path;
   std::vector<std::string> sets;
-  std::optional<std::int64_t> seed;
+  std::optional<std::string> seed;  // decimal, checked by DecimalInteger
   bool quiet = false;
 };
 
 int Run(const RunOptions& options) {
   auto overrides = ToOverrides(options.sets);
-  if (options.seed) overrides.push_back({"seed=" + std::to_string(*options.seed)});
+  if (options.seed) {
+    overrides.push_back({"seed=" + std::to_string(*ParseDecimal(*options.seed, 0, kMaxSeed))});
+  }
   const config::Scenario scenario = config::LoadScenarioFile(options.scenario_path, overrides);
   const std::string path =
       options.output_path.empty() ? config::ResolvedOutputPath(scenario) : options.output_path;
@@ -74,7 +80,8 @@ Command AddRunCommand(CLI::App& app) {
   run->add_option("scenario", options->scenario_path, "scenario YAML file")->required();
   run->add_option("-o,--output", options->output_path, "output HDF5 file (default output.path)");
   run->add_option("--set", options->sets, "override KEY=VALUE (dotted key; repeatable)");
-  run->add_option("--seed", options->seed, "camera-noise seed (overrides the scenario's)");
+  run->add_option("--seed", options->seed, "camera-noise seed (overrides the scenario's)")
+      ->check(DecimalInteger(0, kMaxSeed));
   run->add_flag("-q,--quiet", options->quiet, "print nothing on success");
   return {run, [options] { return Run(*options); }};
 }

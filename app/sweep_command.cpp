@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,21 +26,26 @@
 #include "curesim/config/load.hpp"
 #include "curesim/config/sweep_file.hpp"
 #include "curesim/runner/sweep.hpp"
+#include "integer_option.hpp"
 #include "provenance.hpp"
 
 namespace curesim::app {
 namespace {
+
+// Bounds of the integer options; a run index beyond the sweep's runs is reported with their count.
+constexpr std::int64_t kMaxWorkers = 4096;
+constexpr std::int64_t kMaxIndex = std::numeric_limits<std::int64_t>::max();
 
 std::atomic<bool> g_sweep_stop_requested{false};
 extern "C" void OnSweepStopSignal(int) { g_sweep_stop_requested.store(true); }
 
 struct SweepCommandOptions {
   std::string sweep_path;
-  std::optional<int> workers;
+  std::optional<std::string> workers;  // decimal, checked by DecimalInteger
   std::string directory;
   bool resume = false;
   bool list = false;
-  std::optional<std::size_t> index;
+  std::optional<std::string> index;  // decimal, checked by DecimalInteger
   bool collect = false;
   bool quiet = false;
 };
@@ -155,19 +161,23 @@ int Sweep(const SweepCommandOptions& options) {
   }
 
   std::vector<std::size_t> indices;
+  std::optional<std::size_t> index;
   if (options.index) {
-    if (*options.index >= sweep.runs.size()) {
+    index = static_cast<std::size_t>(*ParseDecimal(*options.index, 0, kMaxIndex));
+    if (*index >= sweep.runs.size()) {
       throw common::InputError(
           {{options.sweep_path, 0, 0, "--index",
-            "= " + std::to_string(*options.index) + " must be < " +
-                std::to_string(sweep.runs.size()) + ", the number of runs of the sweep"}});
+            "= " + std::to_string(*index) + " must be < " + std::to_string(sweep.runs.size()) +
+                ", the number of runs of the sweep"}});
     }
-    indices.push_back(*options.index);
+    indices.push_back(*index);
   }
 
   runner::SweepOptions run_options;
   run_options.directory = directory;
-  run_options.workers = options.workers.value_or(AvailableCpus());
+  run_options.workers = options.workers
+                            ? static_cast<int>(*ParseDecimal(*options.workers, 1, kMaxWorkers))
+                            : AvailableCpus();
   run_options.resume = options.resume;
   run_options.host = HostName();
   run_options.clock = UtcNowIso8601;
@@ -181,9 +191,9 @@ int Sweep(const SweepCommandOptions& options) {
   const bool unfinished = ReportUnfinished(sweep, outcomes);
 
   if (options.index) {
-    const runner::SweepRunOutcome& outcome = outcomes[*options.index];
+    const runner::SweepRunOutcome& outcome = outcomes[*index];
     if (!options.quiet && outcome.state == runner::SweepRunState::kFinished) {
-      std::printf("%s: %s%s\n", runner::SweepRunPath(sweep, directory, *options.index).c_str(),
+      std::printf("%s: %s%s\n", runner::SweepRunPath(sweep, directory, *index).c_str(),
                   outcome.status.c_str(), outcome.skipped ? " (already finished: skipped)" : "");
     }
     return unfinished ? kExitRunFailed : kExitOk;
@@ -203,7 +213,7 @@ Command AddSweepCommand(CLI::App& app) {
   CLI::App* sweep = app.add_subcommand("sweep", "run every run of a sweep file; a summary table");
   sweep->add_option("sweep", options->sweep_path, "sweep YAML file")->required();
   sweep->add_option("-j,--jobs", options->workers, "runs at once (default: the available CPUs)")
-      ->check(CLI::PositiveNumber);
+      ->check(DecimalInteger(1, kMaxWorkers));
   sweep->add_option("-o,--output", options->directory,
                     "directory of the run files and summary.csv (default results/<name>)");
   sweep->add_flag("--resume", options->resume,
@@ -211,7 +221,8 @@ Command AddSweepCommand(CLI::App& app) {
   CLI::Option* list =
       sweep->add_flag("--list", options->list, "print run_id<TAB>`curesim run` arguments per run");
   CLI::Option* index =
-      sweep->add_option("--index", options->index, "run only run K (0-based, as in --list)");
+      sweep->add_option("--index", options->index, "run only run K (0-based, as in --list)")
+          ->check(DecimalInteger(0, kMaxIndex));
   CLI::Option* collect = sweep->add_flag("--collect", options->collect,
                                          "build summary.csv from the run files in the directory");
   list->excludes(index)->excludes(collect);
