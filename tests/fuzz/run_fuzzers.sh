@@ -14,9 +14,12 @@ if ! command -v clang++ >/dev/null; then
 fi
 
 targets=(scenario override sweep tolerance)
+# ccache, when there, makes the rebuild of a fresh build tree (CI) a matter of seconds.
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S "$source_dir" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCURESIM_BUILD_FUZZ=ON \
-  -DCURESIM_BUILD_TESTS=OFF -DCURESIM_BUILD_BENCH=OFF >/dev/null
+  -DCURESIM_BUILD_TESTS=OFF -DCURESIM_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)" --target "${targets[@]/#/curesim_fuzz_}" >/dev/null
 
 limits=(-timeout=5 -rss_limit_mb=2048 -malloc_limit_mb=2048)
