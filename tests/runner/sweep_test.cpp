@@ -45,7 +45,7 @@ std::string Value(const config::SweepRun& run, const std::string& key) {
 
 TEST(SweepFile, ExpandsCasesThenGridKeysInFileOrderThenSeedsLastFastest) {
   const fs::path dir = FreshDirectory("sweep-order");
-  WriteSmallBase(dir);
+  WriteSmallBase(dir, "0.15");  // within the grid's lower actuator.velocity_max
   WriteFile(dir / "s.yaml",
             "scenario: base.yaml\n"
             "cases:\n"

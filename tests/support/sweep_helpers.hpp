@@ -14,16 +14,20 @@
 
 namespace curesim::testing {
 
-// A scenario of a few milliseconds: 40 cells, 1 s.
-inline std::filesystem::path WriteSmallBase(const std::filesystem::path& dir) {
+// A scenario of a few milliseconds: 40 cells, 1 s, an open-loop scan at `velocity` (m/s), which
+// must be within the actuator's limits of every run made from it.
+inline std::filesystem::path WriteSmallBase(const std::filesystem::path& dir,
+                                            const std::string& velocity = "0.2") {
   const auto path = dir / "base.yaml";
   WriteFile(path,
             "name: base\n"
             "seed: 1\n"
             "time: {t_end: 1.0}\n"
             "target: {cells: 40}\n"
-            "controller: {type: open_loop, velocity: 0.2, power: 300}\n"
-            "estimator: {type: perfect}\n");
+            "controller: {type: open_loop, velocity: " +
+                velocity +
+                ", power: 300}\n"
+                "estimator: {type: perfect}\n");
   return path;
 }
 
