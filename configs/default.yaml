@@ -1,32 +1,37 @@
 # curesim defaults: every key of a scenario with its default value (docs model.md, sections 1-2).
 # A scenario file gives only the keys it changes; every omitted key takes the value below.
-# Units are SI throughout.
+# Units are SI throughout. Ranges in brackets are checked when the file is read.
+#
+# Budgets (README, "Scenario files"): a run is refused before it starts when, lasting its whole
+# t_end, its history would hold more than 4e9 bytes (7 arrays of 8-byte numbers per control step and
+# cell), when plant_dt gives more than 1e6 plant steps per control step, or when the plant would
+# make more than 1e12 cell updates (plant steps x cells).
 name: scenario                  # free text, copied into the output
 seed: 1                         # camera-noise seed (integer >= 0); same seed, same output
 time:
-  t_end: 12.0                   # s, latest end of the run
-  plant_dt: 0.01                # s, plant integration step (FTCS)
+  t_end: 12.0                   # s, latest end of the run (within the budgets above)
+  plant_dt: 0.01                # s, plant integration step (FTCS; within the budgets above)
   control_dt: 0.05              # s, camera, estimator and controller period; a multiple of plant_dt
 target:
-  length: 1.4                   # m, panel length L
+  length: 1.4                   # m, panel length L, in (0, 100]
   cells: 140                    # number of cells N; x_j at cell centres
   absorption: 1.0               # eta(x) [-]: a number, or a table {x: [m ...], eta: [- ...]}
 material:
-  kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t)
+  kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t), in (0, 100]
   quantum_yield: 0.6            # [-], phi_q, quantum yield of initiation, in (0, 1]
-  absorptivity: 10.0            # m^2/mol, molar absorptivity eps (napierian)
-  photoinitiator: 85.0          # mol/m^3, initial photoinitiator P0
-  monomer_initial: 5000.0       # mol/m^3, initial C=C concentration M_init
-  enthalpy: 8.0e4               # J/mol, polymerisation enthalpy dH
-  heat_capacity: 5.96e7         # J/(m^3 K), volumetric heat capacity rho*c (film + steel)
-  conductivity: 800.0           # W/(m K), conductivity lambda along x (same lumping)
-  heat_loss: 4.0e5              # W/(m^3 K), convective loss coefficient h
-  ambient_temperature: 298.0    # K, ambient T_inf
-  initial_temperature: 298.0    # K, film temperature T(x, 0)
+  absorptivity: 10.0            # m^2/mol, molar absorptivity eps (napierian), in (0, 1e5]
+  photoinitiator: 85.0          # mol/m^3, initial photoinitiator P0, in (0, 1e4]
+  monomer_initial: 5000.0       # mol/m^3, initial C=C concentration M_init, in (0, 1e5]
+  enthalpy: 8.0e4               # J/mol, polymerisation enthalpy dH, in [0, 1e6]
+  heat_capacity: 5.96e7         # J/(m^3 K), volumetric heat capacity rho*c (film + steel), (0, 1e9]
+  conductivity: 800.0           # W/(m K), conductivity lambda along x (same lumping), [0, 1e6]
+  heat_loss: 4.0e5              # W/(m^3 K), convective loss coefficient h, in [0, 1e8]
+  ambient_temperature: 298.0    # K, ambient T_inf, in [100, 1000]
+  initial_temperature: 298.0    # K, film temperature T(x, 0), in [100, 1000]
   bleaching: true               # true or false: photoinitiator bleaching exp(-phi_q eps D / 2)
 source:
-  distance: 0.05                # m, source height d0 above the film
-  power_max: 300.0              # W, maximum radiant power phi_max
+  distance: 0.05                # m, source height d0 above the film, in [0.001, 10]
+  power_max: 300.0              # W, maximum radiant power phi_max, in (0, 1e4]
   wavelength: 365.0e-9          # m, UV wavelength
 actuator:
   x_start: 0.2                  # m, scan start; the source starts here at rest, power off
@@ -37,7 +42,7 @@ actuator:
 setpoint:
   cure: 0.6                     # [-], target cure conversion alpha, in [0, 0.99]
 sensor:
-  noise_std: 0.1                # K, IR camera noise std per cell and frame
+  noise_std: 0.1                # K, IR camera noise std per cell and frame, in [0, 100]
 estimator:
   type: perfect                 # perfect: the controller reads the plant truth; dekf: dual EKF
   dekf:                         # dual extended Kalman filter on the IR camera (docs/estimator.md)
@@ -60,12 +65,13 @@ controller:
   horizon:
     prediction: 8               # control steps, prediction horizon H_p
     control: 6                  # control steps, control horizon H_u (<= prediction)
-  velocity: 0.2                 # m/s, open-loop scan velocity
-  power: 300.0                  # W, open-loop power
+  velocity: 0.2                 # m/s, open-loop scan velocity, in [velocity_min, velocity_max]
+  power: 300.0                  # W, open-loop power, at most source.power_max
+                                #   (velocity, power and schedule are checked for open_loop only)
   schedule:                     # open-loop schedule, piecewise linear in time; empty: constant
     t: []                       # s, schedule times, strictly increasing
-    velocity: []                # m/s, velocity at each schedule time
-    power: []                   # W, power at each schedule time
+    velocity: []                # m/s, velocity at each schedule time, within the actuator limits
+    power: []                   # W, power at each schedule time, at most source.power_max
   mpc:                          # model predictive control (docs/mpc.md, sections 8-10)
     formulation: tracking       # tracking: reference from a whole-scan plan; paper: the paper's
                                 #   constant set point with Q on the footprint (fails, see docs)

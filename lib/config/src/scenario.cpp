@@ -6,6 +6,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,6 +16,13 @@
 
 namespace curesim::config {
 namespace {
+
+// Three significant digits (1.58e+14): a size or a count in a message, not a value to read back.
+std::string ApproxText(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", value);
+  return text;
+}
 
 std::string Indexed(const std::string& key, std::size_t i) {
   return key + "[" + std::to_string(i) + "]";
@@ -111,25 +121,44 @@ void CheckActuator(const Scenario& s, IssueList& issues) {
   }
 }
 
-void CheckController(const ControllerConfig& c, double power_max, IssueList& issues) {
-  if (c.power > power_max) {
-    issues.Add("controller.power",
-               "= " + common::ShortestText(c.power) +
-                   " must be <= source.power_max = " + common::ShortestText(power_max));
-  }
-  for (std::size_t i = 0; i < c.schedule.power.size(); ++i) {
-    if (c.schedule.power[i] > power_max) {
-      issues.Add(Indexed("controller.schedule.power", i),
-                 "= " + common::ShortestText(c.schedule.power[i]) +
-                     " must be <= source.power_max = " + common::ShortestText(power_max));
-    }
-  }
-  if (c.horizon.control > c.horizon.prediction) {
-    issues.Add("controller.horizon.control", "= " + std::to_string(c.horizon.control) +
-                                                 " must be <= controller.horizon.prediction = " +
-                                                 std::to_string(c.horizon.prediction));
-  }
+// An open-loop value is what the actuator is asked for: outside the actuator's limits it would be
+// clamped without a word, so it is an error. The MPC never reads these keys (nor the schedule), so
+// they are checked only when the controller is the open loop.
+void CheckLimit(double value, const std::string& key, const char* relation, const char* limit_key,
+                double limit, IssueList& issues) {
+  const bool within = relation[0] == '<' ? value <= limit : value >= limit;
+  if (within) return;
+  issues.Add(key, "= " + common::ShortestText(value) + " must be " + relation + " " + limit_key +
+                      " = " + common::ShortestText(limit));
+}
+
+void CheckOpenLoopPower(double power, const std::string& key, const Scenario& s,
+                        IssueList& issues) {
+  CheckLimit(power, key, "<=", "source.power_max", s.source.power_max, issues);
+}
+
+// Against velocity limits that are consistent (else that is the one issue, CheckActuator's).
+void CheckOpenLoopVelocity(double velocity, const std::string& key, const Scenario& s,
+                           IssueList& issues) {
+  const ActuatorConfig& a = s.actuator;
+  if (a.velocity_min > a.velocity_max) return;
+  CheckLimit(velocity, key, "<=", "actuator.velocity_max", a.velocity_max, issues);
+  CheckLimit(velocity, key, ">=", "actuator.velocity_min", a.velocity_min, issues);
+}
+
+void CheckOpenLoop(const Scenario& scenario, IssueList& issues) {
+  const ControllerConfig& c = scenario.controller;
+  if (c.type != ControllerType::kOpenLoop) return;
+  CheckOpenLoopPower(c.power, "controller.power", scenario, issues);
+  CheckOpenLoopVelocity(c.velocity, "controller.velocity", scenario, issues);
   const ScheduleConfig& s = c.schedule;
+  for (std::size_t i = 0; i < s.power.size(); ++i) {
+    CheckOpenLoopPower(s.power[i], Indexed("controller.schedule.power", i), scenario, issues);
+  }
+  for (std::size_t i = 0; i < s.velocity.size(); ++i) {
+    CheckOpenLoopVelocity(s.velocity[i], Indexed("controller.schedule.velocity", i), scenario,
+                          issues);
+  }
   const bool given = !s.t.empty() || !s.velocity.empty() || !s.power.empty();
   if (given && (s.velocity.size() != s.t.size() || s.power.size() != s.t.size())) {
     issues.Add("controller.schedule", "t, velocity and power must have the same length, got " +
@@ -138,6 +167,56 @@ void CheckController(const ControllerConfig& c, double power_max, IssueList& iss
                                           std::to_string(s.power.size()));
   }
   issues.StrictlyIncreasing(s.t, "controller.schedule.t");
+}
+
+void CheckHorizon(const HorizonConfig& h, IssueList& issues) {
+  if (h.control > h.prediction) {
+    issues.Add("controller.horizon.control",
+               "= " + std::to_string(h.control) +
+                   " must be <= controller.horizon.prediction = " + std::to_string(h.prediction));
+  }
+}
+
+// A count as text: exact while it is small enough to read, then three significant digits.
+std::string CountText(double count) {
+  if (count < 1.0e6) return std::to_string(static_cast<long long>(count));
+  return ApproxText(count);
+}
+
+// The history and the plant's work of a run that lasts its whole t_end, against the budgets;
+// computed in doubles, so that no count can overflow before it is compared.
+void CheckRunCost(const Scenario& s, IssueList& issues) {
+  const RunCost cost = EstimateRunCost(s);
+  const std::string cells = CountText(s.target.cells);
+  if (cost.substeps > kMaxSubstepsPerControlStep) {
+    issues.Add("time.plant_dt",
+               "= " + common::ShortestText(s.time.plant_dt) + " gives " + CountText(cost.substeps) +
+                   " plant steps per control step (time.control_dt = " +
+                   common::ShortestText(s.time.control_dt) + "), more than the budget of " +
+                   CountText(kMaxSubstepsPerControlStep) + "; use a longer time.plant_dt");
+  }
+  if (cost.history_bytes > kMaxHistoryBytes) {
+    issues.Add("time.t_end",
+               "= " + common::ShortestText(s.time.t_end) + ": the run's history would hold " +
+                   ApproxText(cost.history_bytes) + " bytes (" + CountText(cost.records) +
+                   " control steps of " + cells +
+                   " cells; target.cells, time.control_dt), more than the budget of " +
+                   ApproxText(kMaxHistoryBytes) +
+                   " bytes; shorten time.t_end, use fewer target.cells or a longer "
+                   "time.control_dt");
+  }
+  // Reported only when the counts it multiplies are each within their budgets above.
+  if (cost.substeps <= kMaxSubstepsPerControlStep && cost.history_bytes <= kMaxHistoryBytes &&
+      cost.plant_cell_steps > kMaxPlantCellSteps) {
+    issues.Add("time.plant_dt",
+               "= " + common::ShortestText(s.time.plant_dt) + ": the plant would make " +
+                   ApproxText(cost.plant_cell_steps) + " cell updates (" +
+                   CountText(cost.substeps) + " plant steps per control step, " +
+                   CountText(cost.records - 1.0) + " control steps, " + cells +
+                   " cells; time.t_end, target.cells), more than the budget of " +
+                   ApproxText(kMaxPlantCellSteps) +
+                   "; use a longer time.plant_dt, a shorter time.t_end or fewer target.cells");
+  }
 }
 
 void CheckDekfGrid(const Scenario& s, IssueList& issues) {
@@ -155,6 +234,39 @@ void CheckDekfGrid(const Scenario& s, IssueList& issues) {
 
 }  // namespace
 
+namespace {
+
+// floor(value) as an int64, saturating: a double beyond the range has no int64 (UB to convert).
+std::int64_t SaturatingFloor(double value) {
+  constexpr double kLimit = 9.2233720368547748e18;  // 2^63, the first double beyond int64
+  if (!(value < kLimit)) return std::numeric_limits<std::int64_t>::max();
+  if (value < 0.0) return 0;
+  return static_cast<std::int64_t>(std::floor(value));
+}
+
+}  // namespace
+
+std::int64_t LastControlStep(const Scenario& s) {
+  return SaturatingFloor(s.time.t_end / s.time.control_dt + 1e-9);
+}
+
+std::int64_t PlantSubsteps(const Scenario& s) {
+  return std::max<std::int64_t>(1,
+                                SaturatingFloor(std::round(s.time.control_dt / s.time.plant_dt)));
+}
+
+RunCost EstimateRunCost(const Scenario& s) {
+  RunCost cost;
+  const double cells = s.target.cells;
+  const double last_step = std::floor(s.time.t_end / s.time.control_dt + 1e-9);
+  cost.records = std::max(0.0, last_step) + 1.0;
+  cost.substeps = std::max(1.0, std::round(s.time.control_dt / s.time.plant_dt));
+  cost.plant_cell_steps = (cost.records - 1.0) * cost.substeps * cells;
+  cost.history_bytes =
+      cost.records * (kHistoryArraysPerRecord * cells * 8.0 + kHistoryScalarBytesPerRecord);
+  return cost;
+}
+
 int DekfCellGroup(const Scenario& s) {
   const double dx = s.target.length / s.target.cells;
   return std::max(1, static_cast<int>(std::lround(s.estimator.dekf.cell_size / dx)));
@@ -166,8 +278,10 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   CheckFtcsStability(scenario, issues);
   CheckAbsorption(scenario.target, issues);
   CheckActuator(scenario, issues);
-  CheckController(scenario.controller, scenario.source.power_max, issues);
+  CheckOpenLoop(scenario, issues);
+  CheckHorizon(scenario.controller.horizon, issues);
   CheckDekfGrid(scenario, issues);
+  CheckRunCost(scenario, issues);
   return issues.Take();
 }
 

@@ -6,8 +6,13 @@
 // resolved scenario all walk that one list, so a key cannot exist in one of them and not the
 // others. Units are SI throughout (s, m, W, K, mol, J); the description names them.
 //
+// The bounds of physical inputs (lamp power and height, material constants, temperatures) are
+// the range the model is meant for, wide around the defaults, so that a typo (1e300 W) is an
+// error rather than a run whose solver fails on every step.
+//
 // Cross-field rules (control_dt a multiple of plant_dt, x_start < x_end, sorted tables, FTCS
-// stability) live in `ValidateScenario`.
+// stability, open-loop values within the actuator's limits, the run's cost) live in
+// `ValidateScenario`.
 
 #include <cstdint>
 #include <limits>
@@ -57,7 +62,7 @@ struct TargetConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Number("length", length, Positive(), "m: panel length L");
+    v.Number("length", length, OpenClosed(0.0, 100.0), "m: panel length L");
     v.Integer("cells", cells, 2, 100000, "number of cells N (x_j at cell centres)");
     v.ProfileField("absorption", "eta", absorption, Positive(),
                    "UV absorption eta(x): a number or a table {x, eta}");
@@ -80,20 +85,26 @@ struct MaterialConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Number("kp_over_sqrt_kt", kp_over_sqrt_kt, Positive(), "(m^3/(mol s))^0.5: k_p / sqrt(k_t)");
+    v.Number("kp_over_sqrt_kt", kp_over_sqrt_kt, OpenClosed(0.0, 100.0),
+             "(m^3/(mol s))^0.5: k_p / sqrt(k_t)");
     v.Number("quantum_yield", quantum_yield, OpenClosed(0.0, 1.0),
              "phi_q: quantum yield of initiation");
-    v.Number("absorptivity", absorptivity, Positive(),
+    v.Number("absorptivity", absorptivity, OpenClosed(0.0, 1.0e5),
              "m^2/mol: molar absorptivity eps (napierian)");
-    v.Number("photoinitiator", photoinitiator, Positive(), "mol/m^3: initial photoinitiator P0");
-    v.Number("monomer_initial", monomer_initial, Positive(), "mol/m^3: initial C=C concentration");
-    v.Number("enthalpy", enthalpy, NonNegative(), "J/mol: polymerisation enthalpy dH");
-    v.Number("heat_capacity", heat_capacity, Positive(),
+    v.Number("photoinitiator", photoinitiator, OpenClosed(0.0, 1.0e4),
+             "mol/m^3: initial photoinitiator P0");
+    v.Number("monomer_initial", monomer_initial, OpenClosed(0.0, 1.0e5),
+             "mol/m^3: initial C=C concentration");
+    v.Number("enthalpy", enthalpy, Closed(0.0, 1.0e6), "J/mol: polymerisation enthalpy dH");
+    v.Number("heat_capacity", heat_capacity, OpenClosed(0.0, 1.0e9),
              "J/(m^3 K): volumetric heat capacity rho*c");
-    v.Number("conductivity", conductivity, NonNegative(), "W/(m K): conductivity lambda along x");
-    v.Number("heat_loss", heat_loss, NonNegative(), "W/(m^3 K): convective loss coefficient h");
-    v.Number("ambient_temperature", ambient_temperature, Positive(), "K: ambient T_inf");
-    v.Number("initial_temperature", initial_temperature, Positive(), "K: initial film temperature");
+    v.Number("conductivity", conductivity, Closed(0.0, 1.0e6),
+             "W/(m K): conductivity lambda along x");
+    v.Number("heat_loss", heat_loss, Closed(0.0, 1.0e8),
+             "W/(m^3 K): convective loss coefficient h");
+    v.Number("ambient_temperature", ambient_temperature, Closed(100.0, 1000.0), "K: ambient T_inf");
+    v.Number("initial_temperature", initial_temperature, Closed(100.0, 1000.0),
+             "K: initial film temperature");
     v.Boolean("bleaching", bleaching, "photoinitiator bleaching on or off");
   }
 };
@@ -105,8 +116,8 @@ struct SourceConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Number("distance", distance, Positive(), "m: source height d0 above the film");
-    v.Number("power_max", power_max, Positive(), "W: maximum radiant power phi_max");
+    v.Number("distance", distance, Closed(1.0e-3, 10.0), "m: source height d0 above the film");
+    v.Number("power_max", power_max, OpenClosed(0.0, 1.0e4), "W: maximum radiant power phi_max");
     v.Number("wavelength", wavelength, Closed(100e-9, 1e-6), "m: UV wavelength");
   }
 };
@@ -143,7 +154,7 @@ struct SensorConfig {
 
   template <class V>
   void Visit(V& v) {
-    v.Number("noise_std", noise_std, NonNegative(), "K: IR camera noise std");
+    v.Number("noise_std", noise_std, Closed(0.0, 100.0), "K: IR camera noise std");
   }
 };
 
@@ -376,6 +387,36 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario);
 
 // The output path: `output.path`, or results/<name>.h5 when empty.
 std::string ResolvedOutputPath(const Scenario& scenario);
+
+// The closed loop's counts (loop::RunClosedLoop), in 64 bits and saturating at the int64 range,
+// so that the loop and the cost estimate below agree and neither can overflow:
+// the last control step floor(t_end / control_dt + 1e-9) (records 0..last), and the plant steps
+// per control step round(control_dt / plant_dt), at least 1.
+std::int64_t LastControlStep(const Scenario& scenario);
+std::int64_t PlantSubsteps(const Scenario& scenario);
+
+// What a run costs at most (the source never reaching x_end, so the run lasts t_end), from the
+// scenario alone. Doubles: the counts of a bad scenario exceed every integer type.
+struct RunCost {
+  double records = 0.0;           // K, control steps recorded: LastControlStep + 1
+  double substeps = 0.0;          // plant steps per control step
+  double plant_cell_steps = 0.0;  // (K - 1) * substeps * N: cell updates of the plant
+  double history_bytes = 0.0;     // what loop::HistoryRecorder holds after the last record
+};
+RunCost EstimateRunCost(const Scenario& scenario);
+
+// What loop::HistoryRecorder keeps per record: K x N arrays of doubles (plant cure and
+// temperature, camera frame, estimated cure and absorption and their two std), and per-step
+// scalars (time, position, velocity, power, solve time, cost; status and iterations as int).
+inline constexpr double kHistoryArraysPerRecord = 7.0;
+inline constexpr double kHistoryScalarBytesPerRecord = 6.0 * 8.0 + 2.0 * 4.0;
+
+// The budgets ValidateScenario holds a run to (README, "Scenario files"). Far above the shipped
+// scenarios (1.9 MB of history, 1.7e5 cell updates) and the heaviest runs the tests make (0.94
+// GB), they refuse a run that would exhaust a machine's memory or run for days before it starts.
+inline constexpr double kMaxHistoryBytes = 4.0e9;
+inline constexpr double kMaxSubstepsPerControlStep = 1.0e6;
+inline constexpr double kMaxPlantCellSteps = 1.0e12;
 
 // How many plant cells make one DEKF cell: round(estimator.dekf.cell_size / dx), at least 1
 // (ValidateScenario requires it to divide target.cells when the estimator is the DEKF).
