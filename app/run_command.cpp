@@ -57,11 +57,16 @@ int Run(const RunOptions& options) {
   }
 
   if (!options.quiet) {
-    std::printf("%s: %s, %d control steps, status: %s\n", path.c_str(),
-                loop::ToString(run.outcome.reason).c_str(), run.outcome.control_steps,
-                run.Status().c_str());
+    std::printf("%s: %s, %lld control steps, status: %s\n", path.c_str(),
+                loop::ToString(run.outcome.reason).c_str(),
+                static_cast<long long>(run.outcome.control_steps), run.Status().c_str());
     for (const auto& [name, value] : run.metrics.Named())
       std::printf("  %-30s %.6g\n", name.c_str(), value);
+  }
+  if (run.Failed()) {
+    std::cerr << "curesim: " << options.scenario_path << ": run " << run.Status() << " (" << path
+              << " holds the failed run)\n";
+    return kExitRunFailed;
   }
   return kExitOk;
 }

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "curesim/common/errors.hpp"
@@ -55,9 +56,11 @@ std::string ToString(EndReason reason) {
 RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blocks,
                          RunObserver& observer, const std::atomic<bool>* stop) {
   const double control_dt = scenario.time.control_dt;
-  const int substeps = static_cast<int>(std::lround(control_dt / scenario.time.plant_dt));
-  const double plant_dt = control_dt / substeps;
-  const int last_step = static_cast<int>(std::floor(scenario.time.t_end / control_dt + 1e-9));
+  // 64-bit counts: ValidateScenario bounds them by its budgets, and they cannot overflow even for
+  // a scenario built in code that skipped it.
+  const std::int64_t substeps = config::PlantSubsteps(scenario);
+  const double plant_dt = control_dt / static_cast<double>(substeps);
+  const std::int64_t last_step = config::LastControlStep(scenario);
   const plant::ActuatorLimits limits(scenario);
   const Eigen::VectorXd& x = blocks.plant.cell_centres();
 
@@ -67,8 +70,9 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
   Estimator::Memory estimator_memory;
   Controller::Memory controller_memory = blocks.controller.Initial();
 
-  for (int k = 0;; ++k) {
-    const double t = k * control_dt;
+  std::int64_t fallback_steps = 0;
+  for (std::int64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * control_dt;
     const signals::Measurement frame{t, state.source_position_m, applied,
                                      blocks.camera.Measure(state, noise)};
     estimator_memory = k == 0 ? blocks.estimator.Initial({frame, state})
@@ -83,6 +87,7 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
     const double solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     RequireFinite(decision.input, t);
+    if (decision.report.fallback) ++fallback_steps;
 
     const signals::ActuatorInput command =
         limits.Saturate(decision.input, applied, state.source_position_m);
@@ -99,11 +104,13 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
       const EndReason reason = finished  ? EndReason::kReachedEnd
                                : stopped ? EndReason::kStopped
                                          : EndReason::kTimeLimit;
-      return {reason, state, k + 1};
+      return {reason, state, k + 1, fallback_steps};
     }
 
-    for (int s = 0; s < substeps; ++s) state = blocks.plant.Step(state, command, plant_dt);
-    state.time_s = (k + 1) * control_dt;
+    for (std::int64_t s = 0; s < substeps; ++s) {
+      state = blocks.plant.Step(state, command, plant_dt);
+    }
+    state.time_s = static_cast<double>(k + 1) * control_dt;
     RequireFinite(state.monomer, "monomer", state.time_s, x);
     RequireFinite(state.temperature, "temperature", state.time_s, x);
     applied = command;

@@ -33,7 +33,18 @@ std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenari
   throw std::logic_error("MakeController: unhandled controller type");
 }
 
+bool ScenarioRun::Failed() const {
+  if (outcome.reason == loop::EndReason::kStopped || outcome.control_steps <= 0) return false;
+  return static_cast<double>(outcome.fallback_steps) >
+         kMaxFallbackShare * static_cast<double>(outcome.control_steps);
+}
+
 std::string ScenarioRun::Status() const {
+  if (Failed()) {
+    return "failed: the controller's solve failed on " + std::to_string(outcome.fallback_steps) +
+           " of " + std::to_string(outcome.control_steps) +
+           " control steps (its fallback input held); a run fails when more than half do";
+  }
   switch (outcome.reason) {
     case loop::EndReason::kReachedEnd:
       return "complete";
@@ -45,6 +56,8 @@ std::string ScenarioRun::Status() const {
   return "unknown";
 }
 
+bool IsFailedStatus(const std::string& status) { return status.starts_with("failed"); }
+
 ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool>* stop) {
   const plant::CuringPlant plant(scenario);
   const plant::IrCamera camera(scenario.sensor.noise_std);
@@ -53,7 +66,7 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
-  ScenarioRun run{outcome, recorder.history(), {}};
+  ScenarioRun run{outcome, recorder.TakeHistory(), {}};
   run.metrics = loop::ComputeMetrics(run.history, scenario);
   return run;
 }

@@ -60,11 +60,14 @@ std::string OneLine(std::string text) {
   return text;
 }
 
-// The status of the run file at `path` when it is finished for `scenario_yaml`.
+// The status of the run file at `path` when it is finished for `scenario_yaml` (a failed run's
+// file is not finished: --resume runs it again).
 std::optional<io::RunFileInfo> FinishedRunFile(const std::string& path,
                                                const std::string& scenario_yaml) {
   auto info = io::ReadRunFileInfo(path);
-  if (!info || info->scenario_yaml != scenario_yaml) return std::nullopt;
+  if (!info || info->scenario_yaml != scenario_yaml || IsFailedStatus(info->status)) {
+    return std::nullopt;
+  }
   return info;
 }
 
@@ -102,9 +105,10 @@ SweepRunOutcome RunOne(const RunContext& c, std::size_t index) {
       status << "stopped: interrupted by a signal at t = " << run.history.time.back() << " s";
       return Unfinished(SweepRunState::kStopped, status.str(), status_path);
     }
+    // The run file carries the status from now on, a failed run's too.
     std::error_code ignored;
     fs::remove(status_path, ignored);
-    return {SweepRunState::kFinished, false, run.Status()};
+    return {run.Failed() ? SweepRunState::kFailed : SweepRunState::kFinished, false, run.Status()};
   } catch (const common::NumericalError& e) {
     failure = std::string("failed: ") + e.what();
   } catch (const std::exception& e) {
@@ -251,7 +255,9 @@ SweepSummary CollectSweep(const config::Sweep& sweep, const std::string& directo
     const bool reported = outcomes != nullptr && i < outcomes->size() &&
                           ((*outcomes)[i].state == SweepRunState::kFailed ||
                            (*outcomes)[i].state == SweepRunState::kStopped);
-    if (info && info->scenario_yaml == yaml) {
+    if (info && info->scenario_yaml == yaml && IsFailedStatus(info->status)) {
+      row.status = info->status;  // a failed run: not finished, its metrics not in the tables
+    } else if (info && info->scenario_yaml == yaml) {
       row.finished = true;
       row.status = info->status;
       row.metrics = info->metrics;

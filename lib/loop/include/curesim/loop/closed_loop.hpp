@@ -5,6 +5,7 @@
 // The run ends when the source is at x_end with its power off, or at t_end.
 
 #include <atomic>
+#include <cstdint>
 #include <string>
 
 #include "curesim/config/scenario.hpp"
@@ -21,7 +22,8 @@ std::string ToString(EndReason reason);
 struct RunOutcome {
   EndReason reason;
   plant::PlantState final_state;
-  int control_steps;
+  std::int64_t control_steps;   // records made
+  std::int64_t fallback_steps;  // of them, steps whose controller held its safe input (fallback)
 };
 
 struct LoopBlocks {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curesim/plant/curing_plant.hpp"
@@ -57,6 +58,8 @@ class HistoryRecorder : public RunObserver {
   HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption);
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
+  // The history, moved out: a run's largest data, never copied.
+  RunHistory TakeHistory() { return std::move(history_); }
 
  private:
   RunHistory history_;

@@ -12,10 +12,12 @@
 //                         sweep has replicates (SummaryStatsCsv)
 //
 // A run is *finished* when DIR/<run id>.h5 is a readable run file whose /input/scenario is the
-// run's resolved scenario (whatever its status: `complete`, or `incomplete` when t_end came
-// first); `--resume` skips finished runs. The summary is built from the files on disk, so the
-// in-process pool, `curesim sweep --index K` jobs (GNU parallel, a Slurm job array) followed by
-// the collect step, and any mix of them give the same summary.csv.
+// run's resolved scenario and whose status is not `failed: ...` (`complete`, or `incomplete` when
+// t_end came first); `--resume` skips finished runs. A run whose controller failed
+// (ScenarioRun::Failed) leaves its run file, whose status says why, and counts as failed. The
+// summary is built from the files on disk, so the in-process pool, `curesim sweep --index K` jobs
+// (GNU parallel, a Slurm job array) followed by the collect step, and any mix of them give the
+// same summary.csv.
 //
 // Determinism: a run's datasets depend only on its resolved scenario, never on the worker thread
 // or on how many run at once, so -j1, -jN and --index K write identical datasets. The provenance
@@ -50,7 +52,8 @@ std::vector<std::string> SweepRunArguments(const config::Sweep& sweep, std::size
 
 enum class SweepRunState {
   kFinished,      // the run file is there (written now, or found by --resume)
-  kFailed,        // non-finite state, solver or I/O failure: no run file written
+  kFailed,        // non-finite state or I/O failure (no run file written), or the controller
+                  // failed (ScenarioRun::Failed: the run file says so)
   kStopped,       // a stop request ended the run, or came before it started: no run file written
   kNotRequested,  // not among the indices RunSweep was asked for
 };
