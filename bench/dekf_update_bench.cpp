@@ -50,7 +50,7 @@ std::vector<curesim::signals::Measurement> RecordFrames(const config::Scenario& 
   curesim::common::GaussianNoise noise(1);
   curesim::plant::PlantState truth = plant.Initial();
   const curesim::signals::ActuatorInput input{300.0, 0.1};
-  const int substeps = curesim::plant::SubstepsPerPeriod(s.time.control_dt, s.time.plant_dt);
+  const auto substeps = curesim::config::PlantSubsteps(s);
   std::vector<curesim::signals::Measurement> frames;
   for (int k = 0; k <= kFrames; ++k) {
     frames.push_back(

@@ -45,11 +45,5 @@ TEST(Physics, MirrorLaplacianMirrorsTheEndCells) {
   EXPECT_EQ(MirrorLaplacian(Eigen::VectorXd::Constant(1, 3.0), 0), 0.0);
 }
 
-TEST(Physics, SubstepsPerPeriodRoundsAndIsAtLeastOne) {
-  EXPECT_EQ(SubstepsPerPeriod(0.05, 0.01), 5);
-  EXPECT_EQ(SubstepsPerPeriod(0.0499999, 0.01), 5);
-  EXPECT_EQ(SubstepsPerPeriod(0.001, 0.01), 1);
-}
-
 }  // namespace
 }  // namespace curesim::plant

@@ -95,7 +95,7 @@ MpcController::MpcController(const config::Scenario& s)
       velocity_min_(s.actuator.velocity_min),
       velocity_max_(s.actuator.velocity_max),
       control_dt_(s.time.control_dt),
-      dose_substeps_(plant::SubstepsPerPeriod(s.time.control_dt, s.time.plant_dt)),
+      dose_substeps_(static_cast<int>(config::PlantSubsteps(s))),  // <= 1e6 (ValidateScenario)
       x_start_(s.actuator.x_start),
       x_end_(s.actuator.x_end),
       power_slew_(s.actuator.power_slew_max),

@@ -61,7 +61,7 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   if (!(dt > 0.0)) throw std::logic_error("dekf: frames must advance in time");
   const auto n = static_cast<Eigen::Index>(state.cells.size());
   Interval in;
-  in.substeps = plant::SubstepsPerPeriod(dt, model_step_s);
+  in.substeps = static_cast<int>(config::SubstepsPerPeriod(dt, model_step_s));
   in.substep_s = dt / in.substeps;
   const double x_prev = state.source_position_m;
   in.unit_flux.resize(in.substeps, n);

@@ -33,8 +33,4 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_pos
   return scale / r2.array().square();
 }
 
-int SubstepsPerPeriod(double period_s, double step_s) {
-  return std::max(1, static_cast<int>(std::lround(period_s / step_s)));
-}
-
 }  // namespace curesim::plant

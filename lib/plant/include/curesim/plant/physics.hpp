@@ -42,9 +42,6 @@ double BleachRate(const config::MaterialConfig& material);
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
                                      double power_w, double distance_m);
 
-// Whole substeps of `step_s` in one `period_s` (at least one).
-int SubstepsPerPeriod(double period_s, double step_s);
-
 // F(y) = (1 - exp(-y)) / y, accurate for small y.
 inline double OneMinusExpOverY(double y) {
   if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
