@@ -78,8 +78,12 @@ std::string StructureSection(const CompareReport& report) {
   for (const ItemComparison& item : report.items) {
     // A group or a link has a type (`group`, `soft link to /x`) and no shape.
     const bool shaped = item.object_type.empty();
-    const std::string golden = item.golden_type + (shaped ? " " + Shape(item.golden_shape) : "");
-    const std::string result = item.result_type + (shaped ? " " + Shape(item.result_shape) : "");
+    std::string golden = item.golden_type;
+    std::string result = item.result_type;
+    if (shaped) {
+      golden.append(" ").append(Shape(item.golden_shape));
+      result.append(" ").append(Shape(item.result_shape));
+    }
     switch (item.status) {
       case ItemStatus::kMissingInResult:
         structure.push_back({"MISSING", item.path, "in result (golden: " + golden + ")"});
