@@ -42,7 +42,7 @@ extern "C" void OnSweepStopSignal(int) { g_sweep_stop_requested.store(true); }
 
 struct SweepCommandOptions {
   std::string sweep_path;
-  std::optional<std::string> workers;     // decimal, checked by DecimalInteger
+  std::optional<std::string> workers;    // decimal, checked by DecimalInteger
   std::optional<std::string> directory;  // `-o ""` is an error, not "use the default"
   bool resume = false;
   bool list = false;
@@ -130,49 +130,51 @@ void PrintSummary(const config::Sweep& sweep, const runner::SweepSummary& summar
   }
 }
 
-int Sweep(const SweepCommandOptions& options) {
-  const config::Sweep sweep = config::LoadSweepFile(options.sweep_path);
-  const std::string directory = options.directory.value_or("results/" + sweep.name);
-  if (!options.list) io::CheckOutputDirectory(directory, "-o");
-
-  if (options.list) {
-    for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
-      std::string line = runner::SweepRunId(sweep, i) + "\t";
-      const auto arguments = runner::SweepRunArguments(sweep, i, directory);
-      for (std::size_t a = 0; a < arguments.size(); ++a) {
-        if (a > 0) line += ' ';
-        line += curesim::common::ShellQuote(arguments[a]);
-      }
-      std::cout << line << "\n";
+// `--list`: one line per run, its id and the `curesim run` arguments that reproduce it.
+int ListRuns(const config::Sweep& sweep, const std::string& directory) {
+  for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
+    std::string line = runner::SweepRunId(sweep, i) + "\t";
+    const auto arguments = runner::SweepRunArguments(sweep, i, directory);
+    for (std::size_t a = 0; a < arguments.size(); ++a) {
+      if (a > 0) line += ' ';
+      line += common::ShellQuote(arguments[a]);
     }
-    return kExitOk;
+    std::cout << line << "\n";
   }
+  return kExitOk;
+}
 
-  if (options.collect) {
-    const runner::SweepSummary summary = runner::CollectSweep(sweep, directory);
-    runner::WriteSweepSummary(sweep, summary, directory);
-    if (!options.quiet) PrintSummary(sweep, summary, directory);
-    for (std::size_t i = 0; i < summary.rows.size(); ++i) {
-      if (!summary.rows[i].finished) {
-        std::cerr << "curesim: " << runner::SweepRunId(sweep, i) << ": " << summary.rows[i].status
-                  << "\n";
-      }
+// `--collect`: the summary from the run files on disk.
+int CollectRuns(const config::Sweep& sweep, const std::string& directory, bool quiet) {
+  const runner::SweepSummary summary = runner::CollectSweep(sweep, directory);
+  runner::WriteSweepSummary(sweep, summary, directory);
+  if (!quiet) PrintSummary(sweep, summary, directory);
+  for (std::size_t i = 0; i < summary.rows.size(); ++i) {
+    if (!summary.rows[i].finished) {
+      std::cerr << "curesim: " << runner::SweepRunId(sweep, i) << ": " << summary.rows[i].status
+                << "\n";
     }
-    return summary.AllFinished() ? kExitOk : kExitRunFailed;
   }
+  return summary.AllFinished() ? kExitOk : kExitRunFailed;
+}
 
-  std::vector<std::size_t> indices;
+// `--index K`, checked against the sweep's run count.
+std::size_t RequestedIndex(const SweepCommandOptions& options, const config::Sweep& sweep) {
+  const auto index = static_cast<std::size_t>(*ParseDecimal(*options.index, 0, kMaxIndex));
+  if (index >= sweep.runs.size()) {
+    throw common::InputError(
+        {{options.sweep_path, 0, 0, "--index",
+          "= " + std::to_string(index) + " must be < " + std::to_string(sweep.runs.size()) +
+              ", the number of runs of the sweep"}});
+  }
+  return index;
+}
+
+// The pool (every run, or run `--index K` alone), then the summary of a whole sweep.
+int RunRuns(const SweepCommandOptions& options, const config::Sweep& sweep,
+            const std::string& directory) {
   std::optional<std::size_t> index;
-  if (options.index) {
-    index = static_cast<std::size_t>(*ParseDecimal(*options.index, 0, kMaxIndex));
-    if (*index >= sweep.runs.size()) {
-      throw common::InputError(
-          {{options.sweep_path, 0, 0, "--index",
-            "= " + std::to_string(*index) + " must be < " + std::to_string(sweep.runs.size()) +
-                ", the number of runs of the sweep"}});
-    }
-    indices.push_back(*index);
-  }
+  if (options.index) index = RequestedIndex(options, sweep);
 
   runner::SweepOptions run_options;
   run_options.directory = directory;
@@ -187,11 +189,13 @@ int Sweep(const SweepCommandOptions& options) {
 
   std::signal(SIGTERM, OnSweepStopSignal);
   std::signal(SIGINT, OnSweepStopSignal);
+  const std::vector<std::size_t> indices =
+      index ? std::vector<std::size_t>{*index} : std::vector<std::size_t>{};
   const auto outcomes = runner::RunSweep(sweep, indices, run_options, &g_sweep_stop_requested);
   progress.Finish();
   const bool unfinished = ReportUnfinished(sweep, outcomes);
 
-  if (options.index) {
+  if (index) {
     const runner::SweepRunOutcome& outcome = outcomes[*index];
     if (!options.quiet && outcome.state == runner::SweepRunState::kFinished) {
       std::printf("%s: %s%s\n", runner::SweepRunPath(sweep, directory, *index).c_str(),
@@ -205,6 +209,15 @@ int Sweep(const SweepCommandOptions& options) {
   if (!options.quiet) PrintSummary(sweep, summary, directory);
   if (g_sweep_stop_requested.load()) std::cerr << "curesim: sweep stopped by a signal\n";
   return unfinished ? kExitRunFailed : kExitOk;
+}
+
+int Sweep(const SweepCommandOptions& options) {
+  const config::Sweep sweep = config::LoadSweepFile(options.sweep_path);
+  const std::string directory = options.directory.value_or("results/" + sweep.name);
+  if (options.list) return ListRuns(sweep, directory);
+  io::CheckOutputDirectory(directory, "-o");
+  if (options.collect) return CollectRuns(sweep, directory, options.quiet);
+  return RunRuns(options, sweep, directory);
 }
 
 }  // namespace
