@@ -185,7 +185,7 @@ TEST(LoadScenario, ProfileTableValuesWithinBounds) {
 
 TEST(LoadScenario, ProfileTableHasEqualLengthsOfAtLeastTwo) {
   EXPECT_EQ(LoadErrors("target:\n  absorption:\n    x: [0, 0.7, 1.4]\n    eta: [1, 1]\n"),
-            "s.yaml:3:5: target.absorption: x has 3 entries but eta has 2");
+            "s.yaml:4:10: target.absorption.eta: has 2 entries but target.absorption.x has 3");
   EXPECT_EQ(LoadErrors("target:\n  absorption: {x: [0.7], eta: [1]}\n"),
             "s.yaml:2:15: target.absorption: a table needs at least 2 points, got 1");
 }

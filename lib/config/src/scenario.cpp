@@ -86,8 +86,10 @@ void CheckAbsorption(const TargetConfig& target, IssueList& issues) {
   const Profile& a = target.absorption;
   if (a.x.empty() && a.values.size() == 1) return;  // a constant
   if (a.x.size() != a.values.size()) {
-    issues.Add("target.absorption", "x has " + std::to_string(a.x.size()) +
-                                        " entries but eta has " + std::to_string(a.values.size()));
+    // Named at eta, the list to fix when the table's points are given by x.
+    issues.Add("target.absorption.eta", "has " + std::to_string(a.values.size()) +
+                                            " entries but target.absorption.x has " +
+                                            std::to_string(a.x.size()));
   } else if (a.x.size() < 2) {
     issues.Add("target.absorption",
                "a table needs at least 2 points, got " + std::to_string(a.x.size()));
