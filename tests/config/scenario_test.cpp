@@ -87,7 +87,7 @@ TEST(ValidateScenario, ControlHorizonAtMostPredictionHorizon) {
 TEST(ValidateScenario, AbsorptionTableHasMatchingLengthsAndAtLeastTwoPoints) {
   Scenario s;
   s.target.absorption = {{0.0, 0.7, 1.4}, {1.0, 0.5}};
-  EXPECT_EQ(Issues(s), "target.absorption x has 3 entries but eta has 2");
+  EXPECT_EQ(Issues(s), "target.absorption.eta has 2 entries but target.absorption.x has 3");
   s.target.absorption = {{0.7}, {1.0}};
   EXPECT_EQ(Issues(s), "target.absorption a table needs at least 2 points, got 1");
   s.target.absorption = {{}, {}};
