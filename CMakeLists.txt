@@ -15,8 +15,11 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 if(CURESIM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # No recovery: the first report fails the test. -O1 keeps the suite's runs fast enough for CI
+  # (the Debug build's assertions stay on).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+                      -O1)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 if(CURESIM_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
