@@ -11,14 +11,7 @@
 namespace curesim::config {
 namespace {
 
-std::string ToleranceErrors(const std::string& text) {
-  try {
-    LoadToleranceText(text, "t.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ToleranceErrors;
 
 TEST(Tolerances, ReadsEntriesAndLeavesWhatIsNotGivenUnset) {
   const ToleranceTable table = LoadToleranceText(

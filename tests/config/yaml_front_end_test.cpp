@@ -31,14 +31,7 @@ std::string FileErrors(const std::string& path) {
   return "(no error)";
 }
 
-std::string ToleranceErrors(const std::string& text) {
-  try {
-    LoadToleranceText(text, "t.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ToleranceErrors;
 
 std::string SweepErrors(const std::filesystem::path& file, const std::string& text) {
   WriteFile(file, text);

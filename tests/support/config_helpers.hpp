@@ -11,6 +11,7 @@
 
 #include "curesim/config/load.hpp"
 #include "curesim/config/scenario.hpp"
+#include "curesim/config/tolerances.hpp"
 
 namespace curesim::testing {
 
@@ -100,6 +101,16 @@ inline std::string OverrideErrors(const std::string& assignment, const std::stri
 }
 
 // A path inside the source tree.
+// The loader's message for a tolerance file's text, or "(no error)".
+inline std::string ToleranceErrors(const std::string& text) {
+  try {
+    config::LoadToleranceText(text, "t.yaml");
+  } catch (const common::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 inline std::string SourcePath(const std::string& relative) {
   return std::string(CURESIM_SOURCE_DIR) + "/" + relative;
 }
