@@ -239,6 +239,11 @@ void CheckDekfGrid(const Scenario& s, IssueList& issues) {
 namespace {
 
 // floor(value) as an int64, saturating: a double beyond the range has no int64 (UB to convert).
+// The counts in doubles, before any integer type: the loop's (saturated to int64 below) and the
+// cost estimate's (beyond every integer type for a bad scenario) come from the same expressions.
+double ControlStepsToEnd(const Scenario& s) { return s.time.t_end / s.time.control_dt + 1e-9; }
+double RoundedSubsteps(double period_s, double step_s) { return std::round(period_s / step_s); }
+
 std::int64_t SaturatingFloor(double value) {
   constexpr double kLimit = 9.2233720368547748e18;  // 2^63, the first double beyond int64
   if (!(value < kLimit)) return std::numeric_limits<std::int64_t>::max();
@@ -248,12 +253,10 @@ std::int64_t SaturatingFloor(double value) {
 
 }  // namespace
 
-std::int64_t LastControlStep(const Scenario& s) {
-  return SaturatingFloor(s.time.t_end / s.time.control_dt + 1e-9);
-}
+std::int64_t LastControlStep(const Scenario& s) { return SaturatingFloor(ControlStepsToEnd(s)); }
 
 std::int64_t SubstepsPerPeriod(double period_s, double step_s) {
-  return std::max<std::int64_t>(1, SaturatingFloor(std::round(period_s / step_s)));
+  return std::max<std::int64_t>(1, SaturatingFloor(RoundedSubsteps(period_s, step_s)));
 }
 
 std::int64_t PlantSubsteps(const Scenario& s) {
@@ -263,9 +266,9 @@ std::int64_t PlantSubsteps(const Scenario& s) {
 RunCost EstimateRunCost(const Scenario& s) {
   RunCost cost;
   const double cells = s.target.cells;
-  const double last_step = std::floor(s.time.t_end / s.time.control_dt + 1e-9);
+  const double last_step = std::floor(ControlStepsToEnd(s));
   cost.records = std::max(0.0, last_step) + 1.0;
-  cost.substeps = std::max(1.0, std::round(s.time.control_dt / s.time.plant_dt));
+  cost.substeps = std::max(1.0, RoundedSubsteps(s.time.control_dt, s.time.plant_dt));
   cost.plant_cell_steps = (cost.records - 1.0) * cost.substeps * cells;
   cost.history_bytes =
       cost.records * (kHistoryArraysPerRecord * cells * 8.0 + kHistoryScalarBytesPerRecord);
