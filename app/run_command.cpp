@@ -104,7 +104,15 @@ Command AddCheckCommand(CLI::App& app) {
   check->add_option("--set", *sets, "override KEY=VALUE (dotted key; repeatable)");
   return {
       check, [path, sets] {
-        std::cout << config::ScenarioToYaml(config::LoadScenarioFile(*path, ToOverrides(*sets)));
+        const config::Scenario scenario = config::LoadScenarioFile(*path, ToOverrides(*sets));
+        std::cout << config::ScenarioToYaml(scenario);
+        // As YAML comments, so that the output stays a loadable scenario.
+        const std::vector<config::ModelError> errors = config::ModelErrors(scenario);
+        if (errors.empty()) std::cout << "# model: equal to the truth (material, source)\n";
+        for (const config::ModelError& e : errors) {
+          std::cout << "# model error: " << e.key << " = " << e.model << " (truth " << e.truth
+                    << ")\n";
+        }
         return kExitOk;
       }};
 }

@@ -33,6 +33,9 @@ source:
   distance: 0.05                # m, source height d0 above the film, in [0.001, 10]
   power_max: 300.0              # W, maximum radiant power phi_max, in (0, 1e4]
   wavelength: 365.0e-9          # m, UV wavelength
+model:                          # what the estimator and the controller believe: the keys of material
+                                #   and source, e.g. model.material.enthalpy: 8.4e4; every key omitted
+                                #   equals the truth's above (here all: the model is exact)
 actuator:
   x_start: 0.2                  # m, scan start; the source starts here at rest, power off
   x_end: 1.2                    # m, scan end

@@ -2,6 +2,7 @@
 // scenarios/ validates, and every scenario survives ScenarioToYaml -> LoadScenarioText unchanged.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -50,9 +51,22 @@ TEST(ConfigFiles, DefaultYamlIsTheDefaultScenario) {
   EXPECT_EQ(Flatten(loaded), Flatten(Scenario{}));
 }
 
+// The skeleton without the keys under `model:`, which repeats material's and source's: the
+// defaults file lists those once, as the truth's, and leaves the model empty (equal to them).
+std::vector<std::string> WithoutModelKeys(const std::vector<std::string>& skeleton) {
+  std::vector<std::string> keys;
+  bool in_model = false;
+  for (const std::string& key : skeleton) {
+    if (key.front() != ' ') in_model = key == "model";
+    if (!in_model || key == "model") keys.push_back(key);
+  }
+  return keys;
+}
+
 TEST(ConfigFiles, DefaultYamlListsEveryKeyInOrder) {
-  EXPECT_EQ(KeySkeleton(ReadText(SourcePath("configs/default.yaml"))),
-            KeySkeleton(ScenarioToYaml(Scenario{})));
+  const std::vector<std::string> resolved = KeySkeleton(ScenarioToYaml(Scenario{}));
+  ASSERT_NE(std::find(resolved.begin(), resolved.end(), "  material"), resolved.end());
+  EXPECT_EQ(KeySkeleton(ReadText(SourcePath("configs/default.yaml"))), WithoutModelKeys(resolved));
 }
 
 TEST(ConfigFiles, EveryShippedFileValidates) {

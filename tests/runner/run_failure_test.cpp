@@ -37,6 +37,7 @@ TEST(RunStatus, EverySolveFailingIsAFailedRunNotAComplete) {
   // A lamp of 1e300 W, past the loader's bound: every MPC solve fails and the lamp stays off.
   config::Scenario s = config::LoadScenarioFile(testing::SourcePath("scenarios/uneven.yaml"));
   s.source.power_max = 1.0e300;
+  config::ModelFromTruth(s);  // the controller's lamp too
   const ScenarioRun run = RunScenario(s);
   EXPECT_EQ(run.outcome.fallback_steps, run.outcome.control_steps);
   EXPECT_TRUE(run.Failed());

@@ -56,6 +56,10 @@ class Flattener {
     section.Visit(child);
     fields_.insert(fields_.end(), child.fields_.begin(), child.fields_.end());
   }
+  void ModelSection(const char* key, config::ModelConfig& model, const config::MaterialConfig&,
+                    const config::SourceConfig&) {
+    Section(key, model);
+  }
 
  private:
   explicit Flattener(std::string prefix) : prefix_(std::move(prefix)) {}

@@ -137,6 +137,12 @@ class Writer {
     out_.EndMap();
   }
 
+  // Written in full: the resolved model, whatever the file omitted.
+  void ModelSection(const char* key, ModelConfig& model, const MaterialConfig&,
+                    const SourceConfig&) {
+    Section(key, model);
+  }
+
  private:
   void Numbers(const std::vector<double>& values) {
     out_.BeginFlowSequence();

@@ -86,6 +86,14 @@ class Reader {
     reader.Finish();
   }
 
+  // The model's section starts from the truth, so that a key it omits equals the truth's.
+  void ModelSection(const char* key, ModelConfig& model, const MaterialConfig& material,
+                    const SourceConfig& source) {
+    model.material = material;
+    model.source = source;
+    Section(key, model);
+  }
+
   void Finish();
 
  private:

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curesim/common/text.hpp"
@@ -68,17 +69,30 @@ void CheckTime(const TimeConfig& t, IssueList& issues) {
 }
 
 // FTCS on the heat equation with loss is stable when dt * (2 lambda / dx^2 + h) / rho_c <= 1.
+// The plant integrates the truth's material; the DEKF's conduction input sub-steps the model's at
+// the same step, so a model outside the bound is named at its conductivity.
 void CheckFtcsStability(const Scenario& s, IssueList& issues) {
   const double dx = s.target.length / s.target.cells;
-  const MaterialConfig& m = s.material;
-  const double rate = (2.0 * m.conductivity / (dx * dx) + m.heat_loss) / m.heat_capacity;  // 1/s
-  if (s.time.plant_dt * rate > 1.0) {
-    issues.Add("time.plant_dt",
-               "= " + common::ShortestText(s.time.plant_dt) +
-                   " must be <= " + common::ShortestText(1.0 / rate) +
-                   " for FTCS stability: plant_dt * (2 * conductivity / dx^2 + heat_loss) / "
-                   "heat_capacity <= 1, dx = target.length / target.cells = " +
-                   common::ShortestText(dx));
+  const auto rate = [dx](const MaterialConfig& m) {  // 1/s
+    return (2.0 * m.conductivity / (dx * dx) + m.heat_loss) / m.heat_capacity;
+  };
+  const std::string rule =
+      " for FTCS stability: plant_dt * (2 * conductivity / dx^2 + heat_loss) / heat_capacity <= "
+      "1, dx = target.length / target.cells = " +
+      common::ShortestText(dx);
+  const double truth_rate = rate(s.material);
+  if (s.time.plant_dt * truth_rate > 1.0) {
+    issues.Add("time.plant_dt", "= " + common::ShortestText(s.time.plant_dt) + " must be <= " +
+                                    common::ShortestText(1.0 / truth_rate) + rule);
+    return;
+  }
+  if (s.time.plant_dt * rate(s.model.material) > 1.0) {
+    const MaterialConfig& m = s.model.material;
+    const double limit = (m.heat_capacity / s.time.plant_dt - m.heat_loss) * dx * dx / 2.0;
+    issues.Add("model.material.conductivity",
+               "= " + common::ShortestText(m.conductivity) + " must be <= " +
+                   common::ShortestText(limit) + rule + " (time.plant_dt = " +
+                   common::ShortestText(s.time.plant_dt) + ")");
   }
 }
 
@@ -291,6 +305,66 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   CheckDekfGrid(scenario, issues);
   CheckRunCost(scenario, issues);
   return issues.Take();
+}
+
+void ModelFromTruth(Scenario& scenario) {
+  scenario.model.material = scenario.material;
+  scenario.model.source = scenario.source;
+}
+
+Scenario BeliefOf(const Scenario& scenario) {
+  Scenario belief = scenario;
+  belief.material = scenario.model.material;
+  belief.source = scenario.model.source;
+  return belief;
+}
+
+namespace {
+
+// The fields of a material or source section, to compare the model with the truth.
+class FieldList {
+ public:
+  struct Field {
+    std::string key;
+    double value;
+    std::string text;
+  };
+  explicit FieldList(std::string prefix) : prefix_(std::move(prefix)) {}
+  void Number(const char* key, double value, const Bounds&, const char*) {
+    fields_.push_back({prefix_ + key, value, common::ShortestText(value)});
+  }
+  void Boolean(const char* key, bool value, const char*) {
+    fields_.push_back({prefix_ + key, value ? 1.0 : 0.0, value ? "true" : "false"});
+  }
+  const std::vector<Field>& fields() const { return fields_; }
+
+ private:
+  std::string prefix_;
+  std::vector<Field> fields_;
+};
+
+template <class Section>
+void AddDifferences(Section truth, Section model, const std::string& prefix,
+                    std::vector<ModelError>& errors) {
+  FieldList truth_fields(prefix), model_fields(prefix);
+  truth.Visit(truth_fields);
+  model.Visit(model_fields);
+  for (std::size_t i = 0; i < truth_fields.fields().size(); ++i) {
+    const FieldList::Field& believed = model_fields.fields()[i];
+    const FieldList::Field& true_field = truth_fields.fields()[i];
+    if (believed.value != true_field.value) {
+      errors.push_back({believed.key, believed.text, true_field.text});
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<ModelError> ModelErrors(const Scenario& scenario) {
+  std::vector<ModelError> errors;
+  AddDifferences(scenario.material, scenario.model.material, "model.material.", errors);
+  AddDifferences(scenario.source, scenario.model.source, "model.source.", errors);
+  return errors;
 }
 
 std::string ResolvedOutputPath(const Scenario& scenario) {

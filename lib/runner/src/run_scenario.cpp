@@ -61,8 +61,10 @@ bool IsFailedStatus(const std::string& status) { return status.starts_with("fail
 ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool>* stop) {
   const plant::CuringPlant plant(scenario);
   const plant::IrCamera camera(scenario.sensor.noise_std);
-  const auto estimator = MakeEstimator(scenario, plant);
-  const auto controller = MakeController(scenario);
+  // The estimator and the controller compute with the model; plant, camera and loop the truth.
+  const config::Scenario belief = config::BeliefOf(scenario);
+  const auto estimator = MakeEstimator(belief, plant);
+  const auto controller = MakeController(belief);
   loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);

@@ -122,6 +122,22 @@ struct SourceConfig {
   }
 };
 
+// What the estimator and the controller believe the material and the source to be. The scenario's
+// `material` and `source` are the truth, which the plant and the camera use; `model:` has the same
+// keys, and every key it omits equals the truth's (the reader copies the truth in before it reads
+// the section, see `Scenario::Visit`). Code that edits `material` or `source` of a scenario in
+// memory edits the truth alone: set `model` too (`ModelFromTruth`) for an exact model.
+struct ModelConfig {
+  MaterialConfig material;
+  SourceConfig source;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Section("material", material);
+    v.Section("source", source);
+  }
+};
+
 struct ActuatorConfig {
   double x_start = 0.2;         // m, scan start (source starts here, at rest, power off)
   double x_end = 1.2;           // m, scan end
@@ -352,6 +368,7 @@ struct Scenario {
   TargetConfig target;
   MaterialConfig material;
   SourceConfig source;
+  ModelConfig model;
   ActuatorConfig actuator;
   SetpointConfig setpoint;
   SensorConfig sensor;
@@ -367,6 +384,8 @@ struct Scenario {
     v.Section("target", target);
     v.Section("material", material);
     v.Section("source", source);
+    // Read after the truth: a reader starts the model from material and source.
+    v.ModelSection("model", model, material, source);
     v.Section("actuator", actuator);
     v.Section("setpoint", setpoint);
     v.Section("sensor", sensor);
@@ -375,6 +394,23 @@ struct Scenario {
     v.Section("output", output);
   }
 };
+
+// `model` set equal to the truth (material and source).
+void ModelFromTruth(Scenario& scenario);
+
+// The scenario as the estimator and the controller see it: `material` and `source` replaced by the
+// model's. The plant, the camera, the actuator's limits and the metrics take the scenario itself.
+Scenario BeliefOf(const Scenario& scenario);
+
+// A value of the model that differs from the truth's: its dotted key (`model.material.enthalpy`)
+// and both values as text.
+struct ModelError {
+  std::string key;
+  std::string model;
+  std::string truth;
+};
+// Every such value, in `Visit` order; empty for an exact model.
+std::vector<ModelError> ModelErrors(const Scenario& scenario);
 
 // A broken rule, named by the dotted key it concerns (`actuator.x_end`).
 struct ConfigIssue {

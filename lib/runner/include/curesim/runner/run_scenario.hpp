@@ -17,7 +17,9 @@
 
 namespace curesim::runner {
 
-// The estimator the scenario names, wired to the camera or (`perfect`) to the plant's truth.
+// The estimator and the controller the scenario names, computing with its `material` and `source`:
+// RunScenario passes them config::BeliefOf(scenario), the model. The estimator is wired to the
+// camera or (`perfect`) to the plant's truth.
 std::unique_ptr<loop::Estimator> MakeEstimator(const config::Scenario& scenario,
                                                const plant::CuringPlant& plant);
 std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenario);
