@@ -60,6 +60,8 @@ estimator:
     freeze_irradiance: 1.0e-4   # [-], eta frozen below this fraction of the peak irradiance
     absorption_min: 0.05        # [-], lower bound of the eta estimate, in (0, 1]
     absorption_max: 5.0         # [-], upper bound of the eta estimate, >= 1
+    thermal_gain_initial_std: 0.0 # [-], std of the prior on the thermal gain G = dH M_init / rho_c
+                                #   relative to the model's, in [0, 1]; 0: G is the model's (known)
     conduction: true            # true: neighbours' estimated T enter as a known conduction input
     cell_size: 0.01             # m, the filter's cells: groups of round(cell_size / dx) >= 1 plant
                                 #   cells, their pixels averaged; must divide target.cells

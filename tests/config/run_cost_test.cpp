@@ -31,8 +31,8 @@ TEST(RunCost, DefaultsCountStepsSubstepsCellsAndHistoryBytes) {
   EXPECT_EQ(cost.records, 241.0);
   EXPECT_EQ(cost.substeps, 5.0);
   EXPECT_EQ(cost.plant_cell_steps, 240.0 * 5.0 * 140.0);
-  // Per record: 7 K x N double arrays and 6 doubles plus 2 ints of scalars.
-  EXPECT_EQ(cost.history_bytes, 241.0 * (7.0 * 140.0 * 8.0 + 6.0 * 8.0 + 2.0 * 4.0));
+  // Per record: 7 K x N double arrays and 8 doubles plus 2 ints of scalars.
+  EXPECT_EQ(cost.history_bytes, 241.0 * (7.0 * 140.0 * 8.0 + 8.0 * 8.0 + 2.0 * 4.0));
 }
 
 TEST(RunCost, CountsBeyondAnyIntAreExactIn64Bits) {

@@ -64,6 +64,8 @@ loop::RunHistory MakeHistory(std::size_t k = kSteps) {
   h.estimate_absorption = std::vector<double>(k * kCells, 1.0);
   h.estimate_cure_std = std::vector<double>(k * kCells, 0.0);
   h.estimate_absorption_std = std::vector<double>(k * kCells, 0.0);
+  h.estimate_thermal_gain = Series(k, 6.7, 0.01);
+  h.estimate_thermal_gain_std = Series(k, 0.6, -0.1);
   h.solve_time = Series(k, 1e-3, 1e-4);
   h.solver_cost = Series(k, 4.0, -0.5);
   h.solver_status.assign(k, 0);

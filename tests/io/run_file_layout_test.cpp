@@ -32,6 +32,7 @@ loop::RunHistory MakeHistory() {
   h.absorption = Eigen::VectorXd::Ones(kCells);
   h.time = {0.0, 0.05, 0.1, 0.15};
   h.position = h.velocity = h.power = h.solve_time = h.solver_cost = h.time;
+  h.estimate_thermal_gain = h.estimate_thermal_gain_std = h.time;
   for (std::vector<double>* frames :
        {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
         &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {

@@ -69,6 +69,8 @@ loop::RunHistory MakeHistory(std::size_t k = kSteps, std::size_t n = kCells) {
   h.estimate_absorption = Frames(k, n, 0.75);
   h.estimate_cure_std = Frames(k, n, 0.001);
   h.estimate_absorption_std = Frames(k, n, 0.002);
+  h.estimate_thermal_gain = Series(k, 6.7, 0.01);
+  h.estimate_thermal_gain_std = Series(k, 0.6, -0.1);
   h.solve_time = Series(k, 1e-3, 1e-4);
   h.solver_cost = Series(k, 42.0, -0.5);
   for (std::size_t i = 0; i < k; ++i) {
@@ -110,6 +112,8 @@ std::vector<ExpectedDataset> ExpectedNumericDatasets(const loop::RunHistory& h) 
       {"/estimate/absorption", {k, n}, h.estimate_absorption, "1", kn},
       {"/estimate/cure_std", {k, n}, h.estimate_cure_std, "1", kn},
       {"/estimate/absorption_std", {k, n}, h.estimate_absorption_std, "1", kn},
+      {"/estimate/thermal_gain", {k}, h.estimate_thermal_gain, "K", ko},
+      {"/estimate/thermal_gain_std", {k}, h.estimate_thermal_gain_std, "K", ko},
       {"/actuator/position", {k}, h.position, "m", ko},
       {"/actuator/velocity", {k}, h.velocity, "m/s", ko},
       {"/actuator/power", {k}, h.power, "W", ko},

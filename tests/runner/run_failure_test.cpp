@@ -70,7 +70,8 @@ TEST(RunCost, HistoryHoldsExactlyTheEstimatedBytes) {
       doubles(h.time) + doubles(h.position) + doubles(h.velocity) + doubles(h.power) +
       doubles(h.plant_cure) + doubles(h.plant_temperature) + doubles(h.sensor_temperature) +
       doubles(h.estimate_cure) + doubles(h.estimate_absorption) + doubles(h.estimate_cure_std) +
-      doubles(h.estimate_absorption_std) + doubles(h.solve_time) + doubles(h.solver_cost) +
+      doubles(h.estimate_absorption_std) + doubles(h.estimate_thermal_gain) +
+      doubles(h.estimate_thermal_gain_std) + doubles(h.solve_time) + doubles(h.solver_cost) +
       4.0 * h.solver_status.size() + 4.0 * h.solver_iterations.size();
   const config::RunCost cost = config::EstimateRunCost(s);
   EXPECT_EQ(static_cast<double>(run.outcome.control_steps), cost.records);

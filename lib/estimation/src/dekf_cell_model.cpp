@@ -14,7 +14,7 @@ DekfCellModel::DekfCellModel(const config::Scenario& s)
       photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
       kappa_(plant::KineticFactor(s.material)),
       bleach_rate_(plant::BleachRate(s.material)),
-      heating_k_(s.material.enthalpy * s.material.monomer_initial / s.material.heat_capacity),
+      heating_k_(plant::ThermalGain(s.material)),
       loss_rate_(s.material.heat_loss / s.material.heat_capacity),
       diffusion_rate_(s.estimator.dekf.conduction
                           ? s.material.conductivity * s.target.cells * s.target.cells /
@@ -46,8 +46,9 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   return u;
 }
 
-CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
-                                      const CellDrive& drive) const {
+CellPrediction DekfCellModel::Predict(const CellState& x0, double eta, const CellDrive& drive,
+                                      double thermal_gain) const {
+  const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
@@ -57,6 +58,7 @@ CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
   CellState x = x0;
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gain = Eigen::Vector3d::Zero();
   for (const double g : drive.unit_flux) {
     const double m = x[kMonomer], dose = x[kDose], t = x[kTemperature];
     Eigen::Matrix3d As = Eigen::Matrix3d::Zero();
@@ -74,23 +76,26 @@ CellPrediction DekfCellModel::Predict(const CellState& x0, double eta,
       As(kMonomer, kDose) = -a * kappa_ * exposure * m_next;
       bs[kMonomer] = kappa_ * m_next * dE_deta;
       bs[kDose] = g * h;
-      As(kTemperature, kMonomer) = heating_k_ * (1.0 - e);
-      As(kTemperature, kDose) = -heating_k_ * As(kMonomer, kDose);
-      bs[kTemperature] = -heating_k_ * bs[kMonomer];
+      As(kTemperature, kMonomer) = c_h * (1.0 - e);
+      As(kTemperature, kDose) = -c_h * As(kMonomer, kDose);
+      bs[kTemperature] = -c_h * bs[kMonomer];
       x[kDose] = dose + ip * h;
     } else {
       As(kMonomer, kMonomer) = 1.0;
     }
     As(kDose, kDose) = 1.0;
     As(kTemperature, kTemperature) = dT_dT;
-    x[kTemperature] = t + drive.conduction_k - loss * (t - ambient_k_) + heating_k_ * (m - m_next);
+    x[kTemperature] = t + drive.conduction_k - loss * (t - ambient_k_) + c_h * (m - m_next);
     x[kMonomer] = m_next;
     A = As * A;
     b = As * b + bs;
+    gain = As * gain;
+    gain[kTemperature] += m - m_next;
   }
   out.state = x;
   out.jacobian = A;
   out.sensitivity = b;
+  out.gain_sensitivity = gain;
   return out;
 }
 

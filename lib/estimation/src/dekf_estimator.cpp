@@ -27,12 +27,13 @@ struct Interval {
   double pixel_variance = 0.0;    // r
 };
 
-// Step 1 of one cell: x-, S-, psi-, and P- = P until eta walks.
+// Step 1 of one cell: x-, S-, psi-, P- = P until eta walks, and phi-.
 struct Prior {
   CellState state;
   Eigen::Matrix3d covariance;
   Eigen::Vector3d sensitivity;
   double absorption_variance = 0.0;
+  Eigen::Vector4d gain_sensitivity;
 };
 
 // Step 3, the state filter's measurement update given eta.
@@ -44,10 +45,19 @@ struct StateCorrection {
   Eigen::Vector3d sensitivity;       // psi
 };
 
-// Step 4, eta's.
+// Step 4, eta's: the corrected eta, its variance, and the gain K_eta (0 for a frozen cell).
 struct AbsorptionCorrection {
   double absorption = 1.0;
   double variance = 0.0;
+  double gain = 0.0;
+};
+
+// Steps 1-5 of one cell at the prior G, and what G's update (4') needs of it.
+struct CellUpdate {
+  DekfCell cell;
+  double innovation = 0.0;           // e
+  double innovation_variance = 0.0;  // s of the joint (x, eta) filter
+  double gain_coupling = 0.0;        // C = phi-_T
 };
 
 // The source over the interval (S substeps, each at its mid position), the noise the interval
@@ -81,18 +91,22 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   return in;
 }
 
-// Step 1.
+// Step 1 (and 1'), at the thermal gain `thermal_gain`.
 Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in,
-              Eigen::Index j) {
+              Eigen::Index j, double thermal_gain) {
   const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
                         in.substep_s,
                         in.conduction_k[j]};
-  const CellPrediction pred = model.Predict(cell.state, cell.absorption, drive);
+  const CellPrediction pred = model.Predict(cell.state, cell.absorption, drive, thermal_gain);
   Prior prior;
   prior.state = pred.state;
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
   prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
+  const Eigen::Vector4d& phi = cell.gain_sensitivity;
+  prior.gain_sensitivity.head<3>() =
+      pred.jacobian * phi.head<3>() + pred.sensitivity * phi[3] + pred.gain_sensitivity;
+  prior.gain_sensitivity[3] = phi[3];
   return prior;
 }
 
@@ -128,9 +142,9 @@ AbsorptionCorrection CorrectAbsorption(double absorption, const Prior& prior,
   const double c_eta = prior.sensitivity[kTemperature];
   const double p_eta = prior.absorption_variance;
   const double s = state.innovation_variance + c_eta * c_eta * p_eta;
-  return {std::clamp(absorption + p_eta * c_eta / s * state.innovation, c.absorption_min,
-                     c.absorption_max),
-          p_eta * state.innovation_variance / s};
+  const double gain = p_eta * c_eta / s;
+  return {std::clamp(absorption + gain * state.innovation, c.absorption_min, c.absorption_max),
+          p_eta * state.innovation_variance / s, gain};
 }
 
 // Step 5: the state follows eta's correction along the sensitivity.
@@ -145,20 +159,51 @@ DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& st
   post.sensitivity = state.sensitivity;
   post.covariance = state.covariance;
   post.absorption_variance = eta.variance;
+  // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
+  Eigen::Vector4d joint_gain;
+  joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
+  joint_gain[3] = eta.gain;
+  post.gain_sensitivity =
+      prior.gain_sensitivity - joint_gain * prior.gain_sensitivity[kTemperature];
   return post;
 }
 
-// Steps 1-5 of cell j.
-DekfCell UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, const Interval& in,
-                    Eigen::Index j, const DekfCell& cell, double pixel) {
-  Prior prior = Predict(model, cell, in, j);
+// Steps 1-5 (and 1', 3') of cell j at the prior G.
+CellUpdate UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, const Interval& in,
+                      Eigen::Index j, const DekfCell& cell, double pixel, double thermal_gain) {
+  Prior prior = Predict(model, cell, in, j, thermal_gain);
   const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
   const AbsorptionCorrection eta =
-      frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance}
+      frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance, 0.0}
              : CorrectAbsorption(cell.absorption, prior, state, c);
-  return Couple(cell.absorption, prior, state, eta);
+  const double c_eta = prior.sensitivity[kTemperature];
+  return {Couple(cell.absorption, prior, state, eta), state.innovation,
+          state.innovation_variance + (frozen ? 0.0 : c_eta * c_eta * prior.absorption_variance),
+          prior.gain_sensitivity[kTemperature]};
+}
+
+// Steps 4' and 5': G from every cell's innovation, and the cells along their sensitivities.
+void CorrectThermalGain(const std::vector<CellUpdate>& updates, const config::DekfConfig& c,
+                        DekfState& post) {
+  double information = 0.0, weighted = 0.0;
+  for (const CellUpdate& u : updates) {
+    information += u.gain_coupling * u.gain_coupling / u.innovation_variance;
+    weighted += u.gain_coupling * u.innovation / u.innovation_variance;
+  }
+  const double variance = 1.0 / (1.0 / post.thermal_gain_variance + information);
+  const double change = variance * weighted;
+  post.thermal_gain += change;
+  post.thermal_gain_variance = variance;
+  for (DekfCell& cell : post.cells) {
+    const Eigen::Vector4d& phi = cell.gain_sensitivity;
+    cell.state += phi.head<3>() * change;
+    cell.state[kMonomer] = std::clamp(cell.state[kMonomer], 0.0, 1.0);
+    cell.state[kDose] = std::max(0.0, cell.state[kDose]);
+    cell.absorption =
+        std::clamp(cell.absorption + phi[3] * change, c.absorption_min, c.absorption_max);
+  }
 }
 
 // Step 6, the controller's view: m, eta and their standard deviations (total, eta's share
@@ -168,6 +213,7 @@ DekfCell UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, con
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
 // coupling term.
 void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double variation_weight) {
+  const double p_gain = state.thermal_gain_variance;
   const Eigen::Index n = cell_centres.size();
   const std::vector<DekfCell>& cells = state.cells;
   const Eigen::Index passed = std::distance(
@@ -194,9 +240,13 @@ void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double 
     const double psi_m = cell.sensitivity[kMonomer];
     const double shift = fused.absorption[j] - cell.absorption;
     e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
-    e.monomer_std[j] = std::sqrt(
-        std::max(0.0, cell.covariance(kMonomer, kMonomer) + psi_m * psi_m * fused.variance[j]));
+    const double phi_m = cell.gain_sensitivity[kMonomer];
+    e.monomer_std[j] =
+        std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
+                                    psi_m * psi_m * fused.variance[j] + phi_m * phi_m * p_gain));
   }
+  e.thermal_gain = state.thermal_gain;
+  e.thermal_gain_std = std::sqrt(p_gain);
 }
 
 // The scenario as the filter sees it: its own cells, each a group of the plant's.
@@ -270,6 +320,9 @@ DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const 
   }
   state.frame_time_s = first_frame.time_s;
   state.source_position_m = first_frame.source_position_m;
+  state.thermal_gain = model_.thermal_gain();
+  const double gain_std = config_.thermal_gain_initial_std * state.thermal_gain;
+  state.thermal_gain_variance = gain_std * gain_std;
   PublishEstimate(state);
   return state;
 }
@@ -282,10 +335,17 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   const Interval interval =
       PrepareInterval(model_, config_, model_step_s_, PixelVariance(), prior, frame);
   DekfState post;
+  post.thermal_gain = prior.thermal_gain;
+  post.thermal_gain_variance = prior.thermal_gain_variance;
+  std::vector<CellUpdate> updates;
+  updates.reserve(cells_);
   post.cells.reserve(cells_);
   for (Eigen::Index j = 0; j < cells_; ++j) {
-    post.cells.push_back(UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j]));
+    updates.push_back(UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
+                                 prior.thermal_gain));
+    post.cells.push_back(updates.back().cell);
   }
+  if (post.thermal_gain_variance > 0.0) CorrectThermalGain(updates, config_, post);
   post.frame_time_s = frame.time_s;
   post.source_position_m = frame.source_position_m;
   PublishEstimate(post);
@@ -298,11 +358,13 @@ Eigen::Matrix3d DekfCell::TotalCovariance() const {
 
 bool DekfCell::AllFinite() const {
   return state.allFinite() && std::isfinite(absorption) && sensitivity.allFinite() &&
-         covariance.allFinite() && std::isfinite(absorption_variance);
+         covariance.allFinite() && std::isfinite(absorption_variance) &&
+         gain_sensitivity.allFinite();
 }
 
 bool DekfState::AllFinite() const {
   return std::isfinite(frame_time_s) && std::isfinite(source_position_m) &&
+         std::isfinite(thermal_gain) && std::isfinite(thermal_gain_variance) &&
          std::all_of(cells.begin(), cells.end(), [](const DekfCell& c) { return c.AllFinite(); });
 }
 

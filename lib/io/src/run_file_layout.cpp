@@ -51,6 +51,12 @@ constexpr DatasetLayout kDatasets[] = {
     {"/estimate/absorption_std", Dims::kTimeX, ElementType::kFloat64, "1",
      "standard deviation of the absorption estimate",
      [](Content c) -> DatasetValues { return std::span(c.history.estimate_absorption_std); }},
+    {"/estimate/thermal_gain", Dims::kTime, ElementType::kFloat64, "K",
+     "estimated thermal gain G = dH M_init / rho_c (the model's where not estimated)",
+     [](Content c) -> DatasetValues { return std::span(c.history.estimate_thermal_gain); }},
+    {"/estimate/thermal_gain_std", Dims::kTime, ElementType::kFloat64, "K",
+     "standard deviation of the thermal gain estimate (0: not estimated)",
+     [](Content c) -> DatasetValues { return std::span(c.history.estimate_thermal_gain_std); }},
     {"/actuator/position", Dims::kTime, ElementType::kFloat64, "m", "source position",
      [](Content c) -> DatasetValues { return std::span(c.history.position); }},
     {"/actuator/velocity", Dims::kTime, ElementType::kFloat64, "m/s", "source velocity",
@@ -96,7 +102,8 @@ constexpr AttributeLayout kAttributes[] = {
      "`cure_mean`, `cure_rms_deviation`, `cure_max_deviation` (final cure over the cells in "
      "[x_start, x_end]), `process_time`, `energy` (integral of power, J), `peak_temperature`, "
      "`solve_time_median`, `solve_time_max`, `estimate_cure_rms_error`, "
-     "`estimate_absorption_rms_error`, `estimate_absorption_max_relative_error`",
+     "`estimate_absorption_rms_error`, `estimate_absorption_max_relative_error`, "
+     "`estimate_thermal_gain_error` (final G estimate / true G - 1)",
      nullptr},
 };
 

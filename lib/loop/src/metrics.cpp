@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "curesim/plant/physics.hpp"
+
 namespace curesim::loop {
 
 std::map<std::string, double> RunMetrics::Named() const {
@@ -17,7 +19,8 @@ std::map<std::string, double> RunMetrics::Named() const {
           {"solve_time_max", solve_time_max_s},
           {"estimate_cure_rms_error", estimate_cure_rms_error},
           {"estimate_absorption_rms_error", estimate_absorption_rms_error},
-          {"estimate_absorption_max_relative_error", estimate_absorption_max_relative_error}};
+          {"estimate_absorption_max_relative_error", estimate_absorption_max_relative_error},
+          {"estimate_thermal_gain_error", estimate_thermal_gain_error}};
 }
 
 namespace {
@@ -46,6 +49,10 @@ void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, Run
       eta_rel = std::max(eta_rel, std::abs(e) / eta);
       ++eta_count;
     }
+  }
+  if (!h.estimate_thermal_gain.empty()) {
+    m.estimate_thermal_gain_error =
+        h.estimate_thermal_gain.back() / plant::ThermalGain(scenario.material) - 1.0;
   }
   if (cure_count > 0) m.estimate_cure_rms_error = std::sqrt(cure_sq / cure_count);
   if (eta_count > 0) {

@@ -28,6 +28,8 @@ void HistoryRecorder::OnStep(const StepRecord& r) {
   Append(h.estimate_absorption, r.estimate.absorption);
   Append(h.estimate_cure_std, r.estimate.monomer_std);
   Append(h.estimate_absorption_std, r.estimate.absorption_std);
+  h.estimate_thermal_gain.push_back(r.estimate.thermal_gain);
+  h.estimate_thermal_gain_std.push_back(r.estimate.thermal_gain_std);
   h.solve_time.push_back(r.solve_time_s);
   h.solver_status.push_back(r.report.status);
   h.solver_iterations.push_back(r.report.iterations);

@@ -21,7 +21,8 @@ CuringPlant::CuringPlant(const config::Scenario& s)
       heat_loss_(s.material.heat_loss),
       ambient_(s.material.ambient_temperature),
       initial_temperature_(s.material.initial_temperature),
-      x_start_(s.actuator.x_start) {}
+      x_start_(s.actuator.x_start),
+      thermal_gain_(ThermalGain(s.material)) {}
 
 PlantState CuringPlant::Initial() const {
   PlantState s;

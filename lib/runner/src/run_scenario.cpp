@@ -16,7 +16,7 @@ std::unique_ptr<loop::Estimator> MakeEstimator(const config::Scenario& scenario,
   switch (scenario.estimator.type) {
     case config::EstimatorType::kPerfect:
       return std::make_unique<loop::TruthEstimator<estimation::PerfectEstimator>>(
-          plant.absorption());
+          plant.absorption(), plant.thermal_gain());
     case config::EstimatorType::kDekf:
       return std::make_unique<loop::FrameEstimator<estimation::DekfEstimator>>(scenario);
   }

@@ -189,6 +189,7 @@ struct DekfConfig {
   double freeze_irradiance = 1.0e-4;          // fraction of the full-power peak irradiance
   double absorption_min = 0.05;               // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
+  double thermal_gain_initial_std = 0.0;  // relative std of the prior on G; 0: G known (model's)
   bool conduction = true;   // neighbours' estimated T as a known conduction input
   double cell_size = 0.01;  // m, the filter's cells: the plant's in groups (DekfCellGroup)
 
@@ -215,6 +216,9 @@ struct DekfConfig {
              "lower bound of the eta estimate");
     v.Number("absorption_max", absorption_max, Bounds{1.0, Positive().hi},
              "upper bound of the eta estimate");
+    v.Number("thermal_gain_initial_std", thermal_gain_initial_std, Closed(0.0, 1.0),
+             "std of the prior on the thermal gain G = dH M_init / rho_c, relative to the "
+             "model's; 0: G is the model's, not estimated");
     v.Boolean("conduction", conduction,
               "model conduction with the neighbours' estimated temperatures as a known input");
     v.Number("cell_size", cell_size, Positive(),
@@ -446,9 +450,10 @@ RunCost EstimateRunCost(const Scenario& scenario);
 
 // What loop::HistoryRecorder keeps per record: K x N arrays of doubles (plant cure and
 // temperature, camera frame, estimated cure and absorption and their two std), and per-step
-// scalars (time, position, velocity, power, solve time, cost; status and iterations as int).
+// scalars (time, position, velocity, power, thermal gain and its std, solve time, cost; status
+// and iterations as int).
 inline constexpr double kHistoryArraysPerRecord = 7.0;
-inline constexpr double kHistoryScalarBytesPerRecord = 6.0 * 8.0 + 2.0 * 4.0;
+inline constexpr double kHistoryScalarBytesPerRecord = 8.0 * 8.0 + 2.0 * 4.0;
 
 // The budgets ValidateScenario holds a run to (README, "Scenario files"). Far above the shipped
 // scenarios (1.9 MB of history, 1.7e5 cell updates) and the heaviest runs the tests make (0.94

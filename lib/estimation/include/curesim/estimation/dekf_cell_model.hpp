@@ -14,7 +14,8 @@
 //   D'  = D + ip h
 //   T'  = T + u - l (T - T_inf) + c_h (m - m')                                       (Eqs. 3, 6)
 //
-// c_h = dH M_init / rho_c [K], l = h_loss h / rho_c. Conduction is a known input: u = delta
+// c_h = G = dH M_init / rho_c [K], the thermal gain (the model's, or the filter's estimate of it),
+// l = h_loss h / rho_c. Conduction is a known input: u = delta
 // (T_(j-1) + T_(j+1) - 2 T_j) of the temperature *estimates* at the interval's start, sub-stepped
 // over the interval like the plant's FTCS and taken as its mean per substep (delta = lambda h /
 // (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction` is off). Taking the
@@ -28,8 +29,8 @@
 //   dE/deta = e^(-a D) h sqrt(ip) (e^-y - F(y)/2) / eta,
 //   dD'/dD = 1,  dD'/deta = g_s h,
 //   dT'/dT = 1 - l,  dT'/dm = c_h (1 - e),  dT'/dD = -c_h dm'/dD,
-//   dT'/deta = -c_h dm'/deta;
-// over the interval they compose by the chain rule: A <- A_s A, b <- A_s b + b_s.
+//   dT'/deta = -c_h dm'/deta,  dT'/dc_h = m - m' (the gain sensitivity g_s);
+// over the interval they compose by the chain rule: A <- A_s A, b <- A_s b + b_s, g <- A_s g + g_s.
 
 #include <Eigen/Dense>
 #include <span>
@@ -56,14 +57,24 @@ struct CellPrediction {
   CellState state;              // x' = f(x, eta)
   Eigen::Matrix3d jacobian;     // A = df/dx
   Eigen::Vector3d sensitivity;  // b = df/deta
+  Eigen::Vector3d gain_sensitivity;  // g = df/dc_h, the thermal gain's
 };
 
 class DekfCellModel {
  public:
   explicit DekfCellModel(const config::Scenario& scenario);
 
-  // f(x, eta) over one interval and its Jacobians. eta > 0.
-  CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const;
+  // f(x, eta) over one interval and its Jacobians, at the thermal gain `thermal_gain` (c_h).
+  // eta > 0.
+  CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive,
+                         double thermal_gain) const;
+  // At the model's thermal gain.
+  CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const {
+    return Predict(x, eta, drive, heating_k_);
+  }
+
+  // The model's thermal gain G = dH M_init / rho_c [K].
+  double thermal_gain() const { return heating_k_; }
 
   // Unit-absorption photon flux g at every cell for a source at `position_m` of `power_w`.
   Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;

@@ -25,6 +25,7 @@ struct RunMetrics {
   double estimate_cure_rms_error = 0.0;
   double estimate_absorption_rms_error = 0.0;           // absolute, eta is dimensionless
   double estimate_absorption_max_relative_error = 0.0;  // max |eta_hat / eta - 1|
+  double estimate_thermal_gain_error = 0.0;  // G_hat / G - 1 at the end, signed (G of the truth)
 
   // name -> value, the names being the HDF5 `/metrics` attribute names.
   std::map<std::string, double> Named() const;

@@ -44,6 +44,7 @@ struct RunHistory {
   std::vector<double> plant_cure, plant_temperature, sensor_temperature;
   std::vector<double> estimate_cure, estimate_absorption;
   std::vector<double> estimate_cure_std, estimate_absorption_std;
+  std::vector<double> estimate_thermal_gain, estimate_thermal_gain_std;  // G [K], per step
   std::vector<double> solve_time;
   std::vector<int> solver_status, solver_iterations;
   std::vector<double> solver_cost;

@@ -59,6 +59,8 @@ class CuringPlant {
   const Eigen::VectorXd& absorption() const { return eta_; }
   double cell_width() const { return dx_; }
   double kappa() const { return kappa_; }
+  // The truth's thermal gain G = dH M_init / rho_c [K] (physics.hpp).
+  double thermal_gain() const { return thermal_gain_; }
 
  private:
   Eigen::VectorXd x_;
@@ -76,6 +78,7 @@ class CuringPlant {
   double ambient_;
   double initial_temperature_;
   double x_start_;
+  double thermal_gain_;
 };
 
 }  // namespace curesim::plant

@@ -35,6 +35,12 @@ double PhotonEnergyPerMole(double wavelength_m);
 // Composite kinetic factor kappa of Eq. 4 (negative).
 double KineticFactor(const config::MaterialConfig& material);
 
+// The thermal gain G = dH M_init / rho_c [K]: the temperature rise of the film per unit of
+// conversion, without losses; what ties the camera's heat to the cure.
+inline double ThermalGain(const config::MaterialConfig& material) {
+  return material.enthalpy * material.monomer_initial / material.heat_capacity;
+}
+
 // a = phi_q eps / 2, the rate at which the dose bleaches the photoinitiator; 0 without bleaching.
 double BleachRate(const config::MaterialConfig& material);
 
