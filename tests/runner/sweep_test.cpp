@@ -22,19 +22,9 @@ namespace fs = std::filesystem;
 using config::LoadSweepFile;
 using config::Sweep;
 using testing::FreshDirectory;
+using testing::SweepErrors;
 using testing::WriteFile;
 using testing::WriteSmallBase;
-
-// The text of the InputError that loading `text` as a sweep file throws ("" when it loads).
-std::string SweepErrors(const fs::path& file, const std::string& text) {
-  WriteFile(file, text);
-  try {
-    LoadSweepFile(file.string());
-  } catch (const common::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 std::string Value(const config::SweepRun& run, const std::string& key) {
   for (const auto& o : run.overrides) {

@@ -1,7 +1,7 @@
 #pragma once
-// Helpers for the sweep tests: a small, fast base scenario, an exact comparison of two run files
-// (every dataset and attribute except wall-clock timing and the time and host of creation), and a
-// summary.csv with its timing columns blanked.
+// Helpers for the sweep tests: a small, fast base scenario, the errors of loading a sweep file, an
+// exact comparison of two run files (every dataset and attribute except wall-clock timing and the
+// time and host of creation), and a summary.csv with its timing columns blanked.
 #include <algorithm>
 #include <filesystem>
 #include <set>
@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "curesim/common/errors.hpp"
+#include "curesim/config/sweep_file.hpp"
 #include "support/command.hpp"
 #include "support/hdf5_reader.hpp"
 
@@ -29,6 +31,18 @@ inline std::filesystem::path WriteSmallBase(const std::filesystem::path& dir,
                 ", power: 300}\n"
                 "estimator: {type: perfect}\n");
   return path;
+}
+
+// The text of the InputError that loading `text` as the sweep file `file` throws ("" when it
+// loads).
+inline std::string SweepErrors(const std::filesystem::path& file, const std::string& text) {
+  WriteFile(file, text);
+  try {
+    config::LoadSweepFile(file.string());
+  } catch (const common::InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline bool IsTiming(const std::string& name) {

@@ -4,8 +4,9 @@
 // Reader as a scenario.
 //
 // Loading runs in the steps of LoadSweepFile: parse the sweep file; read its keys; check that each
-// override key is set in one place; count the runs; parse the base scenario; expand and resolve
-// every run; report every distinct problem.
+// override key is set in one place; count the runs; draw the samples (sweep_sample.hpp); parse
+// the base scenario; expand and resolve every run; report every distinct problem
+// (run_problems.hpp).
 #include "curesim/config/sweep_file.hpp"
 
 #include <algorithm>
@@ -24,7 +25,10 @@
 #include "curesim/common/errors.hpp"
 #include "curesim/common/files.hpp"
 #include "document.hpp"
+#include "override_key.hpp"
 #include "reader.hpp"
+#include "run_problems.hpp"
+#include "sweep_sample.hpp"
 
 namespace curesim::config {
 
@@ -34,42 +38,6 @@ namespace {
 
 // The source index of the sweep file in the sweep's diagnostics; 0 is the base scenario.
 constexpr int kSweepSource = 1;
-
-// One override key of `set`, a case or the grid, split at its dots with the column of each part.
-struct OverrideKey {
-  std::string key;
-  Origin origin;
-  KeyParts parts;
-};
-
-std::optional<OverrideKey> ReadOverrideKey(const Entry& entry, const std::string& where,
-                                           Diagnostics& diagnostics) {
-  const std::string& key = entry.key;
-  const std::string path = where + " " + key;
-  const auto fail = [&](const std::string& message) {
-    diagnostics.Add(entry.key_origin, where, "'" + key + "': " + message);
-    return std::nullopt;
-  };
-  if (key.empty()) return fail("empty key; expected a dotted scenario key, e.g. setpoint.cure");
-  if (key.find_first_of("= \t") != std::string::npos) {
-    return fail("a dotted scenario key cannot contain '=' or blanks");
-  }
-  if (key == "seed") return fail("the seed of each run is given by 'seeds' (a top-level key)");
-  if (key == "output" || key.starts_with("output.")) {
-    return fail("each run's file is DIR/<run id>.h5 (curesim sweep -o DIR); it cannot be set");
-  }
-  OverrideKey out{key, entry.key_origin, {}};
-  for (std::size_t start = 0;;) {
-    const std::size_t dot = std::min(key.find('.', start), key.size());
-    if (dot == start) return fail("empty part in the dotted key");
-    out.parts.emplace_back(key.substr(start, dot - start),
-                           Origin{entry.key_origin.source, entry.key_origin.line,
-                                  entry.key_origin.column + static_cast<int>(start)});
-    if (dot == key.size()) break;
-    start = dot + 1;
-  }
-  return out;
-}
 
 struct FixedOverride {
   OverrideKey key;
@@ -90,7 +58,8 @@ struct SeedValue {
   Origin origin;
 };
 
-// Where a key was first given, for the rule that a key appears in one of set, cases, grid.
+// Where a key was first given, for the rule that a key appears in one of set, cases, grid and
+// sample.draws.
 using KeyPlaces = std::map<std::string, std::pair<std::string, Origin>>;
 
 void CheckSinglePlace(const OverrideKey& key, const std::string& where, KeyPlaces& places,
@@ -100,7 +69,7 @@ void CheckSinglePlace(const OverrideKey& key, const std::string& where, KeyPlace
     diagnostics.Add(key.origin, where,
                     "'" + key.key + "' is also given in " + found->second.first + " at " +
                         Position(found->second.second) +
-                        "; a key may be set in only one of set, cases and grid");
+                        "; a key may be set in only one of set, cases, grid and sample.draws");
     return;
   }
   if (record && found == places.end()) places[key.key] = {where, key.origin};
@@ -250,13 +219,18 @@ struct SweepSpec {
   std::vector<FixedOverride> set;
   std::vector<std::vector<FixedOverride>> cases;
   std::vector<GridAxis> grid;
+  std::optional<SampleSection> sample;
+  std::vector<std::vector<std::string>> draw_texts;  // [sample][draw], DrawTexts
   std::vector<SeedValue> seeds;
+
+  std::size_t SampleCount() const { return sample ? sample->count : 1; }
 };
 
-// Where a run stands in cases x grid x seeds.
+// Where a run stands in cases x grid x samples x seeds.
 struct RunPoint {
   std::size_t case_index = 0;
   std::vector<std::size_t> grid_index;  // one value index per grid axis
+  std::size_t sample_index = 0;
   std::size_t seed_index = 0;
 };
 
@@ -276,7 +250,7 @@ Node ParseSweepDocument(const std::string& path, Diagnostics& diagnostics) {
   if (root.kind != Node::Kind::kMapping) {
     diagnostics.Add(root.origin, "",
                     "expected a mapping with 'scenario' and any of 'name', 'set', 'cases', "
-                    "'grid', 'seeds', got " +
+                    "'grid', 'sample', 'seeds', got " +
                         Describe(root));
     throw InputError(diagnostics.Sorted());
   }
@@ -317,7 +291,8 @@ std::vector<std::vector<FixedOverride>> ReadCases(const Node& value, Diagnostics
 SweepSpec ReadSweepSpec(const Node& root, const std::string& path, Diagnostics& diagnostics) {
   SweepSpec spec;
   spec.name = std::filesystem::path(path).stem().string();
-  const std::vector<std::string_view> known = {"name", "scenario", "set", "cases", "grid", "seeds"};
+  const std::vector<std::string_view> known = {"name", "scenario", "set",  "cases",
+                                               "grid", "sample",   "seeds"};
   for (const Entry* entry : UniqueEntries(root, "", diagnostics)) {
     const Node& value = entry->value;
     if (entry->key == "name") {
@@ -334,6 +309,8 @@ SweepSpec ReadSweepSpec(const Node& root, const std::string& path, Diagnostics& 
       spec.cases = ReadCases(value, diagnostics);
     } else if (entry->key == "grid") {
       spec.grid = ReadGrid(value, diagnostics);
+    } else if (entry->key == "sample") {
+      spec.sample = ReadSampleSection(value, diagnostics);
     } else if (entry->key == "seeds") {
       spec.seeds = ReadSeeds(value, diagnostics);
     } else {
@@ -347,12 +324,18 @@ SweepSpec ReadSweepSpec(const Node& root, const std::string& path, Diagnostics& 
   return spec;
 }
 
-// Step 3: a key is set in one place only: `set`, the cases (any number of them), or the grid.
+// Step 3: a key is set in one place only: `set`, the cases (any number of them), the grid, or
+// sample.draws.
 void CheckKeysInOnePlace(const SweepSpec& spec, Diagnostics& diagnostics) {
   KeyPlaces places;
   for (const FixedOverride& o : spec.set) CheckSinglePlace(o.key, "set", places, true, diagnostics);
   for (const GridAxis& axis : spec.grid) {
     CheckSinglePlace(axis.key, "grid", places, true, diagnostics);
+  }
+  if (spec.sample) {
+    for (const SampleDraw& draw : spec.sample->draws) {
+      CheckSinglePlace(draw.key, "sample.draws", places, true, diagnostics);
+    }
   }
   for (const auto& one_case : spec.cases) {
     for (const FixedOverride& o : one_case) {
@@ -365,6 +348,7 @@ void CheckKeysInOnePlace(const SweepSpec& spec, Diagnostics& diagnostics) {
 std::size_t CountRuns(const SweepSpec& spec, const Origin& at, Diagnostics& diagnostics) {
   std::size_t run_count = 1;
   std::vector<std::size_t> factors = {std::max<std::size_t>(1, spec.cases.size()),
+                                      spec.SampleCount(),
                                       std::max<std::size_t>(1, spec.seeds.size())};
   for (const GridAxis& axis : spec.grid) factors.push_back(axis.values.size());
   for (const std::size_t f : factors) {
@@ -403,7 +387,16 @@ Node ParseBaseScenario(const std::string& scenario_path, const SweepSpec& spec,
   return base;
 }
 
-// The summary columns: set's keys, the cases' keys in first appearance, the grid's keys.
+std::vector<std::string> DrawnKeys(const SweepSpec& spec) {
+  std::vector<std::string> keys;
+  if (spec.sample) {
+    for (const SampleDraw& draw : spec.sample->draws) keys.push_back(draw.key.key);
+  }
+  return keys;
+}
+
+// The summary columns: set's keys, the cases' keys in first appearance, the grid's keys, the
+// draws' keys.
 std::vector<std::string> OverrideColumns(const SweepSpec& spec) {
   std::vector<std::string> columns;
   const auto add_column = [&](const std::string& key) {
@@ -414,6 +407,7 @@ std::vector<std::string> OverrideColumns(const SweepSpec& spec) {
     for (const FixedOverride& o : one_case) add_column(o.key.key);
   }
   for (const GridAxis& axis : spec.grid) add_column(axis.key.key);
+  for (const std::string& key : DrawnKeys(spec)) add_column(key);
   return columns;
 }
 
@@ -427,8 +421,9 @@ std::vector<std::size_t> GridIndex(const std::vector<GridAxis>& grid, std::size_
   return index;
 }
 
-// One run: the base tree with set, the case, the grid values and the seed inserted, read and
-// validated into `diagnostics`.
+// One run: the base tree with set, the case, the grid values, the sample's draws and the seed
+// inserted, read and validated into `diagnostics`. A drawn value is a plain scalar at its
+// distribution's position.
 SweepRun ResolveRun(const Node& base, const SweepSpec& spec, const RunPoint& point,
                     Diagnostics& diagnostics) {
   Node tree = base;
@@ -445,6 +440,17 @@ SweepRun ResolveRun(const Node& base, const SweepSpec& spec, const RunPoint& poi
     const std::size_t i = point.grid_index[a];
     apply(spec.grid[a].key, *spec.grid[a].values[i], spec.grid[a].texts[i]);
   }
+  if (spec.sample) {
+    for (std::size_t k = 0; k < spec.sample->draws.size(); ++k) {
+      const SampleDraw& draw = spec.sample->draws[k];
+      Node value;
+      value.kind = Node::Kind::kScalar;
+      value.plain = true;
+      value.text = spec.draw_texts[point.sample_index][k];
+      value.origin = draw.origin;
+      apply(draw.key, value, value.text);
+    }
+  }
   if (!spec.seeds.empty()) {
     const SeedValue& given = spec.seeds[point.seed_index];
     Node seed;
@@ -459,31 +465,37 @@ SweepRun ResolveRun(const Node& base, const SweepSpec& spec, const RunPoint& poi
   return run;
 }
 
+// Where run `r` stands in cases x grid x samples x seeds (the order of sweep_file.hpp).
+RunPoint PointOfRun(const SweepSpec& spec, std::size_t r) {
+  RunPoint point;
+  const std::size_t seed_count = std::max<std::size_t>(1, spec.seeds.size());
+  point.seed_index = r % seed_count;
+  r /= seed_count;
+  point.sample_index = r % spec.SampleCount();
+  r /= spec.SampleCount();
+  std::size_t grid_count = 1;
+  for (const GridAxis& axis : spec.grid) grid_count *= axis.values.size();
+  point.grid_index = GridIndex(spec.grid, r % grid_count);
+  point.case_index = r / grid_count;
+  return point;
+}
+
 // Step 6: every run, in the order of sweep_file.hpp. Returns each distinct problem once.
 std::vector<Diagnostic> ExpandRuns(const Node& base, const SweepSpec& spec, std::size_t run_count,
                                    Sweep& sweep) {
-  std::vector<Diagnostic> problems;
-  std::vector<std::string> seen;
-  const std::size_t case_count = std::max<std::size_t>(1, spec.cases.size());
-  const std::size_t grid_count = run_count / case_count / sweep.seeds_per_point;
-  sweep.runs.reserve(run_count);
-  RunPoint point;
-  for (point.case_index = 0; point.case_index < case_count; ++point.case_index) {
-    for (std::size_t g = 0; g < grid_count; ++g) {
-      point.grid_index = GridIndex(spec.grid, g);
-      for (point.seed_index = 0; point.seed_index < sweep.seeds_per_point; ++point.seed_index) {
-        Diagnostics run_diagnostics = SweepDiagnostics(sweep.scenario_path, sweep.file);
-        sweep.runs.push_back(ResolveRun(base, spec, point, run_diagnostics));
-        for (Diagnostic& d : run_diagnostics.Sorted()) {
-          std::string text = d.Format();
-          if (std::find(seen.begin(), seen.end(), text) != seen.end()) continue;
-          seen.push_back(std::move(text));
-          problems.push_back(std::move(d));
-        }
-      }
-    }
+  std::vector<Origin> draw_origins;
+  if (spec.sample) {
+    for (const SampleDraw& draw : spec.sample->draws) draw_origins.push_back(draw.origin);
   }
-  return problems;
+  RunProblems problems(sweep.file, std::move(draw_origins));
+  sweep.runs.reserve(run_count);
+  for (std::size_t r = 0; r < run_count; ++r) {
+    const RunPoint point = PointOfRun(spec, r);
+    Diagnostics run_diagnostics = SweepDiagnostics(sweep.scenario_path, sweep.file);
+    sweep.runs.push_back(ResolveRun(base, spec, point, run_diagnostics));
+    problems.Add(r, point.sample_index, run_diagnostics.Sorted());
+  }
+  return problems.Take(run_count);
 }
 
 // Step 7: the base scenario's problems first, then the sweep file's, each in reading order.
@@ -503,9 +515,11 @@ std::vector<Diagnostic> ExpandRuns(const Node& base, const SweepSpec& spec, std:
 Sweep LoadSweepFile(const std::string& path) {
   Diagnostics diagnostics = SweepDiagnostics(path, path);
   const Node root = ParseSweepDocument(path, diagnostics);
-  const SweepSpec spec = ReadSweepSpec(root, path, diagnostics);
+  SweepSpec spec = ReadSweepSpec(root, path, diagnostics);
   CheckKeysInOnePlace(spec, diagnostics);
   const std::size_t run_count = CountRuns(spec, root.origin, diagnostics);
+  if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
+  if (spec.sample) spec.draw_texts = DrawTexts(*spec.sample, diagnostics);
   if (!diagnostics.empty()) throw InputError(diagnostics.Sorted());
 
   Sweep sweep;
@@ -514,6 +528,8 @@ Sweep LoadSweepFile(const std::string& path) {
   sweep.scenario_path = BaseScenarioPath(path, *spec.scenario);
   const Node base = ParseBaseScenario(sweep.scenario_path, spec, diagnostics);
   sweep.override_keys = OverrideColumns(spec);
+  sweep.drawn_keys = DrawnKeys(spec);
+  sweep.samples_per_point = spec.SampleCount();
   sweep.seeds_per_point = std::max<std::size_t>(1, spec.seeds.size());
   std::vector<Diagnostic> problems = ExpandRuns(base, spec, run_count, sweep);
   if (!problems.empty()) ThrowProblems(std::move(problems), sweep.scenario_path);
