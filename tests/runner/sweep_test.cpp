@@ -453,7 +453,7 @@ TEST(Sweep, RunsOnlyTheRequestedIndices) {
   EXPECT_THROW(runner::RunSweep(sweep, {4}, Options(dir / "out")), std::out_of_range);
 }
 
-TEST(ReplicateStats, MeanAndSampleStandardDeviationOverTheSeedsOfEachPoint) {
+TEST(ReplicateStats, MeanStandardDeviationAndPercentilesOverTheSeedsOfEachPoint) {
   Sweep sweep;
   sweep.runs.resize(6);
   sweep.seeds_per_point = 3;
@@ -472,14 +472,18 @@ TEST(ReplicateStats, MeanAndSampleStandardDeviationOverTheSeedsOfEachPoint) {
   EXPECT_EQ(stats[0].finished, 3u);
   EXPECT_DOUBLE_EQ(stats[0].mean.at("cure_rms_deviation"), 2.0);
   EXPECT_DOUBLE_EQ(*stats[0].stddev.at("cure_rms_deviation"), 1.0);
+  EXPECT_DOUBLE_EQ(stats[0].percentiles.at("cure_rms_deviation").p5, 1.1);
+  EXPECT_EQ(stats[0].percentiles.at("cure_rms_deviation").p50, 2.0);
+  EXPECT_DOUBLE_EQ(stats[0].percentiles.at("cure_rms_deviation").p95, 2.9);
   EXPECT_EQ(stats[0].mean.count("solve_time_max"), 0u) << "wall-clock timing is not a result";
   EXPECT_EQ(stats[1].finished, 1u);
   EXPECT_EQ(stats[1].mean.at("cure_rms_deviation"), 0.25);
   EXPECT_FALSE(stats[1].stddev.at("cure_rms_deviation").has_value());
   EXPECT_EQ(runner::SummaryStatsCsv(sweep, summary),
-            "first_run,runs,finished,cure_rms_deviation_mean,cure_rms_deviation_std\n"
-            "run-0000,3,3,2,1\n"
-            "run-0003,3,1,0.25,\n");
+            "first_run,runs,finished,cure_rms_deviation_mean,cure_rms_deviation_std,"
+            "cure_rms_deviation_p5,cure_rms_deviation_p50,cure_rms_deviation_p95\n"
+            "run-0000,3,3,2,1,1.1,2,2.9\n"
+            "run-0003,3,1,0.25,,0.25,0.25,0.25\n");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <numeric>
 #include <set>
@@ -322,12 +323,21 @@ std::string SummaryCsv(const config::Sweep& sweep, const SweepSummary& summary) 
   return out;
 }
 
+double LinearPercentile(std::vector<double> values, double fraction) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double h = static_cast<double>(values.size() - 1) * fraction;
+  const auto j = static_cast<std::size_t>(std::floor(h));
+  if (j + 1 >= values.size()) return values.back();
+  return values[j] + (h - static_cast<double>(j)) * (values[j + 1] - values[j]);
+}
+
 std::vector<ReplicateStats> ComputeReplicateStats(const config::Sweep& sweep,
                                                   const SweepSummary& summary) {
   std::vector<ReplicateStats> out;
-  const std::size_t per_point = std::max<std::size_t>(1, sweep.seeds_per_point);
+  const std::size_t per_point = std::max<std::size_t>(1, sweep.RunsPerPoint());
   for (std::size_t first = 0; first + per_point <= summary.rows.size(); first += per_point) {
-    ReplicateStats stats{first, per_point, 0, {}, {}};
+    ReplicateStats stats{first, per_point, 0, {}, {}, {}};
     for (std::size_t i = first; i < first + per_point; ++i) {
       if (summary.rows[i].finished) ++stats.finished;
     }
@@ -357,6 +367,8 @@ std::vector<ReplicateStats> ComputeReplicateStats(const config::Sweep& sweep,
       } else {
         stats.stddev[name] = std::nullopt;
       }
+      stats.percentiles[name] = {LinearPercentile(values, 0.05), LinearPercentile(values, 0.5),
+                                 LinearPercentile(values, 0.95)};
     }
     out.push_back(std::move(stats));
   }
@@ -373,14 +385,19 @@ std::string SummaryStatsCsv(const config::Sweep& sweep, const SweepSummary& summ
   header.push_back("runs");
   header.push_back("finished");
   for (const std::string& name : metrics) {
-    header.push_back(name + "_mean");
-    header.push_back(name + "_std");
+    for (const char* suffix : {"_mean", "_std", "_p5", "_p50", "_p95"}) {
+      header.push_back(name + suffix);
+    }
   }
   std::string out = CsvLine(header);
   for (const ReplicateStats& stats : ComputeReplicateStats(sweep, summary)) {
     const config::SweepRun& run = sweep.runs[stats.first_run];
     std::vector<std::string> fields = {SweepRunId(sweep, stats.first_run)};
-    for (const std::string& key : sweep.override_keys) fields.push_back(OverrideValue(run, key));
+    for (const std::string& key : sweep.override_keys) {
+      const bool drawn = std::find(sweep.drawn_keys.begin(), sweep.drawn_keys.end(), key) !=
+                         sweep.drawn_keys.end();
+      fields.push_back(drawn ? "" : OverrideValue(run, key));
+    }
     fields.push_back(std::to_string(stats.runs));
     fields.push_back(std::to_string(stats.finished));
     for (const std::string& name : metrics) {
@@ -390,6 +407,15 @@ std::string SummaryStatsCsv(const config::Sweep& sweep, const SweepSummary& summ
       fields.push_back(stddev != stats.stddev.end() && stddev->second
                            ? common::ShortestText(*stddev->second)
                            : "");
+      const auto percentiles = stats.percentiles.find(name);
+      if (percentiles == stats.percentiles.end()) {
+        fields.insert(fields.end(), 3, "");
+      } else {
+        const MetricPercentiles& p = percentiles->second;
+        for (const double value : {p.p5, p.p50, p.p95}) {
+          fields.push_back(common::ShortestText(value));
+        }
+      }
     }
     out += CsvLine(fields);
   }
@@ -405,7 +431,7 @@ void WriteSweepSummary(const config::Sweep& sweep, const SweepSummary& summary,
   }
   common::WriteTextAtomically((fs::path(directory) / "summary.csv").string(),
                               SummaryCsv(sweep, summary));
-  if (sweep.seeds_per_point > 1) {
+  if (sweep.RunsPerPoint() > 1) {
     common::WriteTextAtomically((fs::path(directory) / "summary-stats.csv").string(),
                                 SummaryStatsCsv(sweep, summary));
   }

@@ -8,8 +8,9 @@
 //   DIR/<run id>.status   one line, for a run that left no run file: `failed: why` or
 //                         `stopped: ...`; removed when the run later succeeds
 //   DIR/summary.csv       one row per run (SummaryCsv)
-//   DIR/summary-stats.csv mean and standard deviation over the seeds of each point, when the
-//                         sweep has replicates (SummaryStatsCsv)
+//   DIR/summary-stats.csv mean, standard deviation and percentiles over the replicates (samples
+//                         x seeds) of each point, when a point has more than one run
+//                         (SummaryStatsCsv)
 //
 // A run is *finished* when DIR/<run id>.h5 is a readable run file whose /input/scenario is the
 // run's resolved scenario and whose status is not `failed: ...` (`complete`, or `incomplete` when
@@ -120,23 +121,41 @@ SweepSummary CollectSweep(const config::Sweep& sweep, const std::string& directo
 // round-trip form.
 std::string SummaryCsv(const config::Sweep& sweep, const SweepSummary& summary);
 
-// Mean and sample standard deviation over the seeds of each point of cases x grid, for every
-// metric except the wall-clock solve times.
+// The percentile `fraction` (in [0, 1]) of `values` by linear interpolation between
+// the order statistics x_(0) <= ... <= x_(n-1): with h = (n - 1) fraction and j = floor(h),
+//   P = x_(j) + (h - j) (x_(j+1) - x_(j))
+// (Hyndman and Fan's type 7, numpy.percentile's default "linear"; P = x_(n-1) at fraction 1).
+// [1, 2, 3, 4]: 1.15 at 0.05, 2.5 at 0.5, 3.85 at 0.95.
+double LinearPercentile(std::vector<double> values, double fraction);  // NaN when empty
+
+// The 5th, 50th and 95th percentiles (LinearPercentile) of one metric over a point's replicates.
+struct MetricPercentiles {
+  double p5 = 0.0;
+  double p50 = 0.0;
+  double p95 = 0.0;
+};
+
+// Mean, sample standard deviation and percentiles over the replicates of each point of cases x
+// grid (its Sweep::RunsPerPoint() runs: samples x seeds), for every metric except the wall-clock
+// solve times.
 struct ReplicateStats {
   std::size_t first_run;  // index of the point's first run
-  std::size_t runs;       // seeds_per_point
+  std::size_t runs;       // Sweep::RunsPerPoint()
   std::size_t finished;   // of them, the finished ones the statistics are over
   std::map<std::string, double> mean;
   std::map<std::string, std::optional<double>> stddev;  // none with fewer than 2 finished
+  std::map<std::string, MetricPercentiles> percentiles;
 };
 std::vector<ReplicateStats> ComputeReplicateStats(const config::Sweep& sweep,
                                                   const SweepSummary& summary);
 
-// summary-stats.csv: `first_run` (a run id), the override columns, `runs`, `finished`, then
-// `<metric>_mean`, `<metric>_std` for each metric of ComputeReplicateStats.
+// summary-stats.csv: `first_run` (a run id), the override columns (the point's values; empty for
+// the drawn keys, which vary within a point), `runs`, `finished`, then `<metric>_mean`,
+// `<metric>_std`, `<metric>_p5`, `<metric>_p50`, `<metric>_p95` for each metric of
+// ComputeReplicateStats (empty when no run of the point finished; `_std` with fewer than two).
 std::string SummaryStatsCsv(const config::Sweep& sweep, const SweepSummary& summary);
 
-// Writes DIR/summary.csv and, when the sweep has replicates (seeds_per_point > 1),
+// Writes DIR/summary.csv and, when the sweep has replicates (RunsPerPoint() > 1),
 // DIR/summary-stats.csv, each atomically. Throws std::runtime_error naming the file.
 void WriteSweepSummary(const config::Sweep& sweep, const SweepSummary& summary,
                        const std::string& directory);
