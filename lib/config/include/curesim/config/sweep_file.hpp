@@ -44,8 +44,8 @@
 // scenario when the problem is there), each distinct problem once. A drawn value is reported at
 // its distribution, for the first run where it fails, with that run's sample and index and the
 // number of runs where the draw fails:
-//   s.yaml:9:29: material.enthalpy = -1.5e3 must be in [0, 1e6] (drawn for sample 17, run 17;
-//   the draw fails in 3 of the 500 runs)
+//   s.yaml:3:57: controller.power = 311.6991670642487 must be <= source.power_max = 300
+//   (drawn for sample 39, run 39; the draw fails in 39 of the 1200 runs)
 
 #include <cstddef>
 #include <cstdint>
