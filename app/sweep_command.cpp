@@ -110,13 +110,21 @@ void PrintSummary(const config::Sweep& sweep, const runner::SweepSummary& summar
   const std::size_t finished = summary.FinishedCount();
   std::printf("%s/summary.csv: %zu runs, %zu finished, %zu failed, stopped or missing\n",
               directory.c_str(), summary.rows.size(), finished, summary.rows.size() - finished);
-  if (sweep.seeds_per_point <= 1) return;
-  std::printf("%s/summary-stats.csv: mean +- sample std over %zu seeds per point\n",
-              directory.c_str(), sweep.seeds_per_point);
+  if (sweep.RunsPerPoint() <= 1) return;
+  const std::string replicates =
+      sweep.samples_per_point > 1 && sweep.seeds_per_point > 1
+          ? std::to_string(sweep.samples_per_point) + " samples x " +
+                std::to_string(sweep.seeds_per_point) + " seeds"
+      : sweep.samples_per_point > 1 ? std::to_string(sweep.samples_per_point) + " samples"
+                                    : std::to_string(sweep.seeds_per_point) + " seeds";
+  std::printf("%s/summary-stats.csv: mean +- sample std over %s per point\n", directory.c_str(),
+              replicates.c_str());
   for (const runner::ReplicateStats& stats : runner::ComputeReplicateStats(sweep, summary)) {
     std::string line = "  " + runner::SweepRunId(sweep, stats.first_run);
     for (const config::SweepOverride& o : sweep.runs[stats.first_run].overrides) {
-      line += "  " + o.Assignment();
+      const bool drawn = std::find(sweep.drawn_keys.begin(), sweep.drawn_keys.end(), o.key) !=
+                         sweep.drawn_keys.end();
+      if (!drawn) line += "  " + o.Assignment();  // a drawn value varies within the point
     }
     line += "  (" + std::to_string(stats.finished) + "/" + std::to_string(stats.runs) + ")";
     for (const char* name : {"cure_rms_deviation", "cure_max_deviation"}) {

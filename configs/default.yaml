@@ -53,7 +53,9 @@ estimator:
     temperature_noise_std: 0.005 # K/sqrt(s), random-walk std of the temperature (model error)
     absorption_noise_std: 0.003 # 1/sqrt(s), random-walk std of eta while it is updated
     measurement_noise_std: 0.1  # K, camera noise std the filter assumes
-    absorption_initial_std: 0.3 # [-], std of the initial estimate eta = 1
+    absorption_initial_std: 0.3 # [-], std of each cell's own part of the initial estimate eta = 1
+    absorption_common_std: 0.0  # [-], std of the part all cells share (the panel's mean eta);
+                                #   0: the cells' initial eta independent
     initial_temperature_spread: 0.02  # K, std of T(x, 0) about its mean over the first frame
     absorption_variation_weight: 50   # [-], lambda of the total-variation prior on ln(eta)
                                 #   between neighbouring cells; 0: each cell on its own (off)

@@ -33,7 +33,7 @@ struct Prior {
   Eigen::Matrix3d covariance;
   Eigen::Vector3d sensitivity;
   double absorption_variance = 0.0;
-  Eigen::Vector4d gain_sensitivity;
+  Eigen::Matrix<double, 4, 2> panel_sensitivity;
 };
 
 // Step 3, the state filter's measurement update given eta.
@@ -57,8 +57,12 @@ struct CellUpdate {
   DekfCell cell;
   double innovation = 0.0;           // e
   double innovation_variance = 0.0;  // s of the joint (x, eta) filter
-  double gain_coupling = 0.0;        // C = phi-_T
+  Eigen::RowVector2d panel_coupling;  // C = Phi-_T
 };
+
+using PanelSensitivity = Eigen::Matrix<double, 4, 2>;
+inline constexpr int kThermalGain = 0;  // theta's entries
+inline constexpr int kAbsorptionOffset = 1;
 
 // The source over the interval (S substeps, each at its mid position), the noise the interval
 // adds, and conduction: a known input per cell, from the posterior temperatures at t_(k-1),
@@ -103,10 +107,11 @@ Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& 
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
   prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
-  const Eigen::Vector4d& phi = cell.gain_sensitivity;
-  prior.gain_sensitivity.head<3>() =
-      pred.jacobian * phi.head<3>() + pred.sensitivity * phi[3] + pred.gain_sensitivity;
-  prior.gain_sensitivity[3] = phi[3];
+  const PanelSensitivity& phi = cell.panel_sensitivity;
+  prior.panel_sensitivity.topRows<3>() =
+      pred.jacobian * phi.topRows<3>() + pred.sensitivity * phi.row(3);
+  prior.panel_sensitivity.block<3, 1>(0, kThermalGain) += pred.gain_sensitivity;
+  prior.panel_sensitivity.row(3) = phi.row(3);
   return prior;
 }
 
@@ -163,8 +168,8 @@ DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& st
   Eigen::Vector4d joint_gain;
   joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
   joint_gain[3] = eta.gain;
-  post.gain_sensitivity =
-      prior.gain_sensitivity - joint_gain * prior.gain_sensitivity[kTemperature];
+  post.panel_sensitivity =
+      prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
   return post;
 }
 
@@ -181,28 +186,31 @@ CellUpdate UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, c
   const double c_eta = prior.sensitivity[kTemperature];
   return {Couple(cell.absorption, prior, state, eta), state.innovation,
           state.innovation_variance + (frozen ? 0.0 : c_eta * c_eta * prior.absorption_variance),
-          prior.gain_sensitivity[kTemperature]};
+          prior.panel_sensitivity.row(kTemperature)};
 }
 
-// Steps 4' and 5': G from every cell's innovation, and the cells along their sensitivities.
-void CorrectThermalGain(const std::vector<CellUpdate>& updates, const config::DekfConfig& c,
-                        DekfState& post) {
-  double information = 0.0, weighted = 0.0;
+// Steps 4' and 5': theta from every cell's innovation, and the cells along their sensitivities.
+void CorrectPanel(const std::vector<CellUpdate>& updates, const config::DekfConfig& c,
+                  DekfState& post) {
+  Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
   for (const CellUpdate& u : updates) {
-    information += u.gain_coupling * u.gain_coupling / u.innovation_variance;
-    weighted += u.gain_coupling * u.innovation / u.innovation_variance;
+    const Eigen::Vector2d coupling = u.panel_coupling.transpose() / u.innovation_variance;
+    information += coupling * u.panel_coupling;
+    weighted += coupling * u.innovation;
   }
-  const double variance = 1.0 / (1.0 / post.thermal_gain_variance + information);
-  const double change = variance * weighted;
-  post.thermal_gain += change;
-  post.thermal_gain_variance = variance;
+  const Eigen::Matrix2d& prior = post.panel_covariance;
+  const Eigen::Matrix2d covariance =
+      Symmetrised<2>(prior * (Eigen::Matrix2d::Identity() + information * prior).inverse());
+  const Eigen::Vector2d change = covariance * weighted;
+  post.panel += change;
+  post.panel_covariance = covariance;
   for (DekfCell& cell : post.cells) {
-    const Eigen::Vector4d& phi = cell.gain_sensitivity;
-    cell.state += phi.head<3>() * change;
+    const Eigen::Vector4d shift = cell.panel_sensitivity * change;
+    cell.state += shift.head<3>();
     cell.state[kMonomer] = std::clamp(cell.state[kMonomer], 0.0, 1.0);
     cell.state[kDose] = std::max(0.0, cell.state[kDose]);
-    cell.absorption =
-        std::clamp(cell.absorption + phi[3] * change, c.absorption_min, c.absorption_max);
+    cell.absorption = std::clamp(cell.absorption + shift[3], c.absorption_min, c.absorption_max);
   }
 }
 
@@ -213,7 +221,7 @@ void CorrectThermalGain(const std::vector<CellUpdate>& updates, const config::De
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
 // coupling term.
 void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double variation_weight) {
-  const double p_gain = state.thermal_gain_variance;
+  const Eigen::Matrix2d& p_panel = state.panel_covariance;
   const Eigen::Index n = cell_centres.size();
   const std::vector<DekfCell>& cells = state.cells;
   const Eigen::Index passed = std::distance(
@@ -240,13 +248,13 @@ void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double 
     const double psi_m = cell.sensitivity[kMonomer];
     const double shift = fused.absorption[j] - cell.absorption;
     e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
-    const double phi_m = cell.gain_sensitivity[kMonomer];
-    e.monomer_std[j] =
-        std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
-                                    psi_m * psi_m * fused.variance[j] + phi_m * phi_m * p_gain));
+    const Eigen::RowVector2d phi_m = cell.panel_sensitivity.row(kMonomer);
+    e.monomer_std[j] = std::sqrt(
+        std::max(0.0, cell.covariance(kMonomer, kMonomer) + psi_m * psi_m * fused.variance[j] +
+                          phi_m * p_panel * phi_m.transpose()));
   }
-  e.thermal_gain = state.thermal_gain;
-  e.thermal_gain_std = std::sqrt(p_gain);
+  e.thermal_gain = state.panel[kThermalGain];
+  e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
 }
 
 // The scenario as the filter sees it: its own cells, each a group of the plant's.
@@ -320,9 +328,14 @@ DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const 
   }
   state.frame_time_s = first_frame.time_s;
   state.source_position_m = first_frame.source_position_m;
-  state.thermal_gain = model_.thermal_gain();
-  const double gain_std = config_.thermal_gain_initial_std * state.thermal_gain;
-  state.thermal_gain_variance = gain_std * gain_std;
+  state.panel[kThermalGain] = model_.thermal_gain();
+  const double gain_std = config_.thermal_gain_initial_std * model_.thermal_gain();
+  state.panel_covariance(kThermalGain, kThermalGain) = gain_std * gain_std;
+  state.panel_covariance(kAbsorptionOffset, kAbsorptionOffset) =
+      config_.absorption_common_std * config_.absorption_common_std;
+  if (config_.absorption_common_std > 0.0) {
+    for (DekfCell& cell : state.cells) cell.panel_sensitivity(3, kAbsorptionOffset) = 1.0;
+  }
   PublishEstimate(state);
   return state;
 }
@@ -335,17 +348,17 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   const Interval interval =
       PrepareInterval(model_, config_, model_step_s_, PixelVariance(), prior, frame);
   DekfState post;
-  post.thermal_gain = prior.thermal_gain;
-  post.thermal_gain_variance = prior.thermal_gain_variance;
+  post.panel = prior.panel;
+  post.panel_covariance = prior.panel_covariance;
   std::vector<CellUpdate> updates;
   updates.reserve(cells_);
   post.cells.reserve(cells_);
   for (Eigen::Index j = 0; j < cells_; ++j) {
     updates.push_back(UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
-                                 prior.thermal_gain));
+                                 prior.panel[kThermalGain]));
     post.cells.push_back(updates.back().cell);
   }
-  if (post.thermal_gain_variance > 0.0) CorrectThermalGain(updates, config_, post);
+  if (post.panel_covariance.diagonal().maxCoeff() > 0.0) CorrectPanel(updates, config_, post);
   post.frame_time_s = frame.time_s;
   post.source_position_m = frame.source_position_m;
   PublishEstimate(post);
@@ -359,12 +372,12 @@ Eigen::Matrix3d DekfCell::TotalCovariance() const {
 bool DekfCell::AllFinite() const {
   return state.allFinite() && std::isfinite(absorption) && sensitivity.allFinite() &&
          covariance.allFinite() && std::isfinite(absorption_variance) &&
-         gain_sensitivity.allFinite();
+         panel_sensitivity.allFinite();
 }
 
 bool DekfState::AllFinite() const {
   return std::isfinite(frame_time_s) && std::isfinite(source_position_m) &&
-         std::isfinite(thermal_gain) && std::isfinite(thermal_gain_variance) &&
+         panel.allFinite() && panel_covariance.allFinite() &&
          std::all_of(cells.begin(), cells.end(), [](const DekfCell& c) { return c.AllFinite(); });
 }
 

@@ -183,7 +183,8 @@ struct DekfConfig {
   double temperature_noise_std = 0.005;       // K/sqrt(s), random walk of T (model error)
   double absorption_noise_std = 0.003;        // 1/sqrt(s), random walk of eta while it is updated
   double measurement_noise_std = 0.1;         // K, camera noise the filter assumes
-  double absorption_initial_std = 0.3;        // std of the initial eta = 1
+  double absorption_initial_std = 0.3;        // std of each cell's own part of the initial eta
+  double absorption_common_std = 0.0;         // std of the part all cells share; 0: none
   double initial_temperature_spread = 0.02;   // K, std of T(x, 0) about its mean over the panel
   double absorption_variation_weight = 50.0;  // lambda of the TV prior on ln eta between neighbours
   double freeze_irradiance = 1.0e-4;          // fraction of the full-power peak irradiance
@@ -205,6 +206,9 @@ struct DekfConfig {
              "K: camera noise std assumed by the filter");
     v.Number("absorption_initial_std", absorption_initial_std, Positive(),
              "std of the initial absorption estimate eta = 1");
+    v.Number("absorption_common_std", absorption_common_std, NonNegative(),
+             "std of the initial absorption's part shared by all cells (a panel that absorbs "
+             "less or more all over); 0: the cells' eta independent");
     v.Number("initial_temperature_spread", initial_temperature_spread, NonNegative(),
              "K: std of the initial film temperature about its mean over the panel");
     v.Number("absorption_variation_weight", absorption_variation_weight, NonNegative(),

@@ -24,20 +24,28 @@
 // initial_temperature_spread^2 + r/N), S = diag(0, 0, that posterior variance), psi = 0, eta = 1,
 // P = absorption_initial_std^2. eta is kept in [absorption_min, absorption_max], m in [0, 1].
 //
-// The thermal gain G = dH M_init / rho_c (`thermal_gain_initial_std` > 0): one parameter for the
-// whole panel, estimated jointly with the cells. Given G the cells are independent (each cell's
-// model and pixel involve G and the cell alone), so the joint EKF over (G, every cell) keeps the
-// form "cell | G" for all cells: each cell carries its sensitivity phi = d(x, eta)/dG (Friedland's
-// two-stage filter once more, with G the bias), and G's own filter is a scalar one whose
-// measurements are every cell's innovation. Per frame:
-//   1'. phi-_x = A phi_x + b phi_eta + g,  phi-_eta = phi_eta      (g = df/dG, the cell model's)
-//   3'. phi = phi- - K4 phi-_T, with K4 the cell's joint gain on (x, eta): (K + psi K_eta, K_eta)
-//   4'. G's update from every cell's innovation e_j, which given G has mean C_j (G - G-) and
-//       variance s_j (the cell's joint innovation variance), C_j = phi-_T,j:
-//         1/P_G = 1/P_G- + sum_j C_j^2 / s_j,   G = G- + P_G sum_j C_j e_j / s_j
-//   5'. every cell follows along its sensitivity: (x, eta) += phi (G - G-).
-// The cells' covariances are given G; the estimate's std adds phi P_G phi^T. G starts at the
-// model's with variance (thermal_gain_initial_std G)^2 and does not walk (it is a constant).
+// Two parameters of the whole panel, theta = (G, c), are estimated jointly with the cells:
+//   G, the thermal gain dH M_init / rho_c [K] (`thermal_gain_initial_std` > 0; otherwise the
+//     model's, known), which turns the camera's heat into cure;
+//   c, the panel's common absorption offset (`absorption_common_std` > 0): every cell's eta starts
+//     as 1 + c + d_j, c shared, d_j its own (std absorption_initial_std), so that cells learnt
+//     move the prior of the cells not yet seen, and a panel that absorbs less or more all over is
+//     not read as a wrong G.
+// Given theta the cells are independent (each cell's model and pixel involve theta and the cell
+// alone), so the joint EKF over (theta, every cell) keeps the form "cell | theta" for all cells:
+// each cell carries its sensitivity Phi = d(x, eta)/dtheta (4 x 2; Friedland's two-stage filter
+// once more, theta the bias), and theta's own filter takes every cell's innovation. Per frame:
+//   1'. Phi-_x = A Phi_x + b Phi_eta + g e_G^T,  Phi-_eta = Phi_eta   (g = df/dG, cell model's)
+//   3'. Phi = Phi- - K4 Phi-_T, with K4 the cell's joint gain on (x, eta): (K + psi K_eta, K_eta)
+//   4'. theta's update from every cell's innovation e_j, which given theta has mean
+//       C_j (theta - theta-) and variance s_j (the cell's joint innovation variance), C_j = Phi-_T:
+//         L = sum_j C_j C_j^T / s_j,  P_theta = P- (I + L P-)^-1,
+//         theta = theta- + P_theta sum_j C_j e_j / s_j
+//       (the information form, written so that a parameter of variance 0 stays where it is);
+//   5'. every cell follows along its sensitivity: (x, eta) += Phi (theta - theta-).
+// The cells' covariances are given theta; the estimate's std adds Phi_m P_theta Phi_m^T. theta
+// starts at (the model's G, 0) with variances ((thermal_gain_initial_std G)^2,
+// absorption_common_std^2), Phi_eta = (0, 1), and does not walk (both are constants).
 //
 // `Estimate` is the filters' view for the controller: the eta of the cells the source has passed is
 // fused across neighbours (absorption_fusion.hpp), and m follows along psi_m; the filters
@@ -66,8 +74,8 @@ struct DekfCell {
   Eigen::Vector3d sensitivity = Eigen::Vector3d::Zero();  // psi = dx/deta
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();   // S, given eta
   double absorption_variance = 0.0;                       // P
-  // phi = d(m, D, T, eta)/dG, the cell's sensitivity to the thermal gain (0 where G is known).
-  Eigen::Vector4d gain_sensitivity = Eigen::Vector4d::Zero();
+  // Phi = d(m, D, T, eta)/d(G, c), the cell's sensitivity to the panel's parameters.
+  Eigen::Matrix<double, 4, 2> panel_sensitivity = Eigen::Matrix<double, 4, 2>::Zero();
 
   // S + psi P psi^T: the state's covariance including the uncertainty of eta.
   Eigen::Matrix3d TotalCovariance() const;
@@ -80,8 +88,8 @@ struct DekfState {
   std::vector<DekfCell> cells;     // at the filter's cells
   double frame_time_s = 0.0;       // t_k of the last frame
   double source_position_m = 0.0;  // x_a(t_k)
-  double thermal_gain = 0.0;       // G [K]
-  double thermal_gain_variance = 0.0;  // P_G [K^2]; 0: G known
+  Eigen::Vector2d panel = Eigen::Vector2d::Zero();  // theta = (G [K], c [-])
+  Eigen::Matrix2d panel_covariance = Eigen::Matrix2d::Zero();  // P_theta; 0 where known
 
   bool AllFinite() const;
 };
