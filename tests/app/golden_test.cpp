@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "curesim/config/load.hpp"
 #include "curesim/config/tolerances.hpp"
 #include "curesim/io/compare.hpp"
 #include "support/command.hpp"
@@ -105,6 +107,42 @@ INSTANTIATE_TEST_SUITE_P(Cases, Golden, ::testing::ValuesIn(ReadCases()),
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });
+
+// A model written out equal to the truth (every model key given, G not estimated, as the cases
+// run) is the exact model the cases run with: the same file, bit for bit, as the case itself,
+// which the test above holds to the golden file.
+TEST_P(Golden, AModelWrittenOutEqualToTheTruthReproducesTheCaseBitForBit) {
+  const GoldenCase& c = GetParam();
+  const testing::TestDirectory directory("golden-model-" + c.name);
+  const fs::path& dir = directory.path();
+  const config::Scenario truth = config::LoadScenarioFile((kSourceDir / c.scenario).string());
+  ASSERT_EQ(truth.estimator.dekf.thermal_gain_initial_std, 0.0);
+  const config::MaterialConfig& m = truth.material;
+  const auto set = [](const std::string& key, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.17g", value);
+    return " --set model." + key + "=" + text;
+  };
+  const std::string model =
+      set("material.kp_over_sqrt_kt", m.kp_over_sqrt_kt) +
+      set("material.quantum_yield", m.quantum_yield) +
+      set("material.absorptivity", m.absorptivity) +
+      set("material.photoinitiator", m.photoinitiator) +
+      set("material.monomer_initial", m.monomer_initial) + set("material.enthalpy", m.enthalpy) +
+      set("material.heat_capacity", m.heat_capacity) +
+      set("material.conductivity", m.conductivity) + set("material.heat_loss", m.heat_loss) +
+      set("material.ambient_temperature", m.ambient_temperature) +
+      set("material.initial_temperature", m.initial_temperature) +
+      " --set model.material.bleaching=" + (m.bleaching ? "true" : "false") +
+      set("source.distance", truth.source.distance) +
+      set("source.power_max", truth.source.power_max) +
+      set("source.wavelength", truth.source.wavelength);
+  const fs::path plain = RunCase(c, dir);
+  const fs::path written = RunCase(c, dir, model, "model-written.h5");
+  const auto r = testing::RunCuresim(
+      "compare " + Quoted(plain) + " " + Quoted(written) + " --rtol 0 --atol 0", dir);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+}
 
 TEST(GoldenCases, EveryShippedScenarioHasAGoldenCase) {
   const std::vector<GoldenCase> cases = ReadCases();

@@ -58,8 +58,21 @@ TEST_P(DekfCellModelJacobian, AgreesWithCentralDifferences) {
     EXPECT_NEAR(p.sensitivity[r], fd_eta[r], 1e-7 * (1.0 + std::abs(fd_eta[r])))
         << "d x'[" << r << "] / d eta";
   }
+  // The thermal gain's sensitivity, at the model's gain and at one 10 % above it.
+  for (const double gain : {model.thermal_gain(), 1.1 * model.thermal_gain()}) {
+    const double h_gain = 1e-5 * gain;
+    const Eigen::Vector3d fd_gain = (model.Predict(x0, eta0, drive, gain + h_gain).state -
+                                     model.Predict(x0, eta0, drive, gain - h_gain).state) /
+                                    (2.0 * h_gain);
+    const CellPrediction at_gain = model.Predict(x0, eta0, drive, gain);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(at_gain.gain_sensitivity[r], fd_gain[r], 1e-8 * (1.0 + std::abs(fd_gain[r])))
+          << "d x'[" << r << "] / d G at G = " << gain;
+    }
+  }
   if (c.power_w > 0.0) {
     // The case exercises the kinetics: the cell reacts and heats noticeably.
+    EXPECT_GT(p.gain_sensitivity[kTemperature], 1e-3);
     EXPECT_LT(p.state[kMonomer], 0.69);
     EXPECT_GT(std::abs(p.sensitivity[kTemperature]), 0.01);
   }
