@@ -5,6 +5,12 @@ option(CURESIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CURESIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CURESIM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(CURESIM_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+# Sanitized and fuzz builds link the shared libraries: the sanitizers' runtimes expect the shared
+# C++ runtime, and scripts/test.sh tests the shared link mode with its sanitized build.
+include(CMakeDependentOption)
+cmake_dependent_option(CURESIM_STATIC_DEPS
+  "Link HDF5, yaml-cpp, zlib, szip and the C++ runtime statically (cmake/StaticDeps.cmake)" ON
+  "NOT CURESIM_SANITIZE;NOT CURESIM_BUILD_FUZZ" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,6 +43,13 @@ find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+set(CURESIM_YAML_CPP yaml-cpp)
+if(CURESIM_STATIC_DEPS)
+  include(cmake/StaticDeps.cmake)
+  message(STATUS "curesim: HDF5, yaml-cpp, zlib, szip and the C++ runtime linked statically")
+else()
+  message(STATUS "curesim: dependencies linked as shared libraries")
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(app)
