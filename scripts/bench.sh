@@ -1,36 +1,246 @@
 #!/usr/bin/env bash
-# Benchmarks (figures, not pass/fail): builds Release into build/ and prints
-#   1. wall time of a whole `curesim run` of a 10 s open-loop scan at N = 140 (0.1 m/s over 1 m),
-#      median and max over repeated runs, HDF5 writing included;
-#   2. the benchmarks of bench/ when they are built (the MPC step).
-# Usage: scripts/bench.sh [REPEATS]
+# Benchmarks (figures, not pass/fail). Builds Release into build/ (curesim and bench/) and prints,
+# in one run, with the date, the commit and the machine:
+#   - start-up: `curesim --help` and `curesim --version`, median wall time;
+#   - whole runs: `curesim run` of scenarios/{uniform-low,uniform-high,uneven}.yaml, median wall
+#     time (HDF5 writing included), at the scenario's own output and at each `output.level` the
+#     binary knows (tried with `curesim check`; levels it does not know are left out);
+#   - sweep throughput: a sweep of N seeds of uneven.yaml (output.level metrics where known) at
+#     -j 1 and -j 2, wall time, the ratio t(-j1)/t(-j2) and the parallel efficiency, ratio / 2;
+#   - peak memory of the default uneven run (/usr/bin/time -v, maximum resident set size);
+#   - N scaling: a whole uneven run at target.cells = 1400 against 140 (the DEKF's cell_size of
+#     1 cm groups the 1 mm plant cells by 10);
+#   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), then their
+#     whole output.
+# With --baseline BIN, every figure is also taken for another curesim binary (e.g. one built from
+# another commit), the two run alternately, and printed as a second column; the bench/ figures of
+# the baseline come from BIN's build tree (BIN/../../bench) when it has them.
+#
+# Usage: scripts/bench.sh [--baseline BIN] [--curesim BIN] [--runs R] [--startup-runs S]
+#                         [--seeds N] [--scaling-runs K]
+#   --curesim BIN     measure BIN instead of building build/app/curesim
+#   --runs R          whole runs per figure and binary (default 20)
+#   --startup-runs S  start-up runs per figure and binary (default 50)
+#   --seeds N         runs of the sweep (default 200)
+#   --scaling-runs K  runs per figure of the N scaling (default 5)
+# Wall time on a shared machine follows its load: the load average is printed at start and end,
+# and only figures of one run of this script, both binaries alternating, compare well.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-repeats=${1:-20}
 
-"$root/scripts/install-deps.sh" test
-cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCURESIM_BUILD_TESTS=OFF >/dev/null
-cmake --build "$root/build" -j "$(nproc)" >/dev/null
-curesim="$root/build/app/curesim"
+runs=20 startup_runs=50 seeds=200 scaling_runs=5 baseline="" curesim=""
+usage() { sed -n '/^# Usage:/,/^#   --scaling-runs/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+while (($#)); do
+  case $1 in
+    --baseline) baseline=${2:?}; shift 2 ;;
+    --curesim) curesim=${2:?}; shift 2 ;;
+    --runs) runs=${2:?}; shift 2 ;;
+    --startup-runs) startup_runs=${2:?}; shift 2 ;;
+    --seeds) seeds=${2:?}; shift 2 ;;
+    --scaling-runs) scaling_runs=${2:?}; shift 2 ;;
+    *) usage ;;
+  esac
+done
+
+"$root/scripts/install-deps.sh" bench
+if [[ -z $curesim ]]; then
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCURESIM_BUILD_TESTS=OFF \
+    -DCURESIM_BUILD_BENCH=ON "${launcher[@]}" >/dev/null
+  cmake --build "$root/build" -j "$(nproc)" --target curesim curesim_mpc_step_bench \
+    curesim_dekf_update_bench >/dev/null
+  curesim="$root/build/app/curesim"
+fi
+bins=("$(realpath "$curesim")")
+names=("this")
+if [[ -n $baseline ]]; then
+  bins+=("$(realpath "$baseline")")
+  names+=("baseline")
+fi
+nb=${#bins[@]}
+for b in "${bins[@]}"; do
+  [[ -x $b ]] || { echo "bench.sh: $b is not an executable" >&2; exit 2; }
+done
+
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+uneven="$root/scenarios/uneven.yaml"
 
-times=()
-for ((i = 0; i < repeats; i++)); do
-  start=$(date +%s%N)
-  "$curesim" run "$root/scenarios/uniform-low.yaml" -o "$tmp/scan.h5" --quiet \
-    --set controller.type=open_loop --set controller.velocity=0.1 --set controller.power=300 \
-    --set estimator.type=perfect --set time.t_end=12
-  end=$(date +%s%N)
-  times+=($(( (end - start) / 1000 )))
-done
-steps=$(/usr/bin/python3 -c "import h5py,sys; print(h5py.File(sys.argv[1])['time'].shape[0])" "$tmp/scan.h5")
-printf '%s\n' "${times[@]}" | sort -n | awk -v n="$repeats" -v steps="$steps" '
-  { t[NR] = $1 }
-  END { printf "open-loop scan, N=140, %d control steps (%.2f s simulated), %d runs: median %.1f ms, max %.1f ms per run\n",
-        steps, (steps - 1) * 0.05, n, t[int((n + 1) / 2)] / 1000, t[n] / 1000 }'
+# Median of the numbers on stdin (the mean of the middle two for an even count).
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "-";
+  else if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+# One row: a label, then one column per binary.
+row() { local label=$1; shift; printf '  %-44s' "$label"; printf ' %14s' "$@"; printf '\n'; }
+ms() { awk -v us="$1" 'BEGIN { if (us == "-") print "-"; else printf "%.2f", us / 1000 }'; }
+now_us() { local t=$EPOCHREALTIME; echo "${t/./}"; }
 
-for bench in "$root"/build/bench/*_bench; do
-  [[ -x "$bench" ]] && "$bench"
+# time_runs RUNS ARGS...: runs `BIN ARGS...` RUNS times for each binary that supports it (supported[k]
+# is 1), alternating binaries; sets median_us[k] (microseconds) or "-".
+time_runs() {
+  local n=$1; shift
+  local -a t=()
+  local i k start
+  for ((i = 0; i < n; i++)); do
+    for ((k = 0; k < nb; k++)); do
+      ((supported[k])) || continue
+      start=$(now_us)
+      "${bins[k]}" "$@" >/dev/null 2>"$tmp/stderr" || {
+        echo "bench.sh: ${bins[k]} $* failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
+      t[k]+="$(($(now_us) - start)) "
+    done
+  done
+  for ((k = 0; k < nb; k++)); do
+    if ((supported[k])); then median_us[k]=$(printf '%s\n' ${t[k]} | median); else median_us[k]=-; fi
+  done
+}
+declare -a supported=() median_us=()
+all_supported() { local k; for ((k = 0; k < nb; k++)); do supported[k]=1; done; }
+ms_row() { local label=$1 k cols=(); for ((k = 0; k < nb; k++)); do cols+=("$(ms "${median_us[k]}")"); done
+  row "$label" "${cols[@]}"; }
+
+knows_level() { "$1" check "$uneven" --set "output.level=$2" >/dev/null 2>&1; }
+levels=()
+for level in full final metrics; do
+  for b in "${bins[@]}"; do
+    if knows_level "$b" "$level"; then levels+=("$level"); break; fi
+  done
 done
-exit 0
+
+cpu=$(awk -F': ' '/^model name/ { print $2; exit }' /proc/cpuinfo)
+commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
+echo "curesim benchmarks, $(date '+%Y-%m-%d %H:%M %Z'), commit $commit"
+echo "machine: $(nproc) CPUs, ${cpu:-unknown CPU}, $(uname -sr); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+for ((k = 0; k < nb; k++)); do
+  echo "  ${names[k]}: ${bins[k]}"
+  echo "    $("${bins[k]}" --version), $(ldd "${bins[k]}" | wc -l) ldd entries (vdso and loader included)"
+done
+header=("${names[@]}")
+
+echo
+echo "start-up, median of $startup_runs runs (ms)"
+row "" "${header[@]}"
+all_supported
+for arg in --help --version; do
+  time_runs "$startup_runs" "$arg"
+  ms_row "curesim $arg"
+done
+
+echo
+echo "whole run, \`curesim run SCENARIO -o OUT -q [--set output.level=L]\`, median of $runs runs (ms)"
+row "" "${header[@]}"
+for scenario in uniform-low uniform-high uneven; do
+  all_supported
+  time_runs "$runs" run "$root/scenarios/$scenario.yaml" -o "$tmp/run.h5" -q
+  ms_row "$scenario (its own output)"
+  for level in "${levels[@]}"; do
+    for ((k = 0; k < nb; k++)); do
+      supported[k]=0
+      if knows_level "${bins[k]}" "$level"; then supported[k]=1; fi
+    done
+    time_runs "$runs" run "$root/scenarios/$scenario.yaml" -o "$tmp/run.h5" -q --set "output.level=$level"
+    ms_row "$scenario, output.level $level"
+  done
+done
+rm -f "$tmp/run.h5"
+
+echo
+echo "sweep of $seeds seeds of uneven.yaml (\`curesim sweep FILE -j J -o DIR -q\`), wall time (s)"
+declare -A sweep_s
+for ((k = 0; k < nb; k++)); do
+  {
+    echo "name: bench-sweep"
+    echo "scenario: $uneven"
+    echo "seeds: {first: 1, count: $seeds}"
+    if knows_level "${bins[k]}" metrics; then echo "set: {output.level: metrics}"; fi
+  } >"$tmp/sweep-$k.yaml"
+done
+for j in 1 2; do
+  for ((k = 0; k < nb; k++)); do
+    rm -rf "$tmp/sweep-out"
+    start=$(now_us)
+    "${bins[k]}" sweep "$tmp/sweep-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q >/dev/null 2>"$tmp/stderr" || {
+      echo "bench.sh: ${bins[k]} sweep -j $j failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
+    sweep_s[$k,$j]=$(awk -v us="$(($(now_us) - start))" 'BEGIN { printf "%.2f", us / 1e6 }')
+  done
+done
+rm -rf "$tmp/sweep-out"
+row "" "${header[@]}"
+cols=(); for ((k = 0; k < nb; k++)); do
+  if knows_level "${bins[k]}" metrics; then cols+=(metrics); else cols+=("as scenario"); fi; done
+row "output" "${cols[@]}"
+for j in 1 2; do
+  cols=(); for ((k = 0; k < nb; k++)); do cols+=("${sweep_s[$k,$j]}"); done
+  row "-j $j" "${cols[@]}"
+done
+cols=(); eff=(); for ((k = 0; k < nb; k++)); do
+  cols+=("$(awk -v a="${sweep_s[$k,1]}" -v b="${sweep_s[$k,2]}" 'BEGIN { printf "%.2f", a / b }')")
+  eff+=("$(awk -v a="${sweep_s[$k,1]}" -v b="${sweep_s[$k,2]}" 'BEGIN { printf "%.0f %%", 50 * a / b }')")
+done
+row "ratio t(-j1)/t(-j2)" "${cols[@]}"
+row "parallel efficiency, ratio / 2" "${eff[@]}"
+
+echo
+echo "peak memory of \`curesim run scenarios/uneven.yaml\` (/usr/bin/time -v, MB)"
+row "" "${header[@]}"
+cols=(); for ((k = 0; k < nb; k++)); do
+  /usr/bin/time -v "${bins[k]}" run "$uneven" -o "$tmp/run.h5" -q 2>"$tmp/time" >/dev/null
+  cols+=("$(awk -F': ' '/Maximum resident set size/ { printf "%.1f", $2 / 1024 }' "$tmp/time")")
+done
+row "maximum resident set size" "${cols[@]}"
+rm -f "$tmp/run.h5"
+
+echo
+echo "N scaling: whole uneven run, --set target.cells=N, median of $scaling_runs runs (ms)"
+row "" "${header[@]}"
+all_supported
+time_runs "$scaling_runs" run "$uneven" -o "$tmp/run.h5" -q
+t140=("${median_us[@]}")
+ms_row "N = 140"
+time_runs "$scaling_runs" run "$uneven" -o "$tmp/run.h5" -q --set target.cells=1400
+t1400=("${median_us[@]}")
+ms_row "N = 1400 (DEKF groups 10 plant cells)"
+cols=(); for ((k = 0; k < nb; k++)); do
+  cols+=("$(awk -v a="${t1400[k]}" -v b="${t140[k]}" 'BEGIN { printf "%.2f", a / b }')"); done
+row "t(N=1400) / t(N=140)" "${cols[@]}"
+rm -f "$tmp/run.h5"
+
+echo
+echo "per-step figures of bench/ (median, us)"
+bench_dirs=()
+for ((k = 0; k < nb; k++)); do bench_dirs+=("$(dirname "$(dirname "${bins[k]}")")/bench"); done
+for ((k = 0; k < nb; k++)); do
+  for bench in mpc_step dekf_update; do
+    exe="${bench_dirs[k]}/curesim_${bench}_bench"
+    if [[ -x $exe ]]; then "$exe" >"$tmp/$bench-$k.txt"; else : >"$tmp/$bench-$k.txt"; fi
+  done
+done
+# bench_figure FILE SECTION LINE: the median of the first line starting with LINE (after leading
+# blanks) at or after the first line containing SECTION.
+bench_figure() {
+  awk -v section="$2" -v line="$3" '
+    index($0, section) { on = 1 }
+    on { s = $0; sub(/^ +/, "", s)
+         if (index(s, line) == 1) { for (i = 1; i < NF; i++) if ($i == "median") { print $(i + 1); exit } } }
+  ' "$1"
+}
+row "" "${header[@]}"
+figures=(
+  "mpc_step|defaults (active set, Cholesky scaling, polish), warm start|total|MPC numerical core, defaults, warm"
+  "mpc_step|all three|Compute|MpcController::Compute, three scenarios"
+  "dekf_update|DekfEstimator::Update|Update, absorption_variation_weight 50|DEKF Update, N = 140, fusion on"
+  "dekf_update|DekfEstimator::Update|Update, absorption_variation_weight 0|DEKF Update, N = 140, fusion off"
+  "dekf_update|Update against N|N = 1400|DEKF Update, N = 1400 filter cells"
+)
+for f in "${figures[@]}"; do
+  IFS='|' read -r bench section line label <<<"$f"
+  cols=(); for ((k = 0; k < nb; k++)); do
+    v=$(bench_figure "$tmp/$bench-$k.txt" "$section" "$line"); cols+=("${v:--}"); done
+  row "$label" "${cols[@]}"
+done
+
+echo
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+echo "bench/ output of ${names[0]}:"
+cat "$tmp/mpc_step-0.txt" "$tmp/dekf_update-0.txt"
