@@ -10,26 +10,27 @@
 #   - peak memory of the default uneven run (/usr/bin/time -v, maximum resident set size);
 #   - N scaling: a whole uneven run at target.cells = 1400 against 140 (the DEKF's cell_size of
 #     1 cm groups the 1 mm plant cells by 10);
-#   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), then their
-#     whole output.
+#   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), the median
+#     over a few rounds, then the whole output of the first round.
 # With --baseline BIN, every figure is also taken for another curesim binary (e.g. one built from
 # another commit), the two run alternately, and printed as a second column; the bench/ figures of
 # the baseline come from BIN's build tree (BIN/../../bench) when it has them.
 #
 # Usage: scripts/bench.sh [--baseline BIN] [--curesim BIN] [--runs R] [--startup-runs S]
-#                         [--seeds N] [--scaling-runs K]
+#                         [--seeds N] [--scaling-runs K] [--bench-rounds B]
 #   --curesim BIN     measure BIN instead of building build/app/curesim
 #   --runs R          whole runs per figure and binary (default 20)
 #   --startup-runs S  start-up runs per figure and binary (default 50)
 #   --seeds N         runs of the sweep (default 200)
-#   --scaling-runs K  runs per figure of the N scaling (default 5)
+#   --scaling-runs K  runs per figure of the N scaling (default 10)
+#   --bench-rounds B  runs of each bench/ binary (default 3)
 # Wall time on a shared machine follows its load: the load average is printed at start and end,
 # and only figures of one run of this script, both binaries alternating, compare well.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-runs=20 startup_runs=50 seeds=200 scaling_runs=5 baseline="" curesim=""
-usage() { sed -n '/^# Usage:/,/^#   --scaling-runs/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+runs=20 startup_runs=50 seeds=200 scaling_runs=10 bench_rounds=3 baseline="" curesim=""
+usage() { sed -n '/^# Usage:/,/^#   --bench-rounds/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case $1 in
     --baseline) baseline=${2:?}; shift 2 ;;
@@ -38,6 +39,7 @@ while (($#)); do
     --startup-runs) startup_runs=${2:?}; shift 2 ;;
     --seeds) seeds=${2:?}; shift 2 ;;
     --scaling-runs) scaling_runs=${2:?}; shift 2 ;;
+    --bench-rounds) bench_rounds=${2:?}; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -113,7 +115,7 @@ echo "curesim benchmarks, $(date '+%Y-%m-%d %H:%M %Z'), commit $commit"
 echo "machine: $(nproc) CPUs, ${cpu:-unknown CPU}, $(uname -sr); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 for ((k = 0; k < nb; k++)); do
   echo "  ${names[k]}: ${bins[k]}"
-  echo "    $("${bins[k]}" --version), $(ldd "${bins[k]}" | wc -l) ldd entries (vdso and loader included)"
+  echo "    $("${bins[k]}" --version), $( (ldd "${bins[k]}" 2>/dev/null || true) | wc -l) ldd entries (vdso and loader included)"
 done
 header=("${names[@]}")
 
@@ -206,13 +208,15 @@ row "t(N=1400) / t(N=140)" "${cols[@]}"
 rm -f "$tmp/run.h5"
 
 echo
-echo "per-step figures of bench/ (median, us)"
+echo "per-step figures of bench/, median over $bench_rounds rounds (binaries alternating) of each run's median (us)"
 bench_dirs=()
 for ((k = 0; k < nb; k++)); do bench_dirs+=("$(dirname "$(dirname "${bins[k]}")")/bench"); done
-for ((k = 0; k < nb; k++)); do
-  for bench in mpc_step dekf_update; do
-    exe="${bench_dirs[k]}/curesim_${bench}_bench"
-    if [[ -x $exe ]]; then "$exe" >"$tmp/$bench-$k.txt"; else : >"$tmp/$bench-$k.txt"; fi
+for ((r = 0; r < bench_rounds; r++)); do
+  for ((k = 0; k < nb; k++)); do
+    for bench in mpc_step dekf_update; do
+      exe="${bench_dirs[k]}/curesim_${bench}_bench"
+      if [[ -x $exe ]]; then "$exe" >"$tmp/$bench-$k-$r.txt"; else : >"$tmp/$bench-$k-$r.txt"; fi
+    done
   done
 done
 # bench_figure FILE SECTION LINE: the median of the first line starting with LINE (after leading
@@ -235,12 +239,14 @@ figures=(
 for f in "${figures[@]}"; do
   IFS='|' read -r bench section line label <<<"$f"
   cols=(); for ((k = 0; k < nb; k++)); do
-    v=$(bench_figure "$tmp/$bench-$k.txt" "$section" "$line"); cols+=("${v:--}"); done
+    v=$(for ((r = 0; r < bench_rounds; r++)); do
+          bench_figure "$tmp/$bench-$k-$r.txt" "$section" "$line"; done | median)
+    cols+=("$v"); done
   row "$label" "${cols[@]}"
 done
 
 echo
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
-echo "bench/ output of ${names[0]}:"
-cat "$tmp/mpc_step-0.txt" "$tmp/dekf_update-0.txt"
+echo "bench/ output of ${names[0]}, first round:"
+cat "$tmp/mpc_step-0-0.txt" "$tmp/dekf_update-0-0.txt"
