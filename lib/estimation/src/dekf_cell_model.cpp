@@ -61,36 +61,45 @@ CellPrediction DekfCellModel::Predict(const CellState& x0, double eta, const Cel
   Eigen::Vector3d gain = Eigen::Vector3d::Zero();
   for (const double g : drive.unit_flux) {
     const double m = x[kMonomer], dose = x[kDose], t = x[kTemperature];
-    Eigen::Matrix3d As = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d bs = Eigen::Vector3d::Zero();
+    // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied out
+    // by rows without the zero terms. The sums keep the association of Eigen's 3 x 3 products,
+    // a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files hold
+    // them to it, bit for bit on the machine that wrote them);
+    // the lamp off is e = 1, a_md = a_tm = a_td = 0, b_s = 0.
+    double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
+    double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
     double m_next = m;
-    if (g > 0.0) {
+    const bool lit = g > 0.0;
+    if (lit) {
       const double ip = eta * g;
       const plant::StepExposure step = plant::ExposureOverStep(ip, dose, a, h);
       const double exposure = step.exposure;
-      const double e = std::exp(kappa_ * exposure);
+      e = std::exp(kappa_ * exposure);
       m_next = m * e;
       const double dE_deta =
           step.unbleached * (std::exp(-step.bleach_y) - 0.5 * step.bleach_factor) / eta;
-      As(kMonomer, kMonomer) = e;
-      As(kMonomer, kDose) = -a * kappa_ * exposure * m_next;
-      bs[kMonomer] = kappa_ * m_next * dE_deta;
-      bs[kDose] = g * h;
-      As(kTemperature, kMonomer) = c_h * (1.0 - e);
-      As(kTemperature, kDose) = -c_h * As(kMonomer, kDose);
-      bs[kTemperature] = -c_h * bs[kMonomer];
+      a_md = -a * kappa_ * exposure * m_next;
+      bs_m = kappa_ * m_next * dE_deta;
+      bs_d = g * h;
+      a_tm = c_h * (1.0 - e);
+      a_td = -c_h * a_md;
+      bs_t = -c_h * bs_m;
       x[kDose] = dose + ip * h;
-    } else {
-      As(kMonomer, kMonomer) = 1.0;
     }
-    As(kDose, kDose) = 1.0;
-    As(kTemperature, kTemperature) = dT_dT;
     x[kTemperature] = t + drive.conduction_k - loss * (t - ambient_k_) + c_h * (m - m_next);
     x[kMonomer] = m_next;
-    A = As * A;
-    b = As * b + bs;
-    gain = As * gain;
-    gain[kTemperature] += m - m_next;
+    for (int j = 0; j < 3; ++j) {
+      const double a0 = A(0, j), a1 = A(1, j), a2 = A(2, j);
+      A(0, j) = lit ? e * a0 + a_md * a1 : a0;
+      A(2, j) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+    }
+    const double b0 = b[0], b1 = b[1], b2 = b[2];
+    b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
+    b[1] = lit ? b1 + bs_d : b1;
+    b[2] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
+    const double g0 = gain[0], g1 = gain[1], g2 = gain[2];
+    gain[0] = lit ? e * g0 + a_md * g1 : g0;
+    gain[2] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
   }
   out.state = x;
   out.jacobian = A;

@@ -52,11 +52,10 @@ struct AbsorptionCorrection {
   double gain = 0.0;
 };
 
-// Steps 1-5 of one cell at the prior G, and what G's update (4') needs of it.
-struct CellUpdate {
-  DekfCell cell;
-  double innovation = 0.0;           // e
-  double innovation_variance = 0.0;  // s of the joint (x, eta) filter
+// What theta's update (4') needs of one cell's steps 1-5.
+struct PanelEvidence {
+  double innovation = 0.0;            // e
+  double innovation_variance = 0.0;   // s of the joint (x, eta) filter
   Eigen::RowVector2d panel_coupling;  // C = Phi-_T
 };
 
@@ -95,9 +94,9 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   return in;
 }
 
-// Step 1 (and 1'), at the thermal gain `thermal_gain`.
+// Step 1 (and 1' when the panel's parameters are estimated), at the thermal gain `thermal_gain`.
 Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in,
-              Eigen::Index j, double thermal_gain) {
+              Eigen::Index j, double thermal_gain, bool panel) {
   const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
                         in.substep_s,
                         in.conduction_k[j]};
@@ -107,6 +106,10 @@ Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& 
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
   prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
+  if (!panel) {
+    prior.panel_sensitivity.setZero();
+    return prior;
+  }
   const PanelSensitivity& phi = cell.panel_sensitivity;
   prior.panel_sensitivity.topRows<3>() =
       pred.jacobian * phi.topRows<3>() + pred.sensitivity * phi.row(3);
@@ -153,9 +156,8 @@ AbsorptionCorrection CorrectAbsorption(double absorption, const Prior& prior,
 }
 
 // Step 5: the state follows eta's correction along the sensitivity.
-DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& state,
-                const AbsorptionCorrection& eta) {
-  DekfCell post;
+void Couple(double absorption, const Prior& prior, const StateCorrection& state,
+            const AbsorptionCorrection& eta, bool panel, DekfCell& post) {
   post.state = prior.state + state.gain * state.innovation +
                state.sensitivity * (eta.absorption - absorption);
   post.state[kMonomer] = std::clamp(post.state[kMonomer], 0.0, 1.0);
@@ -164,37 +166,42 @@ DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& st
   post.sensitivity = state.sensitivity;
   post.covariance = state.covariance;
   post.absorption_variance = eta.variance;
+  if (!panel) {
+    post.panel_sensitivity.setZero();
+    return;
+  }
   // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
   Eigen::Vector4d joint_gain;
   joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
   joint_gain[3] = eta.gain;
   post.panel_sensitivity =
       prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
-  return post;
 }
 
-// Steps 1-5 (and 1', 3') of cell j at the prior G.
-CellUpdate UpdateCell(const DekfCellModel& model, const config::DekfConfig& c, const Interval& in,
-                      Eigen::Index j, const DekfCell& cell, double pixel, double thermal_gain) {
-  Prior prior = Predict(model, cell, in, j, thermal_gain);
+// Steps 1-5 (and 1', 3' when `panel`) of cell j at the prior G, into `post`.
+PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c,
+                         const Interval& in, Eigen::Index j, const DekfCell& cell, double pixel,
+                         double thermal_gain, bool panel, DekfCell& post) {
+  Prior prior = Predict(model, cell, in, j, thermal_gain, panel);
   const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
   const AbsorptionCorrection eta =
       frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance, 0.0}
              : CorrectAbsorption(cell.absorption, prior, state, c);
+  Couple(cell.absorption, prior, state, eta, panel, post);
   const double c_eta = prior.sensitivity[kTemperature];
-  return {Couple(cell.absorption, prior, state, eta), state.innovation,
+  return {state.innovation,
           state.innovation_variance + (frozen ? 0.0 : c_eta * c_eta * prior.absorption_variance),
           prior.panel_sensitivity.row(kTemperature)};
 }
 
 // Steps 4' and 5': theta from every cell's innovation, and the cells along their sensitivities.
-void CorrectPanel(const std::vector<CellUpdate>& updates, const config::DekfConfig& c,
+void CorrectPanel(const std::vector<PanelEvidence>& evidence, const config::DekfConfig& c,
                   DekfState& post) {
   Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
   Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
-  for (const CellUpdate& u : updates) {
+  for (const PanelEvidence& u : evidence) {
     const Eigen::Vector2d coupling = u.panel_coupling.transpose() / u.innovation_variance;
     information += coupling * u.panel_coupling;
     weighted += coupling * u.innovation;
@@ -350,15 +357,15 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   DekfState post;
   post.panel = prior.panel;
   post.panel_covariance = prior.panel_covariance;
-  std::vector<CellUpdate> updates;
-  updates.reserve(cells_);
-  post.cells.reserve(cells_);
+  const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
+  std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
+  post.cells.resize(cells_);
   for (Eigen::Index j = 0; j < cells_; ++j) {
-    updates.push_back(UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
-                                 prior.panel[kThermalGain]));
-    post.cells.push_back(updates.back().cell);
+    const PanelEvidence e = UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
+                                       prior.panel[kThermalGain], panel, post.cells[j]);
+    if (panel) evidence[j] = e;
   }
-  if (post.panel_covariance.diagonal().maxCoeff() > 0.0) CorrectPanel(updates, config_, post);
+  if (panel) CorrectPanel(evidence, config_, post);
   post.frame_time_s = frame.time_s;
   post.source_position_m = frame.source_position_m;
   PublishEstimate(post);
