@@ -12,125 +12,43 @@ For each scenario it runs
           (as NominalOpenLoopPower() in tests/runner/closed_loop_dekf_test.cpp). When even power_max
           falls short at full speed, the power is power_max and the velocity is bisected instead.
           The tuned scan then runs on the scenario's real panel with its estimator as shipped.
+          The tuning is scripts/open_loop_tuning.py's.
 It writes DIR/<scenario>-closed.h5, DIR/<scenario>-open.h5 and DIR/table.md (the markdown printed
 on stdout). Needs Debian's python3-numpy, python3-h5py and python3-yaml.
 """
 import argparse
 import concurrent.futures
 import os
-import subprocess
 import sys
 import tempfile
 
 try:
-    import h5py
     import numpy as np
-    import yaml
+    from open_loop_tuning import RunError, num, resolve, tune_open_loop
+    import open_loop_tuning
 except ImportError:
     import system_python  # the interpreter on PATH lacks Debian's packages: use /usr/bin/python3
     system_python.reexec_if_not_system()
     raise
 
 SCENARIOS = ("uniform-low", "uniform-high", "uneven")
-ITERATIONS = 30          # bisection steps, as the test (300 W / 2^30 is below the 1e-6 printed)
-NOMINAL = ["target.absorption=1.0", "estimator.type=perfect"]
 INSET = 0.1              # m, the interior of the scan range: [x_start + INSET, x_end - INSET]
 
 
-class RunError(RuntimeError):
-    pass
-
-
-def num(value):
-    """A number as --set takes it: six decimals, like std::to_string in the test."""
-    return "%f" % value
+def interior(f, result):
+    """The final cure over the interior, away from where the scan starts and stops. The cells are
+    selected as the metrics select [x_start, x_end]: centre within the range, inclusive."""
+    x, cure = f["x"][()], f["plant/cure"][-1]
+    act = result["scenario"]["actuator"]
+    inside = (x >= act["x_start"] + INSET) & (x <= act["x_end"] - INSET)
+    dev = cure[inside] - result["scenario"]["setpoint"]["cure"]
+    return {"interior": {"rms": float(np.sqrt(np.mean(dev ** 2))),
+                         "max": float(np.max(np.abs(dev))),
+                         "range": (act["x_start"] + INSET, act["x_end"] - INSET)}}
 
 
 def run(curesim, scenario, out, sets):
-    cmd = [curesim, "run", scenario, "-o", out, "--quiet"]
-    for s in sets:
-        cmd += ["--set", s]
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if proc.returncode != 0:
-        raise RunError("%s\n  exit %d: %s" % (" ".join(cmd), proc.returncode,
-                                               proc.stderr.strip() or proc.stdout.strip()))
-    with h5py.File(out, "r") as f:
-        metrics = {k: float(v) for k, v in f["metrics"].attrs.items()}
-        status = f.attrs["status"]
-        status = status.decode() if isinstance(status, bytes) else str(status)
-        resolved = f["input/scenario"][()]
-        resolved = yaml.safe_load(resolved.decode() if isinstance(resolved, bytes) else resolved)
-        # The final cure over the interior, away from where the scan starts and stops. The cells
-        # are selected as the metrics select [x_start, x_end]: centre within the range, inclusive.
-        x, cure = f["x"][()], f["plant/cure"][-1]
-        act = resolved["actuator"]
-        inside = (x >= act["x_start"] + INSET) & (x <= act["x_end"] - INSET)
-        dev = cure[inside] - resolved["setpoint"]["cure"]
-        interior = {"rms": float(np.sqrt(np.mean(dev ** 2))), "max": float(np.max(np.abs(dev))),
-                    "range": (act["x_start"] + INSET, act["x_end"] - INSET)}
-        commit = f.attrs.get("git_commit", b"")
-        commit = commit.decode() if isinstance(commit, bytes) else str(commit)
-    return {"metrics": metrics, "status": status, "scenario": resolved, "commit": commit,
-            "interior": interior, "path": out, "sets": sets}
-
-
-def resolve(curesim, scenario):
-    """The scenario with every key resolved (`curesim check`)."""
-    proc = subprocess.run([curesim, "check", scenario], stdout=subprocess.PIPE,
-                          stderr=subprocess.PIPE, text=True)
-    if proc.returncode != 0:
-        raise RunError("%s check %s\n  exit %d: %s" % (curesim, scenario, proc.returncode,
-                                                       proc.stderr.strip()))
-    return yaml.safe_load(proc.stdout)
-
-
-def bisect(evaluate, lo, hi, increasing):
-    """The x in [lo, hi] where evaluate(x) crosses the set point; evaluate returns cure - set point.
-    increasing: the cure grows with x (power) or falls with it (velocity)."""
-    for _ in range(ITERATIONS):
-        mid = 0.5 * (lo + hi)
-        below = evaluate(mid) < 0.0
-        if below == increasing:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def tune_open_loop(curesim, scenario, resolved, tmpdir, name):
-    """The open-loop scan (velocity, power, how) tuned on the nominal panel, and the tuning runs."""
-    setpoint = resolved["setpoint"]["cure"]
-    p_max = resolved["source"]["power_max"]
-    v_max = resolved["actuator"]["velocity_max"]
-    cache = {}
-
-    def nominal(velocity, power):
-        key = (num(velocity), num(power))
-        if key not in cache:
-            sets = NOMINAL + ["controller.type=open_loop", "controller.velocity=" + key[0],
-                              "controller.power=" + key[1]]
-            cache[key] = run(curesim, scenario, os.path.join(tmpdir, name + "-tune.h5"), sets)
-        return cache[key]
-
-    full = nominal(v_max, p_max)
-    if full["metrics"]["cure_mean"] >= setpoint:
-        power = bisect(lambda p: nominal(v_max, p)["metrics"]["cure_mean"] - setpoint,
-                       0.0, p_max, increasing=True)
-        return v_max, power, "power bisected at velocity_max", len(cache)
-    # Full power at full speed falls short of the set point: the line must slow down. Bisect the
-    # velocity at power_max, from a speed that still finishes the scan well within t_end.
-    span = resolved["actuator"]["x_end"] - resolved["actuator"]["x_start"]
-    v_lo = max(resolved["actuator"]["velocity_min"], 1.1 * span / resolved["time"]["t_end"])
-    slow = nominal(v_lo, p_max)
-    if slow["status"] != "complete" or slow["metrics"]["cure_mean"] < setpoint:
-        raise RunError("%s: no open-loop scan reaches the set point %g on the nominal panel "
-                       "(power_max at %g m/s: cure_mean %g, status %s)"
-                       % (name, setpoint, v_lo, slow["metrics"]["cure_mean"], slow["status"]))
-    velocity = bisect(lambda v: nominal(v, p_max)["metrics"]["cure_mean"] - setpoint,
-                      v_lo, v_max, increasing=False)
-    return velocity, p_max, ("power_max reaches only cure_mean %.4f at velocity_max: "
-                             "velocity bisected at power_max" % full["metrics"]["cure_mean"]), \
-        len(cache)
+    return open_loop_tuning.run(curesim, scenario, out, sets, read=interior)
 
 
 def open_loop(curesim, root, out, name):
