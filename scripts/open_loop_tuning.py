@@ -28,6 +28,14 @@ class RunError(RuntimeError):
     pass
 
 
+class UnreachableSetpoint(RunError):
+    """No open-loop scan within t_end reaches the set point; runs: the tuning runs it took."""
+
+    def __init__(self, message, runs):
+        super().__init__(message)
+        self.runs = runs
+
+
 def num(value):
     """A number as --set takes it: six decimals, like std::to_string in the test."""
     return "%f" % value
@@ -112,9 +120,10 @@ def tune_open_loop(curesim, scenario, resolved, tmpdir, name, sets=()):
     v_lo = max(resolved["actuator"]["velocity_min"], 1.1 * span / resolved["time"]["t_end"])
     slow = nominal(v_lo, p_max)
     if slow["status"] != "complete" or slow["metrics"]["cure_mean"] < setpoint:
-        raise RunError("%s: no open-loop scan reaches the set point %g on the nominal panel "
-                       "(power_max at %g m/s: cure_mean %g, status %s)"
-                       % (name, setpoint, v_lo, slow["metrics"]["cure_mean"], slow["status"]))
+        raise UnreachableSetpoint(
+            "%s: no open-loop scan reaches the set point %g on the nominal panel "
+            "(power_max at %g m/s: cure_mean %g, status %s)"
+            % (name, setpoint, v_lo, slow["metrics"]["cure_mean"], slow["status"]), len(cache))
     velocity = bisect(lambda v: nominal(v, p_max)["metrics"]["cure_mean"] - setpoint,
                       v_lo, v_max, increasing=False)
     return velocity, p_max, ("power_max reaches only cure_mean %.4f at velocity_max: "
