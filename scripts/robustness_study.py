@@ -446,10 +446,26 @@ def mc_analysis(rows, stats_rows, resolved, where):
             "statuses": statuses, "runs": len(rows)}
 
 
-def strongest_draw(m):
-    """The drawn key whose rank correlation with the final-cure RMS is largest in magnitude."""
-    return max(m["draws"], key=lambda k: abs(spearman(m["draws"][k],
-                                                      m["data"]["cure_rms_deviation"])))
+def draw_error(m, key, resolved):
+    """A Monte Carlo's drawn errors of key, model against truth: in its OFFSETS unit, or in %."""
+    truth = truth_value(key, resolved)
+    if key in OFFSETS:
+        unit, scale = OFFSETS[key]
+        return (m["draws"][key] - truth) * scale, unit
+    return 100.0 * (m["draws"][key] / truth - 1.0), "%"
+
+
+def rank_correlations(m, key, resolved):
+    """Spearman's rank correlation of the final-cure RMS with the drawn error of key, signed and
+    in magnitude (an error either way may hurt)."""
+    error, _ = draw_error(m, key, resolved)
+    rms = m["data"]["cure_rms_deviation"]
+    return spearman(error, rms), spearman(np.abs(error), rms)
+
+
+def strongest_draw(m, resolved):
+    """The drawn key whose error, signed or in magnitude, the final-cure RMS follows most."""
+    return max(m["draws"], key=lambda k: max(map(abs, rank_correlations(m, k, resolved))))
 
 
 def plot(mc, resolved, path):
@@ -477,23 +493,16 @@ def plot(mc, resolved, path):
     ax.set_title("RMS against the model's G error (G estimated)")
     ax.legend(fontsize=8)
     ax = axes[2]
-    key = strongest_draw(mc["uneven"])
+    key = strongest_draw(mc["uneven"], resolved["uneven"])
     for s in SCENARIOS:
-        truth = truth_value(key, resolved[s])
-        if key in OFFSETS:
-            unit, scale = OFFSETS[key]
-            error = (mc[s]["draws"][key] - truth) * scale
-        else:
-            unit, error = "%", 100.0 * (mc[s]["draws"][key] / truth - 1.0)
+        error, unit = draw_error(mc[s], key, resolved[s])
         ax.scatter(error, mc[s]["data"]["cure_rms_deviation"], s=6, alpha=0.5,
                    color=colours[s], label=s)
     ax.axhline(MC_TARGET_RMS_P95, color="k", ls="--", lw=1)
     ax.set_xlabel("drawn %s error: model %s [%s]"
                   % (short(key), "- truth" if key in OFFSETS else "/ truth - 1", unit))
     ax.set_ylabel("final-cure RMS deviation")
-    ax.set_title("RMS against the draw it follows most (uneven: Spearman %+.2f)"
-                 % spearman(mc["uneven"]["draws"][key], mc["uneven"]["data"]
-                            ["cure_rms_deviation"]))
+    ax.set_title("RMS against the %s error (most telling draw)" % short(key))
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -650,21 +659,22 @@ def document(root, jobs, build, out, cases, closed, open_loop, mc, resolved, wal
             lines.append("| %s | %s | %s | %s | %s | %s | %s |" % (
                 s, name, *(g(st[n]) for n in ("mean", "p5", "p50", "p95", "max"))))
     lines += ["", "Which drawn errors the RMS follows: Spearman's rank correlation of the "
-              "final-cure RMS deviation with each drawn model value, and with the drawn G error "
-              "(model G / true G - 1) and its magnitude:", "",
-              "| drawn | " + " | ".join(SCENARIOS) + " |",
+              "final-cure RMS deviation with each drawn model error (model against truth), "
+              "signed / in magnitude (an error either way may hurt), and with the drawn G error "
+              "(model G / true G - 1):", "",
+              "| drawn error | " + " | ".join(SCENARIOS) + " |",
               "|---|" + "---|" * len(SCENARIOS)]
     for key in mc["uneven"]["draws"]:
         lines.append("| `%s` | %s |" % (key, " | ".join(
-            "%+.2f" % spearman(mc[s]["draws"][key], mc[s]["data"]["cure_rms_deviation"])
-            for s in SCENARIOS)))
-    for name, fn in (("G error", lambda e: e), ("abs(G error)", np.abs)):
-        lines.append("| %s | %s |" % (name, " | ".join(
-            "%+.2f" % spearman(fn(mc[s]["g_error"]), mc[s]["data"]["cure_rms_deviation"])
-            for s in SCENARIOS)))
+            "%+.2f / %+.2f" % rank_correlations(mc[s], key, resolved[s]) for s in SCENARIOS)))
+    lines.append("| G error | %s |" % " | ".join(
+        "%+.2f / %+.2f" % (spearman(mc[s]["g_error"], mc[s]["data"]["cure_rms_deviation"]),
+                           spearman(np.abs(mc[s]["g_error"]),
+                                    mc[s]["data"]["cure_rms_deviation"])) for s in SCENARIOS))
     lines += ["", "![Monte Carlo: empirical CDF of the final-cure RMS per scenario, and the RMS "
               "against the drawn G error and against the draw it follows most, `%s`]"
-              "(img/robustness-monte-carlo.png)" % strongest_draw(mc["uneven"]),
+              "(img/robustness-monte-carlo.png)" % strongest_draw(mc["uneven"],
+                                                                  resolved["uneven"]),
               "", "The run files and the sweeps' summary.csv are in `%s`." % os.path.relpath(
                   out, root), ""]
     return "\n".join(lines)
