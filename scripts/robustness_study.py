@@ -409,6 +409,11 @@ def summary_lines(cases, closed, mc):
     return lines
 
 
+def pair(a, b):
+    """Two correlations as `+0.41 / -0.08`, without a `-0.00`."""
+    return " / ".join("%+.2f" % (c if abs(c) >= 0.005 else 0.0) for c in (a, b))
+
+
 def spearman(x, y):
     rx = np.argsort(np.argsort(x)).astype(float)
     ry = np.argsort(np.argsort(y)).astype(float)
@@ -666,11 +671,11 @@ def document(root, jobs, build, out, cases, closed, open_loop, mc, resolved, wal
               "|---|" + "---|" * len(SCENARIOS)]
     for key in mc["uneven"]["draws"]:
         lines.append("| `%s` | %s |" % (key, " | ".join(
-            "%+.2f / %+.2f" % rank_correlations(mc[s], key, resolved[s]) for s in SCENARIOS)))
+            pair(*rank_correlations(mc[s], key, resolved[s])) for s in SCENARIOS)))
     lines.append("| G error | %s |" % " | ".join(
-        "%+.2f / %+.2f" % (spearman(mc[s]["g_error"], mc[s]["data"]["cure_rms_deviation"]),
-                           spearman(np.abs(mc[s]["g_error"]),
-                                    mc[s]["data"]["cure_rms_deviation"])) for s in SCENARIOS))
+        pair(spearman(mc[s]["g_error"], mc[s]["data"]["cure_rms_deviation"]),
+             spearman(np.abs(mc[s]["g_error"]), mc[s]["data"]["cure_rms_deviation"]))
+        for s in SCENARIOS))
     lines += ["", "![Monte Carlo: empirical CDF of the final-cure RMS per scenario, and the RMS "
               "against the drawn G error and against the draw it follows most, `%s`]"
               "(img/robustness-monte-carlo.png)" % strongest_draw(mc["uneven"],
