@@ -68,7 +68,8 @@ estimator:
     cell_size: 0.01             # m, the filter's cells: groups of round(cell_size / dx) >= 1 plant
                                 #   cells, their pixels averaged; must divide target.cells
 controller:
-  type: open_loop               # open_loop: constant (or scheduled) velocity and power
+  type: open_loop               # open_loop: constant (or scheduled) velocity and power; mpc;
+                                #   rule_based: coordinated rules on the estimate
   horizon:
     prediction: 8               # control steps, prediction horizon H_p
     control: 6                  # control steps, control horizon H_u (<= prediction)
@@ -96,5 +97,8 @@ controller:
     solver:                     # the QP: dense active set, NLopt SLSQP as its fallback
       max_iterations: 200       # cap on the iterations of either method
       tolerance: 1.0e-10        # relative step tolerance (xtol_rel)
+  rule_based:                   # coordinated rules on the estimate (docs/rule-based.md)
+    lookahead: 0.1              # m ahead of the source: the cells the pass must serve, in [0, 1]
+    lookbehind: 0.05            # m behind it: the cells whose shortfall slows it, in [0, 1]
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5

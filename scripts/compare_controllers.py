@@ -69,13 +69,24 @@ def closed_loop(curesim, root, out, name):
                os.path.join(out, name + "-closed.h5"), [])
 
 
+def rule_based(curesim, root, out, name):
+    return run(curesim, os.path.join(root, "scenarios", name + ".yaml"),
+               os.path.join(out, name + "-rules.h5"), ["controller.type=rule_based"])
+
+
+KINDS = ("closed", "rules", "open")
+LABELS = {"closed": "closed loop (mpc + dekf)", "rules": "rule-based (dekf)",
+          "open": "open loop, nominal tuning"}
+
+
 def g(value, digits=4):
     return "%.*g" % (digits, value)
 
 
 def table(results):
     any_run = results[(SCENARIOS[0], "closed")]
-    lines = ["Closed loop (MPC on the DEKF estimate, as shipped) against the open-loop scan tuned "
+    lines = ["Closed loop (MPC on the DEKF estimate, as shipped) and the rule-based controller "
+             "(docs/rule-based.md, on the same estimate) against the open-loop scan tuned "
              "for nominal absorption;",
              "seed %s, curesim git %s. Deviations are of the final cure from the set point over "
              "[x_start, x_end]." % (any_run["scenario"]["seed"], any_run["commit"] or "unknown"),
@@ -84,13 +95,11 @@ def table(results):
              "| max deviation | process time [s] | energy [J] | status |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for name in SCENARIOS:
-        for kind in ("closed", "open"):
+        for kind in KINDS:
             r = results[(name, kind)]
             m = r["metrics"]
-            if kind == "closed":
-                controller, scan = "closed loop (mpc + dekf)", "-"
-            else:
-                controller = "open loop, nominal tuning"
+            controller, scan = LABELS[kind], "-"
+            if kind == "open":
                 scan = "%s m/s, %s W" % (g(r["velocity"], 5), g(r["power"], 6))
             lines.append("| %s | %s | %s | %s | %.4f | %s | %s | %.2f | %.1f | %s |" % (
                 name, g(r["scenario"]["setpoint"]["cure"]), controller, scan, m["cure_mean"],
@@ -110,9 +119,9 @@ def table(results):
               "not a /metrics value):" % (lo, hi, INSET), "",
               "| scenario | controller | RMS deviation | max deviation |", "|---|---|---|---|"]
     for name in SCENARIOS:
-        for kind, controller in (("closed", "closed loop"), ("open", "open loop")):
+        for kind in KINDS:
             i = results[(name, kind)]["interior"]
-            lines.append("| %s | %s | %s | %s |" % (name, controller, g(i["rms"]), g(i["max"])))
+            lines.append("| %s | %s | %s | %s |" % (name, LABELS[kind], g(i["rms"]), g(i["max"])))
     lines += ["", "Open-loop tuning on the nominal panel (target.absorption=1.0, "
               "estimator.type=perfect, mean final cure = set point):", ""]
     for name in SCENARIOS:
@@ -141,6 +150,8 @@ def main():
                    for n in SCENARIOS}
         futures.update({pool.submit(closed_loop, args.curesim, args.root, args.out, n):
                         (n, "closed") for n in SCENARIOS})
+        futures.update({pool.submit(rule_based, args.curesim, args.root, args.out, n):
+                        (n, "rules") for n in SCENARIOS})
         errors = []
         for future in concurrent.futures.as_completed(futures):
             try:

@@ -93,17 +93,20 @@ TEST(DekfClosedLoopUneven, LowZoneSlowsDownHighZoneTurnsThePowerDown) {
 // Power of a full-speed open-loop scan whose mean final cure on a uniform (nominal) panel is the
 // uneven scenario's set point, by bisection: the line tuned for nominal absorption.
 std::string NominalOpenLoopPower() {
-  double lo = 0.0, hi = 300.0;
-  for (int i = 0; i < 30; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const ScenarioRun run =
-        RunScenario(Shipped("uneven", {{"target.absorption=1.0"},
-                                       {"estimator.type=perfect"},
-                                       {"controller.type=open_loop"},
-                                       {"controller.power=" + std::to_string(mid)}}));
-    (run.metrics.cure_mean < 0.6 ? lo : hi) = mid;
-  }
-  return std::to_string(0.5 * (lo + hi));
+  static const std::string power = [] {
+    double lo = 0.0, hi = 300.0;
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      const ScenarioRun run =
+          RunScenario(Shipped("uneven", {{"target.absorption=1.0"},
+                                         {"estimator.type=perfect"},
+                                         {"controller.type=open_loop"},
+                                         {"controller.power=" + std::to_string(mid)}}));
+      (run.metrics.cure_mean < 0.6 ? lo : hi) = mid;
+    }
+    return std::to_string(0.5 * (lo + hi));
+  }();
+  return power;
 }
 
 // The open-loop baseline on the uneven panel: the closed loop is several times more uniform.
@@ -118,6 +121,22 @@ TEST(DekfClosedLoopUneven, OpenLoopBaselineIsMuchWorse) {
               closed.metrics.cure_rms_deviation, closed.metrics.cure_max_deviation);
   EXPECT_GT(open.metrics.cure_rms_deviation, 4.0 * closed.metrics.cure_rms_deviation);
   EXPECT_GT(open.metrics.cure_max_deviation, 2.0 * closed.metrics.cure_max_deviation);
+}
+
+// The rule-based controller (docs/rule-based.md), tuned on the uniform panels only, on the same
+// estimate: it beats the open-loop line on the uneven panel (measured RMS 0.029 against 0.063).
+TEST(DekfClosedLoopUneven, RuleBasedBeatsTheOpenLoop) {
+  const ScenarioRun rules = RunScenario(Shipped("uneven", {{"controller.type=rule_based"}}));
+  const ScenarioRun open =
+      RunScenario(Shipped("uneven", {{"controller.type=open_loop"},
+                                     {"controller.velocity=0.2"},
+                                     {"controller.power=" + NominalOpenLoopPower()}}));
+  std::printf("open loop: RMS %.4f max %.4f; rule-based: RMS %.4f max %.4f\n",
+              open.metrics.cure_rms_deviation, open.metrics.cure_max_deviation,
+              rules.metrics.cure_rms_deviation, rules.metrics.cure_max_deviation);
+  EXPECT_EQ(rules.Status(), "complete");
+  EXPECT_LT(rules.metrics.cure_rms_deviation, 0.6 * open.metrics.cure_rms_deviation);
+  EXPECT_LT(rules.metrics.cure_max_deviation, open.metrics.cure_max_deviation);
 }
 
 }  // namespace

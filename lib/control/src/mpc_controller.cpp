@@ -95,7 +95,7 @@ MpcController::MpcController(const config::Scenario& s)
       velocity_min_(s.actuator.velocity_min),
       velocity_max_(s.actuator.velocity_max),
       control_dt_(s.time.control_dt),
-      dose_substeps_(static_cast<int>(config::PlantSubsteps(s))),  // <= 1e6 (ValidateScenario)
+      dose_tracker_(s),
       x_start_(s.actuator.x_start),
       x_end_(s.actuator.x_end),
       power_slew_(s.actuator.power_slew_max),
@@ -118,19 +118,6 @@ MpcState MpcController::Initial() const {
   return state;
 }
 
-void MpcController::IntegrateDose(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
-                                  double position_now, const Eigen::VectorXd& absorption) const {
-  if (!(applied.power_w > 0.0)) return;
-  const double h = control_dt_ / dose_substeps_;
-  const double start = position_now - applied.velocity_mps * control_dt_;
-  for (int i = 0; i < dose_substeps_; ++i) {
-    const double mid = start + applied.velocity_mps * (i + 0.5) * h;
-    dose.array() += absorption.array() *
-                    plant::LambertianIrradiance(x_, mid, applied.power_w, distance_).array() *
-                    (h / photon_energy_);
-  }
-}
-
 MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Estimate& estimate,
                                       const signals::ControlContext& context) const {
   const Eigen::Index n = x_.size();
@@ -143,7 +130,7 @@ MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Esti
   prep.monomer = estimate.monomer.cwiseMax(kMonomerFloor).cwiseMin(1.0);
   prep.absorption = estimate.absorption.cwiseMax(0.0);
   prep.dose = state.dose.size() == n ? state.dose : Eigen::VectorXd::Zero(n);
-  IntegrateDose(prep.dose, context.previous_input, context.source_position_m, prep.absorption);
+  dose_tracker_.Add(prep.dose, context.previous_input, context.source_position_m, prep.absorption);
   if (config_.formulation == config::MpcFormulation::kPaper) return prep;
 
   prep.need.resize(n);

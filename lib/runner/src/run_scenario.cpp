@@ -4,6 +4,7 @@
 #include "curesim/config/load.hpp"
 #include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/open_loop_controller.hpp"
+#include "curesim/control/rule_based_controller.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/estimation/perfect_estimator.hpp"
 #include "curesim/plant/curing_plant.hpp"
@@ -29,6 +30,8 @@ std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenari
       return std::make_unique<loop::ControllerBlock<control::OpenLoopController>>(scenario);
     case config::ControllerType::kMpc:
       return std::make_unique<loop::ControllerBlock<control::MpcController>>(scenario);
+    case config::ControllerType::kRuleBased:
+      return std::make_unique<loop::ControllerBlock<control::RuleBasedController>>(scenario);
   }
   throw std::logic_error("MakeController: unhandled controller type");
 }

@@ -243,7 +243,7 @@ struct EstimatorConfig {
   }
 };
 
-enum class ControllerType { kOpenLoop, kMpc };
+enum class ControllerType { kOpenLoop, kMpc, kRuleBased };
 
 struct HorizonConfig {
   int prediction = 8;  // H_p, control steps
@@ -339,6 +339,21 @@ struct MpcConfig {
   }
 };
 
+// The coordinated rule-based controller (docs/rule-based.md): velocity and power from the
+// exposure the cells around the source still need.
+struct RuleBasedConfig {
+  double lookahead = 0.1;    // m ahead of the source: the cells the pass must serve
+  double lookbehind = 0.05;  // m behind it: the cells whose shortfall slows the source
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("lookahead", lookahead, Closed(0.0, 1.0),
+             "m: the cells from the source to this far ahead must each get what they need");
+    v.Number("lookbehind", lookbehind, Closed(0.0, 1.0),
+             "m: so must the cells this far behind the source (their shortfall slows it)");
+  }
+};
+
 struct ControllerConfig {
   ControllerType type = ControllerType::kOpenLoop;
   HorizonConfig horizon;
@@ -346,17 +361,22 @@ struct ControllerConfig {
   double power = 300.0;   // W, open loop
   ScheduleConfig schedule;
   MpcConfig mpc;
+  RuleBasedConfig rule_based;
 
   template <class V>
   void Visit(V& v) {
     v.Choice("type", type,
-             {{"open_loop", ControllerType::kOpenLoop}, {"mpc", ControllerType::kMpc}},
-             "open_loop: constant (or scheduled) velocity and power; mpc: model predictive");
+             {{"open_loop", ControllerType::kOpenLoop},
+              {"mpc", ControllerType::kMpc},
+              {"rule_based", ControllerType::kRuleBased}},
+             "open_loop: constant (or scheduled) velocity and power; mpc: model predictive; "
+             "rule_based: coordinated rules on the estimate");
     v.Section("horizon", horizon);
     v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
     v.Number("power", power, NonNegative(), "W: open-loop power");
     v.Section("schedule", schedule);
     v.Section("mpc", mpc);
+    v.Section("rule_based", rule_based);
   }
 };
 

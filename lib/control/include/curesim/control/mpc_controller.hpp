@@ -40,6 +40,7 @@
 #include "curesim/config/scenario.hpp"
 #include "curesim/control/condensed_prediction.hpp"
 #include "curesim/control/control_step.hpp"
+#include "curesim/control/dose_tracker.hpp"
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
@@ -113,10 +114,6 @@ class MpcController {
                        const QpSolution& solution) const;
   // Step 6 on an amplitude and a position increment.
   signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
-  // Dose over the control period that just ended, from the applied input (plant_dt sub-steps at
-  // their mid positions, as the plant integrates).
-  void IntegrateDose(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
-                     double position_now, const Eigen::VectorXd& absorption) const;
 
   config::MpcConfig config_;
   int prediction_horizon_;
@@ -131,7 +128,7 @@ class MpcController {
   double velocity_min_;
   double velocity_max_;
   double control_dt_;
-  int dose_substeps_;
+  DoseTracker dose_tracker_;
   double x_start_;
   double x_end_;
   double power_slew_;

@@ -1,0 +1,29 @@
+// A controller's own integral of the dose (see the header).
+#include "curesim/control/dose_tracker.hpp"
+
+#include "curesim/plant/grid.hpp"
+#include "curesim/plant/physics.hpp"
+
+namespace curesim::control {
+
+DoseTracker::DoseTracker(const config::Scenario& s)
+    : x_(plant::CellCentres(s.target.length, s.target.cells)),
+      distance_(s.source.distance),
+      photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
+      control_dt_(s.time.control_dt),
+      substeps_(static_cast<int>(config::PlantSubsteps(s))) {}  // <= 1e6 (ValidateScenario)
+
+void DoseTracker::Add(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
+                      double position_now, const Eigen::VectorXd& absorption) const {
+  if (!(applied.power_w > 0.0)) return;
+  const double h = control_dt_ / substeps_;
+  const double start = position_now - applied.velocity_mps * control_dt_;
+  for (int i = 0; i < substeps_; ++i) {
+    const double mid = start + applied.velocity_mps * (i + 0.5) * h;
+    dose.array() += absorption.array() *
+                    plant::LambertianIrradiance(x_, mid, applied.power_w, distance_).array() *
+                    (h / photon_energy_);
+  }
+}
+
+}  // namespace curesim::control
