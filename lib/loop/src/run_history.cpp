@@ -1,4 +1,5 @@
-// The history recorder: appends each control step's record.
+// The history recorder: room for the expected records up front, then each control step's record
+// appended.
 #include "curesim/loop/run_history.hpp"
 
 namespace curesim::loop {
@@ -10,9 +11,24 @@ void Append(std::vector<double>& out, const Eigen::VectorXd& v) {
 
 }  // namespace
 
-HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption) {
-  history_.x = std::move(x);
-  history_.absorption = std::move(absorption);
+HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption,
+                                 std::size_t records) {
+  RunHistory& h = history_;
+  h.x = std::move(x);
+  h.absorption = std::move(absorption);
+  const std::size_t frame_values = records * h.cells();
+  for (std::vector<double>* frames :
+       {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
+        &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
+    frames->reserve(frame_values);
+  }
+  for (std::vector<double>* series :
+       {&h.time, &h.position, &h.velocity, &h.power, &h.estimate_thermal_gain,
+        &h.estimate_thermal_gain_std, &h.solve_time, &h.solver_cost}) {
+    series->reserve(records);
+  }
+  h.solver_status.reserve(records);
+  h.solver_iterations.reserve(records);
 }
 
 void HistoryRecorder::OnStep(const StepRecord& r) {

@@ -65,7 +65,9 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   const config::Scenario belief = config::BeliefOf(scenario);
   const auto estimator = MakeEstimator(belief, plant);
   const auto controller = MakeController(belief);
-  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
+  // Room for every record of a run that lasts t_end: the history never reallocates.
+  const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records);
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
   ScenarioRun run{outcome, recorder.TakeHistory(), {}};

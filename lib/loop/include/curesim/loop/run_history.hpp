@@ -5,6 +5,7 @@
 // what the output file and the metrics are made from.
 
 #include <Eigen/Dense>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,7 +57,10 @@ struct RunHistory {
 
 class HistoryRecorder : public RunObserver {
  public:
-  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption);
+  // `records`: the records to make room for up front (config::LastControlStep + 1 for a run that
+  // may last t_end), so that appending never reallocates, and a run's largest arrays are
+  // allocated once; more records still fit, by reallocation.
+  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0);
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
   // The history, moved out: a run's largest data, never copied.
