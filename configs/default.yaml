@@ -98,3 +98,7 @@ controller:
       tolerance: 1.0e-10        # relative step tolerance (xtol_rel)
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5
+  level: full                   # full: every history; final: the last record of each (time, x)
+                                # history over x, the per-step histories and the metrics;
+                                # metrics: metrics, input and provenance only (README, "Output file")
+  frames: float64               # element type of the stored camera frames: float64 or float32

@@ -5,14 +5,17 @@ Usage: /usr/bin/python3 scripts/check_layout.py RUN.h5
 
 The layout is read from the generated tables of docs/interfaces.md (between the "run-file layout"
 markers), which `curesim layout` prints from the one description the writer walks
-(lib/io/src/run_file_layout.cpp) and which a ctest test keeps current. Verifies with h5py that
-the file holds exactly the datasets of the table, each with its shape, type and `units`, that
-/time and /x are dimension scales attached to every other dataset (time first), and that the
-attributes of the table are there with their types; then that xarray (engine h5netcdf) opens
-every group with the dimensions named as in the table. Prints one line per problem and exits 1
-if there is any, 2 if the file cannot be read at all, 0 otherwise.
+(lib/io/src/run_file_layout.cpp) and which a ctest test keeps current. The file's output level
+is its root attribute `output_level` (`full` for a file without one). Verifies with h5py that
+the file holds exactly the datasets of the table at that level, each with its shape, type and
+`units`, that /time and /x are dimension scales attached to every other dataset (time first),
+and that the attributes of the table at that level are there with their types; then that xarray
+(engine h5netcdf) opens every group of the level with the dimensions named as in the table.
+Prints one line per problem and exits 1 if there is any, 2 if the file cannot be read at all, 0
+otherwise.
 """
 
+import re
 import sys
 from pathlib import Path
 
@@ -26,29 +29,44 @@ END_MARKER = "<!-- end of run-file layout -->"
 
 
 def load_layout(doc=DOC):
-    """The generated tables of `doc`: {path: (dims, units, dtype)} of the datasets and
-    [(object, name, dtype)] of the attributes, name "NAME" standing for any."""
+    """The generated tables of `doc`: {path: (dims, units, dtypes, levels)} of the datasets and
+    [(object, name, dtype, levels)] of the attributes, name "NAME" standing for any; dtypes is a
+    tuple (`float64` or `float32` for the camera frames), levels a set of output levels."""
     text = doc.read_text(encoding="utf-8")
     block = text[text.index(BEGIN_MARKER):text.index(END_MARKER)]
     datasets, attributes = {}, []
     for line in block.splitlines():
-        cells = [cell.strip().strip("`") for cell in line.strip().strip("|").split("|")]
+        raw = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        cells = [cell.strip("`") for cell in raw]
         if not cells[0].startswith("/"):
             continue  # header, rule or blank line
-        if len(cells) == 5:
-            path, dims, dtype, units, _ = cells
+        if len(cells) == 6:
+            path, dims, _, units, levels, _ = cells
             dims = () if dims == "scalar" else tuple(d.strip() for d in dims.strip("()").split(","))
-            datasets[path] = (dims, units, dtype)
-        elif len(cells) == 3:
+            dtypes = tuple(re.findall(r"`([^`]+)`", raw[2]))
+            datasets[path] = (dims, units, dtypes, set(levels.replace(" ", "").split(",")))
+        elif len(cells) == 4:
             obj, name = cells[0].split("@")
-            attributes.append((obj, name, cells[1]))
+            attributes.append((obj, name, cells[1], set(cells[2].replace(" ", "").split(","))))
     return datasets, attributes
 
 
-LAYOUT, ATTRIBUTES = load_layout()
-XARRAY_GROUPS = sorted({path.split("/")[1] for path, (dims, _, _) in LAYOUT.items()
-                        if path.count("/") == 2 and dims})
-DTYPES = {"float64": np.float64, "int32": np.int32, "int64": np.int64}
+ALL_DATASETS, ALL_ATTRIBUTES = load_layout()
+DTYPES = {"float64": np.float64, "float32": np.float32, "int32": np.int32, "int64": np.int64}
+
+
+def layout_at(level):
+    """The tables' datasets {path: (dims, units, dtypes)} and attributes written at `level`."""
+    datasets = {path: (dims, units, dtypes)
+                for path, (dims, units, dtypes, levels) in ALL_DATASETS.items() if level in levels}
+    attributes = [(obj, name, dtype) for obj, name, dtype, levels in ALL_ATTRIBUTES
+                  if level in levels]
+    return datasets, attributes
+
+
+def xarray_groups(layout):
+    return sorted({path.split("/")[1] for path, (dims, _, _) in layout.items()
+                   if path.count("/") == 2 and dims})
 
 
 def is_vlen_utf8(h5type):
@@ -68,17 +86,17 @@ def check_units(obj, path, expected, problems):
         problems.append(f"{path}: units = {units!r}, expected {expected!r}")
 
 
-def check_dataset(f, path, dims, units, dtype, sizes, problems):
+def check_dataset(f, path, dims, units, dtypes, sizes, problems):
     ds = f[path]
     check_units(ds, path, units, problems)
     expected_shape = tuple(sizes.get(d, -1) for d in dims)
     if ds.shape != expected_shape:
         problems.append(f"{path}: shape {ds.shape}, expected {expected_shape} for {dims}")
-    if dtype == "string":
+    if dtypes == ("string",):
         if not is_vlen_utf8(ds.id.get_type()):
             problems.append(f"{path}: not a variable-length UTF-8 string")
-    elif ds.dtype != DTYPES[dtype]:
-        problems.append(f"{path}: dtype {ds.dtype}, expected {dtype}")
+    elif all(ds.dtype != DTYPES[dtype] for dtype in dtypes):
+        problems.append(f"{path}: dtype {ds.dtype}, expected {' or '.join(dtypes)}")
     if len(dims) == 1 and path == "/" + dims[0]:
         if not h5py.h5ds.is_scale(ds.id):
             problems.append(f"{path}: not a dimension scale")
@@ -106,34 +124,49 @@ def check_attribute(f, obj, name, dtype, problems):
             problems.append(f"{where} is not {dtype}")
 
 
-def check_h5py(f, problems):
+def output_level(f):
+    """The file's root attribute `output_level`; `full` for a file written before levels."""
+    level = f.attrs.get("output_level", "full")
+    return level.decode() if isinstance(level, bytes) else str(level)
+
+
+def check_h5py(f, level, problems):
+    layout, attributes = layout_at(level)
+    if not layout and not attributes:
+        problems.append(f"/: output_level {level!r} is none of the tables' levels")
+        return
     sizes = {}
-    for path, (dims, _, _) in LAYOUT.items():
+    for path, (dims, _, _) in layout.items():
         if len(dims) == 1 and path == "/" + dims[0] and isinstance(f.get(path), h5py.Dataset):
             sizes[dims[0]] = f[path].shape[0] if f[path].ndim == 1 else -1
-    for path, (dims, units, dtype) in LAYOUT.items():
+    for path, (dims, units, dtypes) in layout.items():
         if path not in f or not isinstance(f[path], h5py.Dataset):
             problems.append(f"{path}: missing dataset")
             continue
-        check_dataset(f, path, dims, units, dtype, sizes, problems)
+        check_dataset(f, path, dims, units, dtypes, sizes, problems)
 
     def visit(name, obj):
-        if isinstance(obj, h5py.Dataset) and "/" + name not in LAYOUT:
-            problems.append(f"/{name}: dataset not in the layout of {DOC.name}")
+        if isinstance(obj, h5py.Dataset) and "/" + name not in layout:
+            problems.append(f"/{name}: dataset not in the layout of {DOC.name} at level {level}")
+        if isinstance(obj, h5py.Group) and not any(
+                p.startswith("/" + name + "/") for p in layout) and not any(
+                o == "/" + name for o, _, _ in attributes):
+            problems.append(f"/{name}: group with no item of level {level}")
     f.visititems(visit)
 
-    for obj, name, dtype in ATTRIBUTES:
+    for obj, name, dtype in attributes:
         check_attribute(f, obj, name, dtype, problems)
 
 
-def check_xarray(path, problems):
-    for group in XARRAY_GROUPS:
+def check_xarray(path, level, problems):
+    layout, _ = layout_at(level)
+    for group in xarray_groups(layout):
         try:
             with xr.open_dataset(path, group=group, engine="h5netcdf") as ds:
                 if not ds.data_vars:
                     problems.append(f"xarray group {group!r}: no variables")
                 for name, var in ds.data_vars.items():
-                    dims = LAYOUT.get(f"/{group}/{name}", (None,))[0]
+                    dims = layout.get(f"/{group}/{name}", (None,))[0]
                     if dims is None or var.dims != dims:
                         problems.append(f"xarray /{group}/{name}: dims {var.dims}, expected {dims}")
         except Exception as e:  # noqa: BLE001 -- report any reader failure as a layout problem
@@ -148,7 +181,8 @@ def main(argv):
     problems = []
     try:
         with h5py.File(path, "r") as f:
-            check_h5py(f, problems)
+            level = output_level(f)
+            check_h5py(f, level, problems)
             summary = {name: f[name].shape for name in ("/time", "/x") if name in f}
     except OSError as e:
         print(f"check_layout: {path}: cannot open: {e}", file=sys.stderr)
@@ -156,16 +190,18 @@ def main(argv):
     except Exception as e:  # noqa: BLE001 -- a malformed file must not end in a traceback
         print(f"check_layout: {path}: cannot check: {type(e).__name__}: {e}", file=sys.stderr)
         return 1
-    check_xarray(path, problems)
+    check_xarray(path, level, problems)
     for problem in problems:
         print(f"check_layout: {path}: {problem}", file=sys.stderr)
     if problems:
         print(f"check_layout: {path}: {len(problems)} problem(s)", file=sys.stderr)
         return 1
-    k = summary.get("/time", ("?",))[0]
-    n = summary.get("/x", ("?",))[0]
-    print(f"check_layout: {path}: OK ({len(LAYOUT)} datasets, K={k}, N={n}; "
-          f"xarray groups {', '.join(XARRAY_GROUPS)} have dims (time, x))")
+    layout, _ = layout_at(level)
+    k = summary.get("/time", ("-",))[0]
+    n = summary.get("/x", ("-",))[0]
+    groups = xarray_groups(layout)
+    print(f"check_layout: {path}: OK (level {level}: {len(layout)} datasets, K={k}, N={n}; "
+          f"xarray groups {', '.join(groups) if groups else '(none)'} have the table's dims)")
     return 0
 
 

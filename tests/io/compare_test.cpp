@@ -17,6 +17,7 @@
 
 #include "curesim/config/load.hpp"
 #include "curesim/io/run_file.hpp"
+#include "curesim/io/run_file_layout.hpp"
 #include "support/hdf5_reader.hpp"
 #include "support/test_directory.hpp"
 
@@ -82,6 +83,8 @@ struct RunContent {
   std::map<std::string, double> metrics = kMetrics;
   std::string scenario = kScenario;
   Provenance provenance;
+  config::OutputLevel level = config::OutputLevel::kFull;
+  config::FramePrecision frames = config::FramePrecision::kFloat64;
 };
 
 class CompareTest : public ::testing::Test {
@@ -89,7 +92,8 @@ class CompareTest : public ::testing::Test {
   void SetUp() override { Write(golden_, RunContent{}); }
 
   static void Write(const std::string& path, const RunContent& run) {
-    WriteRunFile(path, {run.history, run.metrics, run.scenario, run.provenance});
+    WriteRunFile(path,
+                 {run.history, run.metrics, run.scenario, run.provenance, run.level, run.frames});
   }
 
   CompareReport CompareWith(const RunContent& result, const CompareOptions& options = {}) {
@@ -386,6 +390,7 @@ TEST_F(CompareTest, JsonReportHasTheDocumentedTopLevelFields) {
   const std::string json = FormatCompareJson(CompareWith(result));
   for (const char* field :
        {"\"format\": \"curesim-compare\"", "\"version\": 1", "\"verdict\": \"differs\"",
+        "\"output_level\": {\"golden\": \"full\", \"result\": \"full\"}",
         "\"default_tolerance\": {\"rtol\": 1e-09, \"atol\": 1e-12}",
         "\"items_compared\": ", "\"items_differing\": 1", "\"unused_tolerances\": []",
         "{\"path\": \"/plant/cure\", \"kind\": \"dataset\", \"status\": \"differs\", "
@@ -397,6 +402,80 @@ TEST_F(CompareTest, JsonReportHasTheDocumentedTopLevelFields) {
         "\"x\": 0.05, \"golden\": 1.875, \"result\": 7}"}) {
     EXPECT_NE(json.find(field), std::string::npos) << field << "\n" << json;
   }
+}
+
+TEST_F(CompareTest, TwoFilesOfTheSameLowerLevelCompareLikeFullOnes) {
+  for (const config::OutputLevel level :
+       {config::OutputLevel::kFinal, config::OutputLevel::kMetrics}) {
+    SCOPED_TRACE(std::string(ToString(level)));
+    RunContent golden;
+    golden.level = level;
+    Write(golden_, golden);
+    RunContent same = golden;
+    same.provenance.host = "another-host";
+    const CompareReport report = CompareWith(same);
+    EXPECT_FALSE(report.Differs()) << FormatCompareTable(report);
+    EXPECT_EQ(report.golden_level, std::string(ToString(level)));
+    EXPECT_EQ(report.result_level, std::string(ToString(level)));
+    EXPECT_EQ(FormatCompareTable(report).find("levels  "), std::string::npos);
+
+    RunContent other = golden;
+    other.metrics["energy"] = 901.0;
+    other.history.plant_cure.back() = 9.0;  // in /plant/final_cure at the final level
+    const CompareReport differs = CompareWith(other);
+    EXPECT_EQ(Item(differs, "/metrics@energy").status, ItemStatus::kDiffers);
+    if (level == config::OutputLevel::kFinal) {
+      EXPECT_EQ(Item(differs, "/plant/final_cure").status, ItemStatus::kDiffers);
+      EXPECT_EQ(Item(differs, "/plant/final_cure").failing, 1u);
+      EXPECT_EQ(differs.DifferingCount(), 2u) << FormatCompareTable(differs);
+    } else {
+      EXPECT_EQ(differs.DifferingCount(), 1u) << FormatCompareTable(differs);
+    }
+  }
+}
+
+TEST_F(CompareTest, FilesOfTwoLevelsReportWhatTheLowerOneLacksAndSaySo) {
+  RunContent metrics;
+  metrics.level = config::OutputLevel::kMetrics;
+  const CompareReport report = CompareWith(metrics);
+  ASSERT_TRUE(report.Differs());
+  EXPECT_EQ(report.golden_level, std::string("full"));
+  EXPECT_EQ(report.result_level, std::string("metrics"));
+  EXPECT_EQ(Item(report, "/@output_level").status, ItemStatus::kDiffers);
+  for (const char* path : {"/plant/cure", "/sensor/temperature", "/actuator/power", "/time", "/x",
+                           "/plant", "/controller"}) {
+    EXPECT_EQ(Item(report, path).status, ItemStatus::kMissingInResult) << path;
+  }
+  // What both levels write still compares, and passes.
+  EXPECT_EQ(Item(report, "/metrics@energy").status, ItemStatus::kWithinTolerance);
+  EXPECT_EQ(Item(report, "/input/scenario").status, ItemStatus::kWithinTolerance);
+  const std::string table = FormatCompareTable(report);
+  EXPECT_NE(table.find("levels  the files were written at different output levels (golden "
+                       "`full`, result `metrics`)"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("MISSING  /plant/cure "), std::string::npos) << table;
+  EXPECT_NE(FormatCompareJson(report).find(
+                "\"output_level\": {\"golden\": \"full\", \"result\": \"metrics\"}"),
+            std::string::npos);
+
+  // Full against final: the histories over (time, x) are missing, their last records extra.
+  RunContent final_level;
+  final_level.level = config::OutputLevel::kFinal;
+  const CompareReport versus_final = CompareWith(final_level);
+  EXPECT_EQ(Item(versus_final, "/plant/cure").status, ItemStatus::kMissingInResult);
+  EXPECT_EQ(Item(versus_final, "/plant/final_cure").status, ItemStatus::kMissingInGolden);
+  EXPECT_EQ(Item(versus_final, "/actuator/power").status, ItemStatus::kWithinTolerance);
+  EXPECT_EQ(Item(versus_final, "/time").status, ItemStatus::kWithinTolerance);
+}
+
+TEST_F(CompareTest, Float32FramesAgainstFloat64OnesAreADtypeMismatch) {
+  RunContent result;
+  result.frames = config::FramePrecision::kFloat32;
+  const CompareReport report = CompareWith(result);
+  EXPECT_EQ(Item(report, "/sensor/temperature").status, ItemStatus::kTypeMismatch);
+  EXPECT_EQ(Item(report, "/sensor/temperature").result_type, "float32");
+  EXPECT_EQ(report.DifferingCount(), 1u) << FormatCompareTable(report);
 }
 
 TEST_F(CompareTest, JsonWritesNonFiniteNumbersAsStrings) {

@@ -1,5 +1,5 @@
-// The run-file layout table (run_file_layout.hpp) against a written file, both ways, and the
-// docs that carry its Markdown form against the table.
+// The run-file layout table (run_file_layout.hpp) against a written file, both ways, at every
+// output level and frame precision, and the docs that carry its Markdown form against the table.
 #include "curesim/io/run_file_layout.hpp"
 
 #include <gtest/gtest.h>
@@ -62,8 +62,9 @@ std::vector<hsize_t> ShapeOf(const H5Reader& file, const std::string& path) {
 void ExpectType(const H5Reader::TypeInfo& type, ElementType expected) {
   switch (expected) {
     case ElementType::kFloat64:
+    case ElementType::kFloat32:
       EXPECT_EQ(type.type_class, H5T_FLOAT);
-      EXPECT_EQ(type.size, 8u);
+      EXPECT_EQ(type.size, expected == ElementType::kFloat64 ? 8u : 4u);
       break;
     case ElementType::kInt32:
     case ElementType::kInt64:
@@ -77,35 +78,67 @@ void ExpectType(const H5Reader::TypeInfo& type, ElementType expected) {
   }
 }
 
-class RunFileLayout : public ::testing::Test {
+struct Format {
+  config::OutputLevel level;
+  config::FramePrecision frames;
+};
+
+std::string FormatName(const ::testing::TestParamInfo<Format>& info) {
+  return std::string(ToString(info.param.level)) +
+         (info.param.frames == config::FramePrecision::kFloat32 ? "Float32Frames" : "");
+}
+
+// The current test's name as one file name (a parameterised test's holds a '/').
+std::string TestName() {
+  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::replace(name.begin(), name.end(), '/', '-');
+  return name;
+}
+
+// A file of each level (and one with float32 frames) against the table's entries of that level.
+class RunFileLayout : public ::testing::TestWithParam<Format> {
  protected:
   void SetUp() override {
-    WriteRunFile(path_, RunFileContent{history_, kMetrics, "name: layout\n", provenance_});
+    WriteRunFile(path_, RunFileContent{history_, kMetrics, "name: layout\n", provenance_, level(),
+                                       GetParam().frames});
   }
+  config::OutputLevel level() const { return GetParam().level; }
 
   const loop::RunHistory history_ = MakeHistory();
   const Provenance provenance_;
-  const testing::TestDirectory directory_{
-      std::string("layout-") + ::testing::UnitTest::GetInstance()->current_test_info()->name()};
+  const testing::TestDirectory directory_{"layout-" + TestName()};
   const std::string path_ = (directory_.path() / "run.h5").string();
 };
 
-TEST_F(RunFileLayout, EveryDatasetOfTheFileIsInTheTableAndEveryEntryInTheFile) {
+INSTANTIATE_TEST_SUITE_P(
+    Levels, RunFileLayout,
+    ::testing::Values(Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64},
+                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64},
+                      Format{config::OutputLevel::kMetrics, config::FramePrecision::kFloat64},
+                      Format{config::OutputLevel::kFull, config::FramePrecision::kFloat32},
+                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat32}),
+    FormatName);
+
+TEST_P(RunFileLayout, TheFileHoldsExactlyTheDatasetsOfItsLevel) {
   const H5Reader file(path_);
   std::vector<std::string> table_paths;
-  for (const DatasetLayout& d : RunFileDatasets()) table_paths.emplace_back(d.path);
+  for (const DatasetLayout& d : RunFileDatasets()) {
+    if (WrittenAt(d.levels, level())) table_paths.emplace_back(d.path);
+  }
   std::sort(table_paths.begin(), table_paths.end());
   EXPECT_EQ(file.ListDatasets(), table_paths);
+  EXPECT_EQ(file.ReadStringAttribute("/", "output_level"), ToString(level()));
 }
 
-TEST_F(RunFileLayout, EveryDatasetHasTheTablesDimsTypeUnitsAndScales) {
+TEST_P(RunFileLayout, EveryDatasetHasTheTablesDimsTypeUnitsAndScales) {
   const H5Reader file(path_);
   for (const DatasetLayout& d : RunFileDatasets()) {
+    if (!WrittenAt(d.levels, level())) continue;
     const std::string path(d.path);
     SCOPED_TRACE(path);
     ASSERT_TRUE(file.Exists(path));
     EXPECT_EQ(ShapeOf(file, path), Extents(d.dims));
-    ExpectType(file.DatasetType(path), d.type);
+    ExpectType(file.DatasetType(path), StoredType(d, GetParam().frames));
     EXPECT_EQ(file.ReadStringAttribute(path, "units"), d.units);
     const std::vector<std::string_view> names = DimNames(d.dims);
     if (names.size() == 1 && path == std::string("/").append(names[0])) {
@@ -119,18 +152,26 @@ TEST_F(RunFileLayout, EveryDatasetHasTheTablesDimsTypeUnitsAndScales) {
   }
 }
 
-TEST_F(RunFileLayout, GroupsAndAttributesAreTheTables) {
+TEST_P(RunFileLayout, GroupsAndAttributesAreTheTablesAtItsLevel) {
   const H5Reader file(path_);
-  std::set<std::string> objects;
-  for (const GroupLayout& g : RunFileGroups()) objects.emplace(g.path);
+  std::set<std::string> all_groups, objects;
+  for (const GroupLayout& g : RunFileGroups()) {
+    all_groups.emplace(g.path);
+    if (GroupWrittenAt(g, level())) objects.emplace(g.path);
+  }
   for (const DatasetLayout& d : RunFileDatasets()) {
     const std::string path(d.path);
-    EXPECT_TRUE(objects.contains(path.substr(0, std::max<std::size_t>(1, path.rfind('/')))))
+    EXPECT_TRUE(all_groups.contains(path.substr(0, std::max<std::size_t>(1, path.rfind('/')))))
         << path << " is in no group of the table, so the writer would skip it";
+  }
+  // The groups of the file are those of its level, and no other.
+  for (const std::string& group : all_groups) {
+    EXPECT_EQ(group == "/" || file.Exists(group), objects.contains(group)) << group;
   }
   std::map<std::string, std::vector<std::string>> names;
   for (const AttributeLayout& a : RunFileAttributes()) {
-    EXPECT_TRUE(objects.contains(std::string(a.object))) << a.object;
+    EXPECT_TRUE(all_groups.contains(std::string(a.object))) << a.object;
+    if (!WrittenAt(a.levels, level())) continue;
     if (a.name == kEachMetric) {
       for (const auto& [metric, value] : kMetrics) names[std::string(a.object)].push_back(metric);
     } else {
@@ -158,6 +199,9 @@ TEST(RunFileLayoutTable, ValuesHaveTheDeclaredElementType) {
       case ElementType::kFloat64:
         EXPECT_TRUE(std::holds_alternative<std::span<const double>>(values));
         break;
+      case ElementType::kFloat32:
+        ADD_FAILURE() << "float32 is a stored type (output.frames), not one of the values";
+        break;
       case ElementType::kInt32:
         EXPECT_TRUE(std::holds_alternative<std::span<const int>>(values));
         break;
@@ -168,6 +212,36 @@ TEST(RunFileLayoutTable, ValuesHaveTheDeclaredElementType) {
       case ElementType::kInt64:
         ADD_FAILURE() << "no int64 dataset is written";
         break;
+    }
+  }
+}
+
+TEST(RunFileLayoutTable, EveryLevelWritesEveryAttributeAndTheInputAndFinalTheLastRecords) {
+  std::map<config::OutputLevel, std::set<std::string>> items;
+  for (const config::OutputLevel level : kOutputLevels) {
+    for (const DatasetLayout& d : RunFileDatasets()) {
+      if (WrittenAt(d.levels, level)) items[level].emplace(d.path);
+    }
+    for (const AttributeLayout& a : RunFileAttributes()) {
+      const std::string path = std::string(a.object) + "@" + std::string(a.name);
+      EXPECT_TRUE(WrittenAt(a.levels, level)) << path << ": attributes are written at every level";
+    }
+    EXPECT_TRUE(items[level].contains("/input/scenario")) << ToString(level);
+  }
+  EXPECT_EQ(items[config::OutputLevel::kMetrics], std::set<std::string>{"/input/scenario"});
+  // Final: every (time) history and no (time, x) one, whose last records it holds instead.
+  for (const DatasetLayout& d : RunFileDatasets()) {
+    const std::string path(d.path);
+    SCOPED_TRACE(path);
+    const bool final_level = WrittenAt(d.levels, config::OutputLevel::kFinal);
+    if (d.dims == Dims::kTimeX) {
+      EXPECT_FALSE(final_level);
+      const std::size_t slash = path.rfind('/');
+      const std::string last = path.substr(0, slash + 1) + "final_" + path.substr(slash + 1);
+      EXPECT_TRUE(items[config::OutputLevel::kFinal].contains(last)) << last;
+    }
+    if (d.dims == Dims::kTime) {
+      EXPECT_TRUE(final_level);
     }
   }
 }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "curesim/common/temporary_files.hpp"
+#include "curesim/io/run_file_layout.hpp"
 #include "curesim/version.hpp"
 #include "support/hdf5_reader.hpp"
 #include "support/tmpfs_mount.hpp"
@@ -149,6 +150,14 @@ void Write(const std::string& path, const loop::RunHistory& history,
   WriteRunFile(path, RunFileContent{history, metrics, kScenario, provenance});
 }
 
+void WriteAt(const std::string& path, const loop::RunHistory& history, config::OutputLevel level,
+             config::FramePrecision frames = config::FramePrecision::kFloat64,
+             const StorageOptions& storage = {}) {
+  const Provenance provenance = MakeProvenance();
+  WriteRunFile(path,
+               RunFileContent{history, kMetrics, kScenario, provenance, level, frames, storage});
+}
+
 std::vector<char> FileBytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -264,8 +273,11 @@ TEST_F(RunFile, WritesProvenanceAsRootAttributes) {
   EXPECT_EQ(file.ReadStringAttribute("/", "status"), provenance.status);
   EXPECT_EQ(file.ReadInt64Attribute("/", "seed"), provenance.seed);
 
-  std::vector<std::string> expected{"command_line", "created",  "git_commit",       "host",
-                                    "seed",         "software", "software_version", "status"};
+  EXPECT_EQ(file.ReadStringAttribute("/", "output_level"), "full");
+
+  std::vector<std::string> expected{"command_line", "created",          "git_commit",
+                                    "host",         "output_level",     "seed",
+                                    "software",     "software_version", "status"};
   EXPECT_EQ(file.AttributeNames("/"), expected);
 }
 
@@ -292,17 +304,64 @@ TEST_F(RunFile, StoresResolvedScenarioAsScalarUtf8String) {
   EXPECT_EQ(H5Sget_simple_extent_type(space.get()), H5S_SCALAR);
 }
 
-TEST_F(RunFile, ChunksShufflesAndDeflatesNumericDatasets) {
-  const loop::RunHistory history = MakeHistory();
+TEST_F(RunFile, ChunksShufflesAndDeflatesDatasetsAbove4KiBAndStoresSmallerOnesContiguous) {
+  // 100 steps of 20 cells: 16000 bytes per (time, x) dataset, 800 per (time) one, 160 per (x).
+  const loop::RunHistory history = MakeHistory(100, 20);
   const std::string path = PathOf("run.h5");
   Write(path, history);
   const H5Reader file(path);
   for (const ExpectedDataset& expected : ExpectedNumericDatasets(history)) {
     SCOPED_TRACE(expected.path);
     const auto storage = file.DatasetStorage(expected.path);
-    EXPECT_EQ(storage.chunk, expected.shape);  // tiny datasets: one chunk holds everything
-    EXPECT_EQ(storage.filters, (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}));
-    EXPECT_EQ(storage.deflate_level, std::vector<unsigned>{4});
+    if (expected.shape.size() == 2) {
+      EXPECT_EQ(storage.chunk, expected.shape);  // 2000 values: one chunk holds them
+      EXPECT_EQ(storage.filters,
+                (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}));
+      EXPECT_EQ(storage.deflate_level, std::vector<unsigned>{1});
+    } else {
+      EXPECT_TRUE(storage.chunk.empty());  // contiguous
+      EXPECT_TRUE(storage.filters.empty());
+    }
+    EXPECT_EQ(file.ReadDoubles(expected.path).values, expected.values);
+  }
+}
+
+TEST_F(RunFile, ChunksCutTimeIntoEqualPartsSoTheLastIsNotMostlyPadding) {
+  // 16384 values of 140 cells are 117 rows: 133 steps make two chunks of 67 rows, not 117 + 16.
+  const loop::RunHistory history = MakeHistory(133, 140);
+  const std::string path = PathOf("run.h5");
+  Write(path, history);
+  const H5Reader file(path);
+  EXPECT_EQ(file.DatasetStorage("/plant/cure").chunk, (std::vector<hsize_t>{67, 140}));
+  EXPECT_TRUE(file.DatasetStorage("/actuator/power").chunk.empty());  // 1064 bytes: contiguous
+  EXPECT_EQ(file.ReadDoubles("/plant/cure").values, history.plant_cure);
+}
+
+TEST_F(RunFile, StorageOptionsSetTheFiltersAndTheChunkRows) {
+  const loop::RunHistory history = MakeHistory(40, kCells);
+  StorageOptions storage;
+  storage.deflate_level = 0;
+  storage.chunk_rows = 8;
+  storage.contiguous_max_bytes = 0;
+  const std::string plain = PathOf("plain.h5");
+  WriteAt(plain, history, config::OutputLevel::kFull, config::FramePrecision::kFloat64, storage);
+  storage.deflate_level = 9;
+  storage.shuffle = false;
+  storage.chunk_rows = 1;
+  const std::string rows = PathOf("rows.h5");
+  WriteAt(rows, history, config::OutputLevel::kFull, config::FramePrecision::kFloat64, storage);
+
+  const H5Reader a(plain);
+  const H5Reader b(rows);
+  EXPECT_EQ(a.DatasetStorage("/plant/cure").chunk, (std::vector<hsize_t>{8, kCells}));
+  EXPECT_TRUE(a.DatasetStorage("/plant/cure").filters.empty());
+  EXPECT_EQ(b.DatasetStorage("/plant/cure").chunk, (std::vector<hsize_t>{1, kCells}));
+  EXPECT_EQ(b.DatasetStorage("/plant/cure").filters, std::vector<H5Z_filter_t>{H5Z_FILTER_DEFLATE});
+  EXPECT_EQ(b.DatasetStorage("/plant/cure").deflate_level, std::vector<unsigned>{9});
+  for (const ExpectedDataset& expected : ExpectedNumericDatasets(history)) {
+    SCOPED_TRACE(expected.path);
+    EXPECT_EQ(a.ReadDoubles(expected.path).values, expected.values);
+    EXPECT_EQ(b.ReadDoubles(expected.path).values, expected.values);
   }
 }
 
@@ -360,6 +419,127 @@ TEST_F(RunFile, WritesEmptyDatasetsForZeroSteps) {
   }
   EXPECT_EQ(file.ReadDoubles("/plant/cure").shape, (std::vector<hsize_t>{0, kCells}));
   EXPECT_EQ(file.ReadDoubles("/x").values, ToVector(history.x));
+}
+
+// The last row of a K x N history.
+std::vector<double> LastRow(const std::vector<double>& frames, std::size_t n) {
+  return {frames.end() - static_cast<std::ptrdiff_t>(n), frames.end()};
+}
+
+TEST_F(RunFile, FinalLevelHoldsTheLastRecordOfEachFrameHistoryAndEveryStepHistory) {
+  const loop::RunHistory history = MakeHistory();
+  const std::string path = PathOf("final.h5");
+  WriteAt(path, history, config::OutputLevel::kFinal);
+  const H5Reader file(path);
+
+  const std::vector<std::pair<std::string, const std::vector<double>*>> last_records{
+      {"/plant/final_cure", &history.plant_cure},
+      {"/plant/final_temperature", &history.plant_temperature},
+      {"/sensor/final_temperature", &history.sensor_temperature},
+      {"/estimate/final_cure", &history.estimate_cure},
+      {"/estimate/final_absorption", &history.estimate_absorption},
+      {"/estimate/final_cure_std", &history.estimate_cure_std},
+      {"/estimate/final_absorption_std", &history.estimate_absorption_std}};
+  std::vector<std::string> expected_paths{"/input/scenario"};
+  for (const auto& [name, frames] : last_records) {
+    SCOPED_TRACE(name);
+    expected_paths.push_back(name);
+    const support::DatasetValues read = file.ReadDoubles(name);
+    EXPECT_EQ(read.shape, std::vector<hsize_t>{kCells});
+    EXPECT_EQ(read.values, LastRow(*frames, kCells));  // exact
+    EXPECT_TRUE(file.IsAttached(name, "/x", 0));
+  }
+  for (const ExpectedDataset& expected : ExpectedNumericDatasets(history)) {
+    if (expected.shape.size() == 2) {
+      EXPECT_FALSE(file.Exists(expected.path)) << expected.path;
+      continue;
+    }
+    SCOPED_TRACE(expected.path);
+    expected_paths.push_back(expected.path);
+    EXPECT_EQ(file.ReadDoubles(expected.path).values, expected.values);
+    EXPECT_EQ(file.ReadStringAttribute(expected.path, "units"), expected.units);
+  }
+  EXPECT_EQ(file.ReadStringAttribute("/plant/final_temperature", "units"), "K");
+  std::sort(expected_paths.begin(), expected_paths.end());
+  EXPECT_EQ(file.ListDatasets(), expected_paths);  // and nothing else
+  EXPECT_EQ(file.ReadStringAttribute("/", "output_level"), "final");
+  for (const auto& [name, value] : kMetrics) {
+    EXPECT_EQ(file.ReadDoubleAttribute("/metrics", name), value) << name;
+  }
+}
+
+TEST_F(RunFile, MetricsLevelHoldsTheMetricsTheScenarioAndTheProvenanceOnly) {
+  const std::string path = PathOf("metrics.h5");
+  WriteAt(path, MakeHistory(), config::OutputLevel::kMetrics);
+  const H5Reader file(path);
+  EXPECT_EQ(file.ListDatasets(), std::vector<std::string>{"/input/scenario"});
+  EXPECT_EQ(file.ReadStringDataset("/input/scenario"), kScenario);
+  for (const char* group :
+       {"/plant", "/sensor", "/estimate", "/actuator", "/controller", "/x", "/time"}) {
+    EXPECT_FALSE(file.Exists(group)) << group;
+  }
+  std::vector<std::string> names;
+  for (const auto& [name, value] : kMetrics) {
+    names.push_back(name);
+    EXPECT_EQ(file.ReadDoubleAttribute("/metrics", name), value) << name;
+  }
+  EXPECT_EQ(file.AttributeNames("/metrics"), names);
+  EXPECT_EQ(file.ReadStringAttribute("/", "output_level"), "metrics");
+  EXPECT_EQ(file.ReadStringAttribute("/", "status"), MakeProvenance().status);
+  EXPECT_EQ(file.ReadInt64Attribute("/", "seed"), MakeProvenance().seed);
+  EXPECT_LT(fs::file_size(path), 16u * 1024u);
+}
+
+TEST_F(RunFile, FinalLevelOfAHistoryWithoutRecordsIsRejectedBeforeWriting) {
+  const std::string path = PathOf("final.h5");
+  try {
+    WriteAt(path, MakeHistory(0, kCells), config::OutputLevel::kFinal);
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/plant/final_cure has 0 values, expected N = 7"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(DirectoryEntries(dir_).empty());
+}
+
+TEST_F(RunFile, Float32FramesRoundTripWithinFloatRoundingAndTheRestStaysFloat64) {
+  loop::RunHistory history = MakeHistory();
+  // Values that a float does not hold exactly, across the range of temperatures.
+  for (std::size_t i = 0; i < history.sensor_temperature.size(); ++i) {
+    history.sensor_temperature[i] = 298.15 + std::sqrt(2.0) * static_cast<double>(i) + 1.0 / 3.0;
+  }
+  for (const config::OutputLevel level :
+       {config::OutputLevel::kFull, config::OutputLevel::kFinal}) {
+    SCOPED_TRACE(std::string(ToString(level)));
+    const std::string path = PathOf(std::string(ToString(level)) + ".h5");
+    WriteAt(path, history, level, config::FramePrecision::kFloat32);
+    const H5Reader file(path);
+    const std::string frames =
+        level == config::OutputLevel::kFull ? "/sensor/temperature" : "/sensor/final_temperature";
+    const auto type = file.DatasetType(frames);
+    EXPECT_EQ(type.type_class, H5T_FLOAT);
+    EXPECT_EQ(type.size, 4u);
+    const std::vector<double> written = level == config::OutputLevel::kFull
+                                            ? history.sensor_temperature
+                                            : LastRow(history.sensor_temperature, kCells);
+    const std::vector<double> read = file.ReadDoubles(frames).values;
+    ASSERT_EQ(read.size(), written.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < read.size(); ++i) {
+      EXPECT_EQ(read[i], static_cast<double>(static_cast<float>(written[i]))) << i;  // nearest
+      worst = std::max(worst, std::abs(read[i] - written[i]) / std::abs(written[i]));
+    }
+    EXPECT_LE(worst, 6e-8);  // 2^-24, half a float's unit in the last place
+    EXPECT_GT(worst, 0.0);   // they were rounded
+    for (const std::string& other : file.ListDatasets()) {
+      if (other == frames || other == "/input/scenario" || other == "/controller/status" ||
+          other == "/controller/iterations") {
+        continue;
+      }
+      EXPECT_EQ(file.DatasetType(other).size, 8u) << other;
+    }
+  }
 }
 
 TEST_F(RunFile, TracksNoObjectTimestamps) {
@@ -499,8 +679,14 @@ TEST_F(RunFile, StoredDatasetBytesDoNotDependOnProvenance) {
   other.seed = 8;
   const std::string first = PathOf("first.h5");
   const std::string second = PathOf("second.h5");
-  Write(first, MakeHistory());
-  Write(second, MakeHistory(), kMetrics, other);
+  StorageOptions every_dataset_chunked;
+  every_dataset_chunked.contiguous_max_bytes = 0;
+  const loop::RunHistory history = MakeHistory();
+  const Provenance provenance = MakeProvenance();
+  WriteRunFile(first, {history, kMetrics, kScenario, provenance, config::OutputLevel::kFull,
+                       config::FramePrecision::kFloat64, every_dataset_chunked});
+  WriteRunFile(second, {history, kMetrics, kScenario, other, config::OutputLevel::kFull,
+                        config::FramePrecision::kFloat64, every_dataset_chunked});
   ASSERT_NE(FileBytes(first), FileBytes(second));
 
   const H5Reader a(first);

@@ -18,7 +18,9 @@ std::optional<OverrideKey> ReadOverrideKey(const Entry& entry, const std::string
     return fail("a dotted scenario key cannot contain '=' or blanks");
   }
   if (key == "seed") return fail("the seed of each run is given by 'seeds' (a top-level key)");
-  if (key == "output" || key.starts_with("output.")) {
+  // What a run's file holds (output.level, output.frames) is a key like any other; where it goes
+  // is the sweep's.
+  if (key == "output" || key == "output.path" || key.starts_with("output.path.")) {
     return fail("each run's file is DIR/<run id>.h5 (curesim sweep -o DIR); it cannot be set");
   }
   OverrideKey out{key, entry.key_origin, {}};

@@ -17,7 +17,8 @@ struct OverrideKey {
 };
 
 // The key of `entry`, or nothing (and a diagnostic under `where`) when it is empty, holds '=' or
-// blanks, has an empty part, or is `seed` or `output...`, which a sweep gives otherwise.
+// blanks, has an empty part, or is `seed`, `output` or `output.path`, which a sweep gives
+// otherwise.
 std::optional<OverrideKey> ReadOverrideKey(const Entry& entry, const std::string& where,
                                            Diagnostics& diagnostics);
 

@@ -363,6 +363,16 @@ std::vector<ItemKey> UnionOfKeys(const FileItems& golden, const FileItems& resul
   return keys;
 }
 
+// The root attribute `output_level`, when it is one string.
+std::optional<std::string> OutputLevel(const FileItems& items) {
+  const auto it = items.find({"/", "output_level"});
+  if (it == items.end() || it->second.kind != ValueKind::kString ||
+      it->second.strings.size() != 1) {
+    return std::nullopt;
+  }
+  return it->second.strings.front();
+}
+
 }  // namespace
 
 CompareReport CompareRunFiles(const std::string& golden_path, const std::string& result_path,
@@ -377,6 +387,8 @@ CompareReport CompareRunFiles(const std::string& golden_path, const std::string&
   CompareReport report;
   report.golden_path = golden_path;
   report.result_path = result_path;
+  report.golden_level = OutputLevel(golden);
+  report.result_level = OutputLevel(result);
   report.defaults = options.defaults;
   const Coordinates coordinates{golden_file, LengthOf(golden, "/time"), LengthOf(golden, "/x")};
   std::vector<std::string> used;

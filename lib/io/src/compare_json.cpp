@@ -75,6 +75,9 @@ Json ReportJson(const CompareReport& report) {
   out["golden"] = report.golden_path;
   out["result"] = report.result_path;
   out["verdict"] = report.Differs() ? "differs" : "within_tolerance";
+  out["output_level"] = {
+      {"golden", report.golden_level ? Json(*report.golden_level) : Json(nullptr)},
+      {"result", report.result_level ? Json(*report.result_level) : Json(nullptr)}};
   out["default_tolerance"] = ToleranceJson(report.defaults);
   out["items_compared"] = report.items.size();
   out["items_differing"] = report.DifferingCount();

@@ -65,11 +65,24 @@ std::string Table(const Rows& rows) {
   return out;
 }
 
+std::string LevelName(const std::optional<std::string>& level) {
+  return level ? "`" + *level + "`" : "not recorded";
+}
+
+// A line when the files were written at two output levels: most of what differs is then what one
+// level writes and the other does not.
+std::string LevelNote(const CompareReport& report) {
+  if (report.golden_level == report.result_level) return "";
+  return "levels  the files were written at different output levels (golden " +
+         LevelName(report.golden_level) + ", result " + LevelName(report.result_level) +
+         "): the items one level writes and the other does not are MISSING or EXTRA below\n";
+}
+
 std::string Header(const CompareReport& report) {
   return "golden  " + report.golden_path + "\nresult  " + report.result_path +
          "\npass    |r - g| <= atol + rtol*|g|, rtol and atol per item below (rtol " +
          Format("%g", report.defaults.rtol) + ", atol " + Format("%g", report.defaults.atol) +
-         " where no tolerance entry applies)\n";
+         " where no tolerance entry applies)\n" + LevelNote(report);
 }
 
 // MISSING, EXTRA, SHAPE and DTYPE lines; empty when the structures agree.

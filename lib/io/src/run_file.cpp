@@ -1,4 +1,5 @@
-// The HDF5 output file of one run, written by walking the layout tables (run_file_layout.hpp).
+// The HDF5 output file of one run, written by walking the layout tables (run_file_layout.hpp):
+// the groups, datasets and attributes of the content's output level.
 // With read_run_file_items.cpp and run_file_info.cpp, a translation unit that includes hdf5.h;
 // all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is
 // checked and turned into an exception naming the object; handles are RAII, so an exception closes
@@ -47,21 +48,30 @@ using internal::Handle;
 using internal::QuietHdf5Errors;
 using internal::ThrowHdf5Failure;
 
-// Up to 16384 values (128 KiB of doubles) per chunk, at most 1024 cells wide, the rest along
-// time: large enough for deflate to work, small enough that one frame or one cell's history
+// By default up to 16384 values (128 KiB of doubles) per chunk, at most 1024 cells wide, the rest
+// along time: large enough for deflate to work, small enough that one frame or one cell's history
 // touches few chunks and a chunk fits HDF5's default 1 MiB chunk cache.
 constexpr hsize_t kChunkValues = 16384;
 constexpr hsize_t kChunkMaxCells = 1024;
-constexpr unsigned kDeflateLevel = 4;
 // The in-memory file grows in steps of 1 MiB.
 constexpr std::size_t kImageIncrement = std::size_t{1} << 20;
 
-std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims) {
+// The chunk's extent along a dimension of `extent` where at most `cap` fit: the extent cut into
+// equal parts, so that the last chunk is not mostly padding (which HDF5 fills and compresses).
+hsize_t BalancedChunk(hsize_t extent, hsize_t cap) {
+  const hsize_t chunks = (extent + cap - 1) / cap;
+  return (extent + chunks - 1) / chunks;
+}
+
+std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims, const StorageOptions& storage) {
+  if (dims.size() == 2 && storage.chunk_rows > 0) {
+    return {std::max<hsize_t>(1, std::min<hsize_t>(dims[0], storage.chunk_rows)), dims[1]};
+  }
   std::vector<hsize_t> chunk(dims.size());
   hsize_t remaining = kChunkValues;
   for (std::size_t i = dims.size(); i-- > 0;) {
     const hsize_t cap = (i + 1 == dims.size() && dims.size() > 1) ? kChunkMaxCells : remaining;
-    chunk[i] = std::max<hsize_t>(1, std::min({dims[i], cap, remaining}));
+    chunk[i] = BalancedChunk(dims[i], std::max<hsize_t>(1, std::min(cap, remaining)));
     remaining = std::max<hsize_t>(1, remaining / chunk[i]);
   }
   return chunk;
@@ -69,8 +79,8 @@ std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims) {
 
 class RunFileWriter {
  public:
-  explicit RunFileWriter(const std::string& file_name)
-      : string_type_(MakeStringType()), file_(CreateFile(file_name)) {}
+  RunFileWriter(const std::string& file_name, const StorageOptions& storage)
+      : storage_(storage), string_type_(MakeStringType()), file_(CreateFile(file_name)) {}
 
   Handle CreateGroup(const std::string& path) {
     Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "creating properties of group " + path);
@@ -79,8 +89,9 @@ class RunFileWriter {
                   H5Gclose, "creating group " + path);
   }
 
-  // A chunked, shuffled, deflated numeric dataset with its `units`; empty datasets (K = 0) are
-  // contiguous, since a chunk cannot have a zero extent.
+  // A numeric dataset with its `units`, written in one call from one contiguous buffer: chunked,
+  // shuffled and deflated as the storage options say, or contiguous and unfiltered when it is
+  // small or empty (K = 0: a chunk cannot have a zero extent).
   Handle WriteNumeric(const std::string& path, hid_t file_type, hid_t memory_type,
                       const void* values, const std::vector<hsize_t>& dims, const char* units) {
     Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
@@ -88,12 +99,17 @@ class RunFileWriter {
     Handle dcpl = DatasetProperties(path);
     hsize_t count = 1;
     for (hsize_t d : dims) count *= d;
-    if (count > 0) {
-      const std::vector<hsize_t> chunk = ChunkDims(dims);
+    const bool small = count * H5Tget_size(file_type) <= storage_.contiguous_max_bytes;
+    if (count > 0 && !small) {
+      const std::vector<hsize_t> chunk = ChunkDims(dims, storage_);
       Check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
             "setting chunks of " + path);
-      Check(H5Pset_shuffle(dcpl.get()), "setting shuffle filter of " + path);
-      Check(H5Pset_deflate(dcpl.get(), kDeflateLevel), "setting deflate filter of " + path);
+      if (storage_.deflate_level > 0) {
+        if (storage_.shuffle)
+          Check(H5Pset_shuffle(dcpl.get()), "setting shuffle filter of " + path);
+        Check(H5Pset_deflate(dcpl.get(), storage_.deflate_level),
+              "setting deflate filter of " + path);
+      }
     }
     Handle dataset(H5Dcreate2(file_.get(), path.c_str(), file_type, space.get(), H5P_DEFAULT,
                               dcpl.get(), H5P_DEFAULT),
@@ -109,6 +125,13 @@ class RunFileWriter {
   Handle WriteDoubles(const std::string& path, const double* values,
                       const std::vector<hsize_t>& dims, const char* units) {
     return WriteNumeric(path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values, dims, units);
+  }
+
+  // Doubles stored as IEEE float32, each rounded to the nearest float.
+  Handle WriteFloats(const std::string& path, std::span<const double> values,
+                     const std::vector<hsize_t>& dims, const char* units) {
+    const std::vector<float> rounded(values.begin(), values.end());
+    return WriteNumeric(path, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, rounded.data(), dims, units);
   }
 
   Handle WriteInt32s(const std::string& path, const int* values, const std::vector<hsize_t>& dims,
@@ -205,6 +228,7 @@ class RunFileWriter {
     Check(H5Awrite(attribute.get(), memory_type, value), "writing " + what);
   }
 
+  const StorageOptions storage_;
   Handle string_type_;
   Handle file_;  // declared last: destroyed first, but every other object is closed by then
 };
@@ -239,10 +263,11 @@ std::size_t ValueCount(const DatasetValues& values) {
       values);
 }
 
-// Every numeric dataset of the layout has K, N or K x N values in this history.
+// Every numeric dataset of the layout written at the content's level has K, N or K x N values in
+// this history.
 void CheckHistory(const RunFileContent& content) {
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (d.dims == Dims::kScalar) continue;
+    if (d.dims == Dims::kScalar || !WrittenAt(d.levels, content.level)) continue;
     std::size_t expected = 1;
     for (hsize_t extent : Extents(d.dims, content.history)) expected *= extent;
     const std::size_t actual = ValueCount(d.values(content));
@@ -263,7 +288,7 @@ void WriteAttributes(RunFileWriter& w, hid_t object, const GroupLayout& group,
                      const RunFileContent& content) {
   const std::string object_path(group.path);
   for (const AttributeLayout& a : RunFileAttributes()) {
-    if (a.object != group.path) continue;
+    if (a.object != group.path || !WrittenAt(a.levels, content.level)) continue;
     if (a.name == kEachMetric) {
       for (const auto& [name, value] : content.metrics)
         w.WriteDouble(object, object_path, name, value);
@@ -290,11 +315,20 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
     return;
   }
   const std::vector<hsize_t> extents = Extents(d.dims, content.history);
-  Handle dataset = d.type == ElementType::kInt32
-                       ? w.WriteInt32s(path, std::get<std::span<const int>>(values).data(), extents,
-                                       units.c_str())
-                       : w.WriteDoubles(path, std::get<std::span<const double>>(values).data(),
-                                        extents, units.c_str());
+  const auto write = [&]() -> Handle {
+    switch (StoredType(d, content.frames)) {
+      case ElementType::kInt32:
+        return w.WriteInt32s(path, std::get<std::span<const int>>(values).data(), extents,
+                             units.c_str());
+      case ElementType::kFloat32:
+        return w.WriteFloats(path, std::get<std::span<const double>>(values), extents,
+                             units.c_str());
+      default:
+        return w.WriteDoubles(path, std::get<std::span<const double>>(values).data(), extents,
+                              units.c_str());
+    }
+  };
+  Handle dataset = write();
   const std::vector<std::string_view> names = DimNames(d.dims);
   if (names.size() == 1 && d.path.substr(1) == names[0]) {  // /x is the scale of x
     Check(H5DSset_scale(dataset.get(), std::string(names[0]).c_str()),
@@ -308,19 +342,23 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
   }
 }
 
-// The bytes of the run file: the groups in the layout's order, each with its attributes, then
-// its datasets. `file_name` names the file in HDF5's messages; nothing is written there.
+// The bytes of the run file: the groups of the content's level in the layout's order, each with
+// its attributes, then its datasets. `file_name` names the file in HDF5's messages; nothing is
+// written there.
 std::vector<char> BuildImage(const std::string& file_name, const RunFileContent& content) {
-  RunFileWriter w(file_name);
+  RunFileWriter w(file_name, content.storage);
   {
     Scales scales;
     for (const GroupLayout& group : RunFileGroups()) {
+      if (!GroupWrittenAt(group, content.level)) continue;
       const std::optional<Handle> created =
           group.path == "/" ? std::nullopt
                             : std::optional<Handle>(w.CreateGroup(std::string(group.path)));
       WriteAttributes(w, created ? created->get() : w.file(), group, content);
       for (const DatasetLayout& d : RunFileDatasets()) {
-        if (ParentGroup(d.path) == group.path) WriteDataset(w, d, content, scales);
+        if (ParentGroup(d.path) == group.path && WrittenAt(d.levels, content.level)) {
+          WriteDataset(w, d, content, scales);
+        }
       }
     }
   }  // every object handle is closed here, before the file

@@ -82,8 +82,8 @@ ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& pat
   io::Provenance provenance = origin;
   provenance.seed = scenario.seed;
   provenance.status = run.Status();
-  io::WriteRunFile(
-      path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario), provenance});
+  io::WriteRunFile(path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario),
+                          provenance, scenario.output.level, scenario.output.frames});
   return run;
 }
 

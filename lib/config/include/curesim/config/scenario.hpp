@@ -191,7 +191,7 @@ struct DekfConfig {
   double absorption_min = 0.05;               // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
   double thermal_gain_initial_std = 0.0;  // relative std of the prior on G; 0: G known (model's)
-  bool conduction = true;   // neighbours' estimated T as a known conduction input
+  bool conduction = true;                 // neighbours' estimated T as a known conduction input
   double cell_size = 0.01;  // m, the filter's cells: the plant's in groups (DekfCellGroup)
 
   template <class V>
@@ -360,12 +360,31 @@ struct ControllerConfig {
   }
 };
 
+// What the run file holds (the layout table, io/run_file_layout.hpp, says it per item): `full`
+// every history; `final` the last record of each (time, x) history, as datasets over x, with
+// the per-step histories (actuator, controller, thermal gain), metrics, input and provenance;
+// `metrics` the metrics, input and provenance alone.
+enum class OutputLevel { kFull, kFinal, kMetrics };
+// The element type of the camera frames (/sensor/temperature, /sensor/final_temperature).
+enum class FramePrecision { kFloat64, kFloat32 };
+
 struct OutputConfig {
   std::string path;  // empty: results/<name>.h5
+  OutputLevel level = OutputLevel::kFull;
+  FramePrecision frames = FramePrecision::kFloat64;
 
   template <class V>
   void Visit(V& v) {
     v.String("path", path, "HDF5 output file (default results/<name>.h5)");
+    v.Choice("level", level,
+             {{"full", OutputLevel::kFull},
+              {"final", OutputLevel::kFinal},
+              {"metrics", OutputLevel::kMetrics}},
+             "full: every history; final: last records, per-step histories, metrics; metrics: "
+             "metrics, input and provenance only");
+    v.Choice("frames", frames,
+             {{"float64", FramePrecision::kFloat64}, {"float32", FramePrecision::kFloat32}},
+             "element type of the stored camera frames");
   }
 };
 

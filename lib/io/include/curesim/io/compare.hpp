@@ -32,6 +32,10 @@
 // neither numbers nor strings, i.e. HDF5's dimension-scale bookkeeping (DIMENSION_LIST,
 // REFERENCE_LIST hold object references, which differ between any two files).
 //
+// Files of two output levels (the root attribute `output_level`) compare like any two files: what
+// one level writes and the other does not is MISSING or EXTRA, and the report says first that the
+// levels differ.
+//
 // Failure channels: a file that is missing, unreadable or not HDF5 throws common::InputError (the
 // CLI's exit 2); files that differ are a report whose Differs() is true (exit 1), not an error.
 
@@ -101,6 +105,9 @@ struct CompareOptions {
 
 struct CompareReport {
   std::string golden_path, result_path;
+  // The root attribute `output_level` of each file (`full`, `final`, `metrics`); nothing where a
+  // file has none (a file written before output levels, which is a full one, or another writer's).
+  std::optional<std::string> golden_level, result_level;
   config::Tolerance defaults;
   std::vector<ItemComparison> items;           // by object path, each object's attributes after it
   std::vector<std::string> unused_tolerances;  // table entries that matched no numeric item

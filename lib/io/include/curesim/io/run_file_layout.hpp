@@ -13,6 +13,12 @@
 // Datasets are row-major with time first: K control steps (/time), N cells (/x). /time and /x
 // are dimension scales attached to every dataset along those dimensions; every dataset has a
 // `units` attribute. Numbers are little-endian; strings are variable-length UTF-8.
+//
+// Each item says at which output levels (config::OutputLevel, `output.level`) it is written, and
+// a file holds exactly the items of its level (recorded in the root attribute `output_level`):
+// a group is created when one of its items is written. `final` keeps the last record of each
+// (time, x) history as its own dataset over x (/plant/final_cure is /plant/cure[K-1]), so that a
+// reader of the full file's name never gets the wrong dimensions from a final file.
 
 #include <cstdint>
 #include <span>
@@ -21,17 +27,33 @@
 #include <variant>
 #include <vector>
 
+#include "curesim/config/scenario.hpp"
+
 namespace curesim::io {
 
 struct RunFileContent;  // run_file.hpp
 
 enum class Dims { kScalar, kX, kTime, kTimeX };
-enum class ElementType { kFloat64, kInt32, kInt64, kString };
+enum class ElementType { kFloat64, kFloat32, kInt32, kInt64, kString };
+
+// The output levels an item is written at, one bit per config::OutputLevel.
+using LevelSet = unsigned;
+inline constexpr LevelSet kAtFull = 1u << 0;
+inline constexpr LevelSet kAtFinal = 1u << 1;
+inline constexpr LevelSet kAtMetrics = 1u << 2;
+inline constexpr LevelSet kAtEveryLevel = kAtFull | kAtFinal | kAtMetrics;
+inline constexpr config::OutputLevel kOutputLevels[] = {
+    config::OutputLevel::kFull, config::OutputLevel::kFinal, config::OutputLevel::kMetrics};
+
+bool WrittenAt(LevelSet levels, config::OutputLevel level);
+
+// "full", "final", "metrics": as `output.level` and the root attribute `output_level` name them.
+std::string_view ToString(config::OutputLevel level);
 
 // "time", "x": the names of the dimensions, which are also the names of their scales (/time, /x).
 std::vector<std::string_view> DimNames(Dims dims);
 
-// "float64", "int32", "int64", "string": as `curesim compare` names them.
+// "float64", "float32", "int32", "int64", "string": as `curesim compare` names them.
 std::string_view ToString(ElementType type);
 
 // Row-major numbers of the dataset's element type, or the text of a scalar string.
@@ -46,11 +68,16 @@ struct GroupLayout {
 struct DatasetLayout {
   std::string_view path;
   Dims dims;
-  ElementType type;
+  ElementType type;        // in memory, and in the file unless `camera_frames`
   std::string_view units;  // the `units` attribute; empty where the values are not a quantity
+  LevelSet levels;
   std::string_view content;
   DatasetValues (*values)(const RunFileContent& content);
+  bool camera_frames = false;  // stored as `output.frames` says (float64 or float32)
 };
+
+// The element type of `d` in a file written with `frames`.
+ElementType StoredType(const DatasetLayout& d, config::FramePrecision frames);
 
 // The name of the attribute entry that stands for one float64 attribute per metric.
 inline constexpr std::string_view kEachMetric = "*";
@@ -59,6 +86,7 @@ struct AttributeLayout {
   std::string_view object;  // the group that holds it
   std::string_view name;    // or kEachMetric
   ElementType type;
+  LevelSet levels;
   std::string_view content;
   AttributeValue (*value)(const RunFileContent& content);  // null for kEachMetric
 };
@@ -66,6 +94,10 @@ struct AttributeLayout {
 std::span<const GroupLayout> RunFileGroups();
 std::span<const DatasetLayout> RunFileDatasets();
 std::span<const AttributeLayout> RunFileAttributes();
+
+// Whether a file of `level` holds the group: "/" always, any other when one of its datasets or
+// attributes is written at that level.
+bool GroupWrittenAt(const GroupLayout& group, config::OutputLevel level);
 
 // The tables as Markdown, between the begin and end markers that the docs carry.
 std::string FormatRunFileLayoutMarkdown();
