@@ -102,3 +102,7 @@ controller:
     lookbehind: 0.05            # m behind it: the cells whose shortfall slows it, in [0, 1]
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5
+  level: full                   # full: every history; final: the last record of each (time, x)
+                                # history over x, the per-step histories and the metrics;
+                                # metrics: metrics, input and provenance only (README, "Output file")
+  frames: float64               # element type of the stored camera frames: float64 or float32
