@@ -4,6 +4,7 @@
 #include "curesim/config/load.hpp"
 #include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/open_loop_controller.hpp"
+#include "curesim/control/rule_based_controller.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/estimation/perfect_estimator.hpp"
 #include "curesim/plant/curing_plant.hpp"
@@ -29,6 +30,8 @@ std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenari
       return std::make_unique<loop::ControllerBlock<control::OpenLoopController>>(scenario);
     case config::ControllerType::kMpc:
       return std::make_unique<loop::ControllerBlock<control::MpcController>>(scenario);
+    case config::ControllerType::kRuleBased:
+      return std::make_unique<loop::ControllerBlock<control::RuleBasedController>>(scenario);
   }
   throw std::logic_error("MakeController: unhandled controller type");
 }
@@ -65,7 +68,9 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   const config::Scenario belief = config::BeliefOf(scenario);
   const auto estimator = MakeEstimator(belief, plant);
   const auto controller = MakeController(belief);
-  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption());
+  // Room for every record of a run that lasts t_end: the history never reallocates.
+  const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records);
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
   ScenarioRun run{outcome, recorder.TakeHistory(), {}};
@@ -80,8 +85,8 @@ ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& pat
   io::Provenance provenance = origin;
   provenance.seed = scenario.seed;
   provenance.status = run.Status();
-  io::WriteRunFile(
-      path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario), provenance});
+  io::WriteRunFile(path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario),
+                          provenance, scenario.output.level, scenario.output.frames});
   return run;
 }
 

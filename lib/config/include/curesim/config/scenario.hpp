@@ -191,7 +191,7 @@ struct DekfConfig {
   double absorption_min = 0.05;               // eta estimates are kept in [min, max]
   double absorption_max = 5.0;
   double thermal_gain_initial_std = 0.0;  // relative std of the prior on G; 0: G known (model's)
-  bool conduction = true;   // neighbours' estimated T as a known conduction input
+  bool conduction = true;                 // neighbours' estimated T as a known conduction input
   double cell_size = 0.01;  // m, the filter's cells: the plant's in groups (DekfCellGroup)
 
   template <class V>
@@ -243,7 +243,7 @@ struct EstimatorConfig {
   }
 };
 
-enum class ControllerType { kOpenLoop, kMpc };
+enum class ControllerType { kOpenLoop, kMpc, kRuleBased };
 
 struct HorizonConfig {
   int prediction = 8;  // H_p, control steps
@@ -339,6 +339,21 @@ struct MpcConfig {
   }
 };
 
+// The coordinated rule-based controller (docs/rule-based.md): velocity and power from the
+// exposure the cells around the source still need.
+struct RuleBasedConfig {
+  double lookahead = 0.1;    // m ahead of the source: the cells the pass must serve
+  double lookbehind = 0.05;  // m behind it: the cells whose shortfall slows the source
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("lookahead", lookahead, Closed(0.0, 1.0),
+             "m: the cells from the source to this far ahead must each get what they need");
+    v.Number("lookbehind", lookbehind, Closed(0.0, 1.0),
+             "m: so must the cells this far behind the source (their shortfall slows it)");
+  }
+};
+
 struct ControllerConfig {
   ControllerType type = ControllerType::kOpenLoop;
   HorizonConfig horizon;
@@ -346,26 +361,50 @@ struct ControllerConfig {
   double power = 300.0;   // W, open loop
   ScheduleConfig schedule;
   MpcConfig mpc;
+  RuleBasedConfig rule_based;
 
   template <class V>
   void Visit(V& v) {
     v.Choice("type", type,
-             {{"open_loop", ControllerType::kOpenLoop}, {"mpc", ControllerType::kMpc}},
-             "open_loop: constant (or scheduled) velocity and power; mpc: model predictive");
+             {{"open_loop", ControllerType::kOpenLoop},
+              {"mpc", ControllerType::kMpc},
+              {"rule_based", ControllerType::kRuleBased}},
+             "open_loop: constant (or scheduled) velocity and power; mpc: model predictive; "
+             "rule_based: coordinated rules on the estimate");
     v.Section("horizon", horizon);
     v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
     v.Number("power", power, NonNegative(), "W: open-loop power");
     v.Section("schedule", schedule);
     v.Section("mpc", mpc);
+    v.Section("rule_based", rule_based);
   }
 };
 
+// What the run file holds (the layout table, io/run_file_layout.hpp, says it per item): `full`
+// every history; `final` the last record of each (time, x) history, as datasets over x, with
+// the per-step histories (actuator, controller, thermal gain), metrics, input and provenance;
+// `metrics` the metrics, input and provenance alone.
+enum class OutputLevel { kFull, kFinal, kMetrics };
+// The element type of the camera frames (/sensor/temperature, /sensor/final_temperature).
+enum class FramePrecision { kFloat64, kFloat32 };
+
 struct OutputConfig {
   std::string path;  // empty: results/<name>.h5
+  OutputLevel level = OutputLevel::kFull;
+  FramePrecision frames = FramePrecision::kFloat64;
 
   template <class V>
   void Visit(V& v) {
     v.String("path", path, "HDF5 output file (default results/<name>.h5)");
+    v.Choice("level", level,
+             {{"full", OutputLevel::kFull},
+              {"final", OutputLevel::kFinal},
+              {"metrics", OutputLevel::kMetrics}},
+             "full: every history; final: last records, per-step histories, metrics; metrics: "
+             "metrics, input and provenance only");
+    v.Choice("frames", frames,
+             {{"float64", FramePrecision::kFloat64}, {"float32", FramePrecision::kFloat32}},
+             "element type of the stored camera frames");
   }
 };
 
