@@ -13,8 +13,9 @@
 #   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), the median
 #     over a few rounds, then the whole output of the first round.
 # With --baseline BIN, every figure is also taken for another curesim binary (e.g. one built from
-# another commit), the two run alternately, and printed as a second column; the bench/ figures of
-# the baseline come from BIN's build tree (BIN/../../bench) when it has them.
+# another commit), the binaries run alternately, and printed as a second column (--baseline may be
+# repeated: one column each); the bench/ figures of a baseline come from BIN's build tree
+# (BIN/../../bench) when it has them.
 #
 # Usage: scripts/bench.sh [--baseline BIN] [--curesim BIN] [--runs R] [--startup-runs S]
 #                         [--seeds N] [--scaling-runs K] [--bench-rounds B]
@@ -29,11 +30,12 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-runs=20 startup_runs=50 seeds=200 scaling_runs=10 bench_rounds=3 baseline="" curesim=""
+runs=20 startup_runs=50 seeds=200 scaling_runs=10 bench_rounds=3 curesim=""
+baselines=()
 usage() { sed -n '/^# Usage:/,/^#   --bench-rounds/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case $1 in
-    --baseline) baseline=${2:?}; shift 2 ;;
+    --baseline) baselines+=("${2:?}"); shift 2 ;;
     --curesim) curesim=${2:?}; shift 2 ;;
     --runs) runs=${2:?}; shift 2 ;;
     --startup-runs) startup_runs=${2:?}; shift 2 ;;
@@ -56,10 +58,10 @@ if [[ -z $curesim ]]; then
 fi
 bins=("$(realpath "$curesim")")
 names=("this")
-if [[ -n $baseline ]]; then
-  bins+=("$(realpath "$baseline")")
-  names+=("baseline")
-fi
+for ((k = 0; k < ${#baselines[@]}; k++)); do
+  bins+=("$(realpath "${baselines[k]}")")
+  if ((${#baselines[@]} == 1)); then names+=("baseline"); else names+=("baseline $((k + 1))"); fi
+done
 nb=${#bins[@]}
 for b in "${bins[@]}"; do
   [[ -x $b ]] || { echo "bench.sh: $b is not an executable" >&2; exit 2; }
