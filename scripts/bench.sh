@@ -26,7 +26,7 @@
 #   --scaling-runs K  runs per figure of the N scaling (default 10)
 #   --bench-rounds B  runs of each bench/ binary (default 3)
 # Wall time on a shared machine follows its load: the load average is printed at start and end,
-# and only figures of one run of this script, both binaries alternating, compare well.
+# and only figures of one run of this script, the binaries alternating, compare well.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -77,31 +77,38 @@ median() { sort -g | awk '{ v[NR] = $1 } END { if (NR == 0) print "-";
 # One row: a label, then one column per binary.
 row() { local label=$1; shift; printf '  %-44s' "$label"; printf ' %14s' "$@"; printf '\n'; }
 ms() { awk -v us="$1" 'BEGIN { if (us == "-") print "-"; else printf "%.2f", us / 1000 }'; }
-now_us() { local t=$EPOCHREALTIME; echo "${t/./}"; }
+# Wall time in microseconds between two readings of $EPOCHREALTIME (read in this shell, not in a
+# command substitution, whose fork would be timed too).
+elapsed_us() { echo $((${2/./} - ${1/./})); }
 
-# time_runs RUNS ARGS...: runs `BIN ARGS...` RUNS times for each binary that supports it (supported[k]
-# is 1), alternating binaries; sets median_us[k] (microseconds) or "-".
+# time_runs RUNS ARGS...: runs `BIN ARGS...` RUNS times for each binary that supports it
+# (supported[k] is 1), alternating binaries; sets median_us[k] (microseconds) or "-".
 time_runs() {
   local n=$1; shift
   local -a t=()
-  local i k start
+  local i k start end
   for ((i = 0; i < n; i++)); do
     for ((k = 0; k < nb; k++)); do
       ((supported[k])) || continue
-      start=$(now_us)
+      start=$EPOCHREALTIME
       "${bins[k]}" "$@" >/dev/null 2>"$tmp/stderr" || {
         echo "bench.sh: ${bins[k]} $* failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
-      t[k]+="$(($(now_us) - start)) "
+      end=$EPOCHREALTIME
+      t[k]+="$(elapsed_us "$start" "$end") "
     done
   done
   for ((k = 0; k < nb; k++)); do
-    if ((supported[k])); then median_us[k]=$(printf '%s\n' ${t[k]} | median); else median_us[k]=-; fi
+    median_us[k]=-
+    if ((supported[k])); then median_us[k]=$(printf '%s\n' ${t[k]} | median); fi
   done
 }
 declare -a supported=() median_us=()
 all_supported() { local k; for ((k = 0; k < nb; k++)); do supported[k]=1; done; }
-ms_row() { local label=$1 k cols=(); for ((k = 0; k < nb; k++)); do cols+=("$(ms "${median_us[k]}")"); done
-  row "$label" "${cols[@]}"; }
+ms_row() {
+  local label=$1 k cols=()
+  for ((k = 0; k < nb; k++)); do cols+=("$(ms "${median_us[k]}")"); done
+  row "$label" "${cols[@]}"
+}
 
 knows_level() { "$1" check "$uneven" --set "output.level=$2" >/dev/null 2>&1; }
 levels=()
@@ -114,10 +121,12 @@ done
 cpu=$(awk -F': ' '/^model name/ { print $2; exit }' /proc/cpuinfo)
 commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 echo "curesim benchmarks, $(date '+%Y-%m-%d %H:%M %Z'), commit $commit"
-echo "machine: $(nproc) CPUs, ${cpu:-unknown CPU}, $(uname -sr); load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "machine: $(nproc) CPUs, ${cpu:-unknown CPU}, $(uname -sr);" \
+  "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 for ((k = 0; k < nb; k++)); do
   echo "  ${names[k]}: ${bins[k]}"
-  echo "    $("${bins[k]}" --version), $( (ldd "${bins[k]}" 2>/dev/null || true) | wc -l) ldd entries (vdso and loader included)"
+  libraries=$( (ldd "${bins[k]}" 2>/dev/null || true) | wc -l)
+  echo "    $("${bins[k]}" --version), $libraries ldd entries (vdso and loader included)"
 done
 header=("${names[@]}")
 
@@ -162,10 +171,12 @@ done
 for j in 1 2; do
   for ((k = 0; k < nb; k++)); do
     rm -rf "$tmp/sweep-out"
-    start=$(now_us)
-    "${bins[k]}" sweep "$tmp/sweep-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q >/dev/null 2>"$tmp/stderr" || {
+    start=$EPOCHREALTIME
+    "${bins[k]}" sweep "$tmp/sweep-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q \
+      >/dev/null 2>"$tmp/stderr" || {
       echo "bench.sh: ${bins[k]} sweep -j $j failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
-    sweep_s[$k,$j]=$(awk -v us="$(($(now_us) - start))" 'BEGIN { printf "%.2f", us / 1e6 }')
+    end=$EPOCHREALTIME
+    sweep_s[$k,$j]=$(awk -v us="$(elapsed_us "$start" "$end")" 'BEGIN { printf "%.2f", us / 1e6 }')
   done
 done
 rm -rf "$tmp/sweep-out"
@@ -210,7 +221,8 @@ row "t(N=1400) / t(N=140)" "${cols[@]}"
 rm -f "$tmp/run.h5"
 
 echo
-echo "per-step figures of bench/, median over $bench_rounds rounds (binaries alternating) of each run's median (us)"
+echo "per-step figures of bench/, median over $bench_rounds rounds (binaries alternating)" \
+  "of each run's median (us)"
 bench_dirs=()
 for ((k = 0; k < nb; k++)); do bench_dirs+=("$(dirname "$(dirname "${bins[k]}")")/bench"); done
 for ((r = 0; r < bench_rounds; r++)); do
