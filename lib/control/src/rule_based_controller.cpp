@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "curesim/control/triangular_source.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
@@ -72,8 +73,7 @@ double RuleBasedController::RequiredPass(const signals::Estimate& estimate,
 }
 
 double RuleBasedController::RestExposure(double power_w) const {
-  return std::sqrt(power_w / (std::numbers::pi * distance_ * distance_) / photon_energy_) *
-         control_dt_;
+  return AmplitudeFromPower(power_w, distance_, photon_energy_) * control_dt_;
 }
 
 double RuleBasedController::RampDownExposure(double power_w) const {

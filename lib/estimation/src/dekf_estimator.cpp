@@ -155,13 +155,18 @@ AbsorptionCorrection CorrectAbsorption(double absorption, const Prior& prior,
           p_eta * state.innovation_variance / s, gain};
 }
 
+// The guards on a cell's state after a correction: m in [0, 1], D >= 0.
+void KeepStateInBounds(CellState& state) {
+  state[kMonomer] = std::clamp(state[kMonomer], 0.0, 1.0);
+  state[kDose] = std::max(0.0, state[kDose]);
+}
+
 // Step 5: the state follows eta's correction along the sensitivity.
 void Couple(double absorption, const Prior& prior, const StateCorrection& state,
             const AbsorptionCorrection& eta, bool panel, DekfCell& post) {
   post.state = prior.state + state.gain * state.innovation +
                state.sensitivity * (eta.absorption - absorption);
-  post.state[kMonomer] = std::clamp(post.state[kMonomer], 0.0, 1.0);
-  post.state[kDose] = std::max(0.0, post.state[kDose]);
+  KeepStateInBounds(post.state);
   post.absorption = eta.absorption;
   post.sensitivity = state.sensitivity;
   post.covariance = state.covariance;
@@ -215,8 +220,7 @@ void CorrectPanel(const std::vector<PanelEvidence>& evidence, const config::Dekf
   for (DekfCell& cell : post.cells) {
     const Eigen::Vector4d shift = cell.panel_sensitivity * change;
     cell.state += shift.head<3>();
-    cell.state[kMonomer] = std::clamp(cell.state[kMonomer], 0.0, 1.0);
-    cell.state[kDose] = std::max(0.0, cell.state[kDose]);
+    KeepStateInBounds(cell.state);
     cell.absorption = std::clamp(cell.absorption + shift[3], c.absorption_min, c.absorption_max);
   }
 }
