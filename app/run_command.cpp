@@ -102,19 +102,18 @@ Command AddCheckCommand(CLI::App& app) {
   CLI::App* check = app.add_subcommand("check", "validate a scenario and print it resolved");
   check->add_option("scenario", *path, "scenario YAML file")->required();
   check->add_option("--set", *sets, "override KEY=VALUE (dotted key; repeatable)");
-  return {
-      check, [path, sets] {
-        const config::Scenario scenario = config::LoadScenarioFile(*path, ToOverrides(*sets));
-        std::cout << config::ScenarioToYaml(scenario);
-        // As YAML comments, so that the output stays a loadable scenario.
-        const std::vector<config::ModelError> errors = config::ModelErrors(scenario);
-        if (errors.empty()) std::cout << "# model: equal to the truth (material, source)\n";
-        for (const config::ModelError& e : errors) {
-          std::cout << "# model error: " << e.key << " = " << e.model << " (truth " << e.truth
-                    << ")\n";
-        }
-        return kExitOk;
-      }};
+  return {check, [path, sets] {
+            const config::Scenario scenario = config::LoadScenarioFile(*path, ToOverrides(*sets));
+            std::cout << config::ScenarioToYaml(scenario);
+            // As YAML comments, so that the output stays a loadable scenario.
+            const std::vector<config::ModelError> errors = config::ModelErrors(scenario);
+            if (errors.empty()) std::cout << "# model: equal to the truth (material, source)\n";
+            for (const config::ModelError& e : errors) {
+              std::cout << "# model error: " << e.key << " = " << e.model << " (truth " << e.truth
+                        << ")\n";
+            }
+            return kExitOk;
+          }};
 }
 
 }  // namespace curesim::app

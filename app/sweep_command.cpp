@@ -111,12 +111,12 @@ void PrintSummary(const config::Sweep& sweep, const runner::SweepSummary& summar
   std::printf("%s/summary.csv: %zu runs, %zu finished, %zu failed, stopped or missing\n",
               directory.c_str(), summary.rows.size(), finished, summary.rows.size() - finished);
   if (sweep.RunsPerPoint() <= 1) return;
-  const std::string replicates =
-      sweep.samples_per_point > 1 && sweep.seeds_per_point > 1
-          ? std::to_string(sweep.samples_per_point) + " samples x " +
-                std::to_string(sweep.seeds_per_point) + " seeds"
-      : sweep.samples_per_point > 1 ? std::to_string(sweep.samples_per_point) + " samples"
-                                    : std::to_string(sweep.seeds_per_point) + " seeds";
+  const std::string replicates = sweep.samples_per_point > 1 && sweep.seeds_per_point > 1
+                                     ? std::to_string(sweep.samples_per_point) + " samples x " +
+                                           std::to_string(sweep.seeds_per_point) + " seeds"
+                                 : sweep.samples_per_point > 1
+                                     ? std::to_string(sweep.samples_per_point) + " samples"
+                                     : std::to_string(sweep.seeds_per_point) + " seeds";
   std::printf("%s/summary-stats.csv: mean +- sample std over %s per point\n", directory.c_str(),
               replicates.c_str());
   for (const runner::ReplicateStats& stats : runner::ComputeReplicateStats(sweep, summary)) {

@@ -12,8 +12,8 @@
 namespace curesim::config {
 namespace {
 
-using testing::Flatten;
 using testing::FlatScenario;
+using testing::Flatten;
 using testing::OverrideErrors;
 
 Scenario Load(const std::string& text, const std::vector<std::string>& assignments = {}) {
@@ -32,8 +32,8 @@ FlatScenario FieldsUnder(const Scenario& s, const std::string& prefix) {
 }
 
 TEST(ModelSection, OmittedEqualsTheTruthEvenWhenTheTruthChanges) {
-  const Scenario s = Load("material: {enthalpy: 9.0e4}\nsource: {distance: 0.06}\n",
-                          {"material.heat_loss=3.0e5"});
+  const Scenario s =
+      Load("material: {enthalpy: 9.0e4}\nsource: {distance: 0.06}\n", {"material.heat_loss=3.0e5"});
   EXPECT_EQ(s.model.material.enthalpy, 9.0e4);
   EXPECT_EQ(s.model.material.heat_loss, 3.0e5);
   EXPECT_EQ(s.model.source.distance, 0.06);

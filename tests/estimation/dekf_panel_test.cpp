@@ -26,8 +26,8 @@ config::Scenario SmallPanel() {
   s.actuator.x_start = 0.005;
   s.actuator.x_end = 0.035;
   config::DekfConfig& d = s.estimator.dekf;
-  d.conduction = false;         // the cells interact through theta alone
-  d.freeze_irradiance = 0.0;    // every cell's eta active
+  d.conduction = false;       // the cells interact through theta alone
+  d.freeze_irradiance = 0.0;  // every cell's eta active
   d.thermal_gain_initial_std = 0.1;
   d.absorption_common_std = 0.2;
   config::ModelFromTruth(s);
@@ -105,9 +105,9 @@ TEST(DekfPanel, PerCellFormEqualsTheJointEkfWrittenOutInFull) {
   const double h = dt / substeps;
   Eigen::MatrixXd flux(substeps, kCells);
   for (int k = 0; k < substeps; ++k) {
-    const double position = prior.source_position_m + (k + 0.5) / substeps *
-                                                          (frame.source_position_m -
-                                                           prior.source_position_m);
+    const double position =
+        prior.source_position_m +
+        (k + 0.5) / substeps * (frame.source_position_m - prior.source_position_m);
     flux.row(k) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
   }
   Eigen::VectorXd z(kDim);
@@ -118,8 +118,8 @@ TEST(DekfPanel, PerCellFormEqualsTheJointEkfWrittenOutInFull) {
   for (int j = 0; j < kCells; ++j) {
     const int r = 2 + 4 * j;
     const std::vector<double> g(flux.col(j).data(), flux.col(j).data() + substeps);
-    const CellPrediction pred = model.Predict(prior.cells[j].state, prior.cells[j].absorption,
-                                              {g, h, 0.0}, prior.panel[0]);
+    const CellPrediction pred =
+        model.Predict(prior.cells[j].state, prior.cells[j].absorption, {g, h, 0.0}, prior.panel[0]);
     z.segment<3>(r) = pred.state;
     z[r + 3] = prior.cells[j].absorption;
     f.block<3, 3>(r, r) = pred.jacobian;
@@ -166,11 +166,11 @@ TEST(DekfPanel, PerCellFormEqualsTheJointEkfWrittenOutInFull) {
 // The loop's model has the enthalpy 10 % high; estimating G brings the estimate back within a
 // percent of the truth and the cure to the set point (docs/estimator.md, "Panel parameters").
 TEST(DekfPanel, LearnsTheThermalGainOfAWrongModelInTheLoop) {
-  const config::Scenario s = config::LoadScenarioFile(
-      testing::SourcePath("scenarios/uneven.yaml"),
-      {{"model.material.enthalpy=8.8e4"},
-       {"estimator.dekf.thermal_gain_initial_std=0.1"},
-       {"estimator.dekf.absorption_common_std=0.2"}});
+  const config::Scenario s =
+      config::LoadScenarioFile(testing::SourcePath("scenarios/uneven.yaml"),
+                               {{"model.material.enthalpy=8.8e4"},
+                                {"estimator.dekf.thermal_gain_initial_std=0.1"},
+                                {"estimator.dekf.absorption_common_std=0.2"}});
   const runner::ScenarioRun run = runner::RunScenario(s);
   const double true_gain = plant::ThermalGain(s.material);
   const double error = run.history.estimate_thermal_gain.back() / true_gain - 1.0;

@@ -44,8 +44,8 @@ TEST(ModelError, SameInputsGiveTheSamePlantAndFramesButAnotherEstimate) {
   // the set point 0.6), and it moved nowhere else but in the estimate.
   double largest_change = 0.0;
   for (std::size_t i = 0; i < exact.history.estimate_cure.size(); ++i) {
-    largest_change = std::max(largest_change, std::abs(wrong.history.estimate_cure[i] -
-                                                       exact.history.estimate_cure[i]));
+    largest_change = std::max(
+        largest_change, std::abs(wrong.history.estimate_cure[i] - exact.history.estimate_cure[i]));
   }
   EXPECT_GT(largest_change, 0.02);
 }

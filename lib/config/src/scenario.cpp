@@ -82,17 +82,17 @@ void CheckFtcsStability(const Scenario& s, IssueList& issues) {
       common::ShortestText(dx);
   const double truth_rate = rate(s.material);
   if (s.time.plant_dt * truth_rate > 1.0) {
-    issues.Add("time.plant_dt", "= " + common::ShortestText(s.time.plant_dt) + " must be <= " +
-                                    common::ShortestText(1.0 / truth_rate) + rule);
+    issues.Add("time.plant_dt", "= " + common::ShortestText(s.time.plant_dt) +
+                                    " must be <= " + common::ShortestText(1.0 / truth_rate) + rule);
     return;
   }
   if (s.time.plant_dt * rate(s.model.material) > 1.0) {
     const MaterialConfig& m = s.model.material;
     const double limit = (m.heat_capacity / s.time.plant_dt - m.heat_loss) * dx * dx / 2.0;
     issues.Add("model.material.conductivity",
-               "= " + common::ShortestText(m.conductivity) + " must be <= " +
-                   common::ShortestText(limit) + rule + " (time.plant_dt = " +
-                   common::ShortestText(s.time.plant_dt) + ")");
+               "= " + common::ShortestText(m.conductivity) +
+                   " must be <= " + common::ShortestText(limit) + rule +
+                   " (time.plant_dt = " + common::ShortestText(s.time.plant_dt) + ")");
   }
 }
 

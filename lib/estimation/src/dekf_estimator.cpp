@@ -95,8 +95,8 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
 }
 
 // Step 1 (and 1' when the panel's parameters are estimated), at the thermal gain `thermal_gain`.
-Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in,
-              Eigen::Index j, double thermal_gain, bool panel) {
+Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in, Eigen::Index j,
+              double thermal_gain, bool panel) {
   const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
                         in.substep_s,
                         in.conduction_k[j]};
@@ -260,9 +260,9 @@ void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double 
     const double shift = fused.absorption[j] - cell.absorption;
     e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
     const Eigen::RowVector2d phi_m = cell.panel_sensitivity.row(kMonomer);
-    e.monomer_std[j] = std::sqrt(
-        std::max(0.0, cell.covariance(kMonomer, kMonomer) + psi_m * psi_m * fused.variance[j] +
-                          phi_m * p_panel * phi_m.transpose()));
+    e.monomer_std[j] = std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
+                                                   psi_m * psi_m * fused.variance[j] +
+                                                   phi_m * p_panel * phi_m.transpose()));
   }
   e.thermal_gain = state.panel[kThermalGain];
   e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
@@ -387,8 +387,8 @@ bool DekfCell::AllFinite() const {
 }
 
 bool DekfState::AllFinite() const {
-  return std::isfinite(frame_time_s) && std::isfinite(source_position_m) &&
-         panel.allFinite() && panel_covariance.allFinite() &&
+  return std::isfinite(frame_time_s) && std::isfinite(source_position_m) && panel.allFinite() &&
+         panel_covariance.allFinite() &&
          std::all_of(cells.begin(), cells.end(), [](const DekfCell& c) { return c.AllFinite(); });
 }
 

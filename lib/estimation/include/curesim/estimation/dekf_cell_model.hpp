@@ -54,9 +54,9 @@ struct CellDrive {
 };
 
 struct CellPrediction {
-  CellState state;              // x' = f(x, eta)
-  Eigen::Matrix3d jacobian;     // A = df/dx
-  Eigen::Vector3d sensitivity;  // b = df/deta
+  CellState state;                   // x' = f(x, eta)
+  Eigen::Matrix3d jacobian;          // A = df/dx
+  Eigen::Vector3d sensitivity;       // b = df/deta
   Eigen::Vector3d gain_sensitivity;  // g = df/dc_h, the thermal gain's
 };
 

@@ -84,11 +84,11 @@ struct DekfCell {
 
 // The filter's memory between frames and its estimate at the plant's cells.
 struct DekfState {
-  signals::Estimate estimate;      // at the plant's cells
-  std::vector<DekfCell> cells;     // at the filter's cells
-  double frame_time_s = 0.0;       // t_k of the last frame
-  double source_position_m = 0.0;  // x_a(t_k)
-  Eigen::Vector2d panel = Eigen::Vector2d::Zero();  // theta = (G [K], c [-])
+  signals::Estimate estimate;                                  // at the plant's cells
+  std::vector<DekfCell> cells;                                 // at the filter's cells
+  double frame_time_s = 0.0;                                   // t_k of the last frame
+  double source_position_m = 0.0;                              // x_a(t_k)
+  Eigen::Vector2d panel = Eigen::Vector2d::Zero();             // theta = (G [K], c [-])
   Eigen::Matrix2d panel_covariance = Eigen::Matrix2d::Zero();  // P_theta; 0 where known
 
   bool AllFinite() const;

@@ -1,7 +1,7 @@
 #pragma once
 // `estimator.type: perfect`: passes the plant truth (monomer, absorption, thermal gain) to the
-// controller, with zero standard deviations. It isolates the controller from estimation error. The loop wires it to
-// the plant's state instead of the camera (loop/blocks.hpp, TruthEstimator).
+// controller, with zero standard deviations. It isolates the controller from estimation error. The
+// loop wires it to the plant's state instead of the camera (loop/blocks.hpp, TruthEstimator).
 
 #include <Eigen/Dense>
 
