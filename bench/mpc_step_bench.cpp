@@ -202,8 +202,8 @@ void TimeController(const curesim::config::Scenario& s, int repeats, ControllerT
       t.fallbacks += step.report.fallback ? 1 : 0;
       (void)prep;
       const signals::ActuatorInput command =
-          limits.Saturate(step.input, applied, state.source_position_m);
-      if (limits.Finished(command, state.source_position_m)) {
+          limits.Saturate(step.input, applied, state.source_position_m, state.path);
+      if (limits.Finished(command, state.source_position_m, state.path)) {
         ++t.complete;
         break;
       }

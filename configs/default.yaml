@@ -13,9 +13,14 @@ time:
   plant_dt: 0.01                # s, plant integration step (FTCS; within the budgets above)
   control_dt: 0.05              # s, camera, estimator and controller period; a multiple of plant_dt
 target:
-  length: 1.4                   # m, panel length L, in (0, 100]
-  cells: 140                    # number of cells N; x_j at cell centres
-  absorption: 1.0               # eta(x) [-]: a number, or a table {x: [m ...], eta: [- ...]}
+  length: 1.4                   # m, panel length L along x (the scan direction), in (0, 100]
+  cells: 140                    # number of cells N along x; x_j at cell centres
+  width: 0.01                   # m, panel width W along y, in (0, 100]; with one cell across, the
+                                #   strip of the 1-D model, under the lamp's path
+  cells_across: 1               # number of cells along y; y_i at cell centres; 1: a strip (1-D)
+  absorption: 1.0               # eta [-]: a number, a table {x: [m ...], eta: [- ...]} (the same
+                                #   on every row), or a map {x: [m ...], y: [m ...], eta: [[- ...],
+                                #   ...]} of one row over x per y, interpolated bilinearly
 material:
   kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t), in (0, 100]
   quantum_yield: 0.6            # [-], phi_q, quantum yield of initiation, in (0, 1]
@@ -39,9 +44,19 @@ model:                          # what the estimator and the controller believe:
 actuator:
   x_start: 0.2                  # m, scan start; the source starts here at rest, power off
   x_end: 1.2                    # m, scan end
-  velocity_max: 0.2             # m/s, maximum forward velocity
-  velocity_min: 0.0             # m/s, minimum velocity
+  velocity_max: 0.2             # m/s, maximum speed along the path
+  velocity_min: 0.0             # m/s, minimum speed along the path
   power_slew_max: 0.2           # [-], fraction of power_max the power may change per control step
+  path:                         # raster path (README, "Panels"): passes along x between x_start
+                                #   and x_end, alternating direction, joined by turns across
+    first: 0.0                  # m, y of the first pass (with count)
+    spacing: 0.0                # m, y distance from each pass to the next (with count)
+    count: 0                    # passes from first at spacing; 0: the list y, or (both empty) one
+                                #   pass along the panel's centre line y = width / 2
+    y: []                       # m, y of each pass in order (instead of count)
+    turn_speed: 0.1             # m/s, speed of the move across between passes
+    turn_power: 0.0             # W, lamp power during a turn; a pass ends at its end once the
+                                #   power is down to this
 setpoint:
   cure: 0.6                     # [-], target cure conversion alpha, in [0, 0.99]
 sensor:

@@ -42,8 +42,8 @@ plant::PlantState RunLoop(const config::Scenario& s, const MpcController& contro
     const MpcStep step = controller.Compute(cs, estimate, context);
     on_step(cs, estimate, context, step, state);
     const signals::ActuatorInput command =
-        limits.Saturate(step.input, applied, state.source_position_m);
-    if (limits.Finished(command, state.source_position_m)) break;
+        limits.Saturate(step.input, applied, state.source_position_m, state.path);
+    if (limits.Finished(command, state.source_position_m, state.path)) break;
     for (int i = 0; i < 5; ++i) state = plant.Step(state, command, s.time.plant_dt);
     applied = command;
     cs = step.state;

@@ -25,18 +25,23 @@ using support::H5Reader;
 
 constexpr std::size_t kSteps = 4;
 constexpr std::size_t kCells = 3;
+constexpr std::size_t kRows = 2;  // of a panel
 
-loop::RunHistory MakeHistory() {
+// A strip's history, or a panel's of kRows rows of kCells.
+loop::RunHistory MakeHistory(bool panel) {
   loop::RunHistory h;
   h.x = Eigen::VectorXd::LinSpaced(kCells, 0.05, 0.25);
-  h.absorption = Eigen::VectorXd::Ones(kCells);
+  if (panel) h.y = Eigen::VectorXd::LinSpaced(kRows, 0.1, 0.3);
+  const std::size_t cells = kCells * (panel ? kRows : 1);
+  h.absorption = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(cells));
   h.time = {0.0, 0.05, 0.1, 0.15};
   h.position = h.velocity = h.power = h.solve_time = h.solver_cost = h.time;
+  h.position_y = h.arc_length = h.time;
   h.estimate_thermal_gain = h.estimate_thermal_gain_std = h.time;
   for (std::vector<double>* frames :
        {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
         &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
-    frames->assign(kSteps * kCells, 0.5);
+    frames->assign(kSteps * cells, 0.5);
   }
   h.solver_status.assign(kSteps, 0);
   h.solver_iterations.assign(kSteps, 2);
@@ -45,9 +50,11 @@ loop::RunHistory MakeHistory() {
 
 const std::map<std::string, double> kMetrics{{"cure_mean", 0.5}, {"energy", 9.0}};
 
-std::vector<hsize_t> Extents(Dims dims) {
+std::vector<hsize_t> Extents(Dims dims, bool panel) {
   std::vector<hsize_t> out;
-  for (std::string_view name : DimNames(dims)) out.push_back(name == "time" ? kSteps : kCells);
+  for (std::string_view name : DimNames(dims, panel)) {
+    out.push_back(name == "time" ? kSteps : name == "y" ? kRows : kCells);
+  }
   return out;
 }
 
@@ -81,11 +88,13 @@ void ExpectType(const H5Reader::TypeInfo& type, ElementType expected) {
 struct Format {
   config::OutputLevel level;
   config::FramePrecision frames;
+  bool panel = false;
 };
 
 std::string FormatName(const ::testing::TestParamInfo<Format>& info) {
   return std::string(ToString(info.param.level)) +
-         (info.param.frames == config::FramePrecision::kFloat32 ? "Float32Frames" : "");
+         (info.param.frames == config::FramePrecision::kFloat32 ? "Float32Frames" : "") +
+         (info.param.panel ? "Panel" : "");
 }
 
 // The current test's name as one file name (a parameterised test's holds a '/').
@@ -103,8 +112,9 @@ class RunFileLayout : public ::testing::TestWithParam<Format> {
                                        GetParam().frames});
   }
   config::OutputLevel level() const { return GetParam().level; }
+  bool panel() const { return GetParam().panel; }
 
-  const loop::RunHistory history_ = MakeHistory();
+  const loop::RunHistory history_ = MakeHistory(GetParam().panel);
   const Provenance provenance_;
   const testing::TestDirectory directory_{"layout-" + TestName()};
   const std::string path_ = (directory_.path() / "run.h5").string();
@@ -116,14 +126,16 @@ INSTANTIATE_TEST_SUITE_P(
                       Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64},
                       Format{config::OutputLevel::kMetrics, config::FramePrecision::kFloat64},
                       Format{config::OutputLevel::kFull, config::FramePrecision::kFloat32},
-                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat32}),
+                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat32},
+                      Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64, true},
+                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64, true}),
     FormatName);
 
 TEST_P(RunFileLayout, TheFileHoldsExactlyTheDatasetsOfItsLevel) {
   const H5Reader file(path_);
   std::vector<std::string> table_paths;
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (WrittenAt(d.levels, level())) table_paths.emplace_back(d.path);
+    if (DatasetWritten(d, level(), panel())) table_paths.emplace_back(d.path);
   }
   std::sort(table_paths.begin(), table_paths.end());
   EXPECT_EQ(file.ListDatasets(), table_paths);
@@ -133,14 +145,14 @@ TEST_P(RunFileLayout, TheFileHoldsExactlyTheDatasetsOfItsLevel) {
 TEST_P(RunFileLayout, EveryDatasetHasTheTablesDimsTypeUnitsAndScales) {
   const H5Reader file(path_);
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (!WrittenAt(d.levels, level())) continue;
+    if (!DatasetWritten(d, level(), panel())) continue;
     const std::string path(d.path);
     SCOPED_TRACE(path);
     ASSERT_TRUE(file.Exists(path));
-    EXPECT_EQ(ShapeOf(file, path), Extents(d.dims));
+    EXPECT_EQ(ShapeOf(file, path), Extents(d.dims, panel()));
     ExpectType(file.DatasetType(path), StoredType(d, GetParam().frames));
     EXPECT_EQ(file.ReadStringAttribute(path, "units"), d.units);
-    const std::vector<std::string_view> names = DimNames(d.dims);
+    const std::vector<std::string_view> names = DimNames(d.dims, panel());
     if (names.size() == 1 && path == std::string("/").append(names[0])) {
       EXPECT_TRUE(file.IsScale(path));
       EXPECT_EQ(file.ScaleName(path), names[0]);
@@ -188,7 +200,7 @@ TEST_P(RunFileLayout, GroupsAndAttributesAreTheTablesAtItsLevel) {
 }
 
 TEST(RunFileLayoutTable, ValuesHaveTheDeclaredElementType) {
-  const loop::RunHistory history = MakeHistory();
+  const loop::RunHistory history = MakeHistory(false);
   const std::string scenario = "name: layout\n";
   const Provenance provenance;
   const RunFileContent content{history, kMetrics, scenario, provenance};
@@ -220,7 +232,7 @@ TEST(RunFileLayoutTable, EveryLevelWritesEveryAttributeAndTheInputAndFinalTheLas
   std::map<config::OutputLevel, std::set<std::string>> items;
   for (const config::OutputLevel level : kOutputLevels) {
     for (const DatasetLayout& d : RunFileDatasets()) {
-      if (WrittenAt(d.levels, level)) items[level].emplace(d.path);
+      if (DatasetWritten(d, level, false)) items[level].emplace(d.path);
     }
     for (const AttributeLayout& a : RunFileAttributes()) {
       const std::string path = std::string(a.object) + "@" + std::string(a.name);

@@ -49,6 +49,7 @@ class Flattener {
                     const config::Bounds&, const char*) {
     Add(std::string(key) + ".x", Hex(profile.x));
     Add(std::string(key) + ".values", Hex(profile.values));
+    Add(std::string(key) + ".y", Hex(profile.y));
   }
   template <class T>
   void Section(const char* key, T& section) {

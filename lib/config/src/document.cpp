@@ -360,6 +360,7 @@ YamlEmitter::~YamlEmitter() = default;
 
 void YamlEmitter::BeginMap() { impl_->out << YAML::BeginMap; }
 void YamlEmitter::EndMap() { impl_->out << YAML::EndMap; }
+void YamlEmitter::BeginSequence() { impl_->out << YAML::Block << YAML::BeginSeq; }
 void YamlEmitter::BeginFlowSequence() { impl_->out << YAML::Flow << YAML::BeginSeq; }
 void YamlEmitter::EndSequence() { impl_->out << YAML::EndSeq; }
 void YamlEmitter::Key(const std::string& key) { impl_->out << YAML::Key << key << YAML::Value; }

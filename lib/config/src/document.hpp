@@ -121,6 +121,7 @@ class YamlEmitter {
 
   void BeginMap();
   void EndMap();
+  void BeginSequence();  // block style
   void BeginFlowSequence();
   void EndSequence();
   // A mapping key; the next scalar, mapping or sequence is its value.

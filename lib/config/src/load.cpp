@@ -124,8 +124,22 @@ class Writer {
     out_.BeginMap();
     out_.Key("x");
     Numbers(profile.x);
+    if (!profile.y.empty()) {
+      out_.Key("y");
+      Numbers(profile.y);
+    }
     out_.Key(value_key);
-    Numbers(profile.values);
+    if (profile.y.empty()) {
+      Numbers(profile.values);
+    } else {  // one flow sequence per row
+      out_.BeginSequence();
+      const auto columns = static_cast<std::ptrdiff_t>(profile.x.size());
+      for (auto row = profile.values.begin(); profile.values.end() - row >= columns && columns > 0;
+           row += columns) {
+        Numbers(std::vector<double>(row, row + columns));
+      }
+      out_.EndSequence();
+    }
     out_.EndMap();
   }
 

@@ -201,7 +201,7 @@ void Reader::ProfileField(const char* key, const char* value_key, Profile& profi
   const std::string path = Path(key);
   if (node->kind == Node::Kind::kScalar) {
     if (const auto read = ReadNumber(*node, path, bounds, context_.diagnostics)) {
-      profile = {{}, {*read}};
+      profile = {{}, {*read}, {}};
     }
     return;
   }
@@ -215,16 +215,20 @@ void Reader::ProfileField(const char* key, const char* value_key, Profile& profi
   Reader table(*node, path, context_);
   Profile read;
   const bool x_ok = table.ReadVector("x", read.x, Any());
-  const bool values_ok = table.ReadVector(value_key, read.values, bounds);
+  const bool map = table.Has("y");
+  const bool y_ok = !map || table.ReadVector("y", read.y, Any());
+  const bool values_ok = map ? table.ReadRows(value_key, read.values, bounds)
+                             : table.ReadVector(value_key, read.values, bounds);
   table.Finish();
   for (const char* required : {"x", value_key}) {
     if (!table.Has(required)) {
       Report(node->origin, path,
-             "missing key '" + std::string(required) + "'; a table needs both 'x' and '" +
-                 value_key + "'");
+             "missing key '" + std::string(required) + "'; " +
+                 (map ? "a map needs 'x', 'y' and '" + std::string(value_key) + "'"
+                      : "a table needs both 'x' and '" + std::string(value_key) + "'"));
     }
   }
-  if (x_ok && values_ok) profile = std::move(read);
+  if (x_ok && y_ok && values_ok) profile = std::move(read);
 }
 
 void Reader::Finish() {
@@ -272,6 +276,46 @@ bool Reader::ReadVector(const char* key, std::vector<double>& value, const Bound
     const auto item = ReadNumber(node->items[i], item_path, bounds, context_.diagnostics);
     ok = ok && item.has_value();
     if (item) read.push_back(*item);
+  }
+  if (ok) value = std::move(read);
+  return ok;
+}
+
+bool Reader::ReadRows(const char* key, std::vector<double>& value, const Bounds& bounds) {
+  const Node* node = Take(key);
+  if (node == nullptr) return false;
+  const std::string path = Path(key);
+  if (node->kind != Node::Kind::kSequence) {
+    Report(node->origin, path,
+           "expected a sequence of rows (sequences of numbers), got " + Describe(*node));
+    return false;
+  }
+  std::vector<double> read;
+  bool ok = true;
+  std::size_t columns = 0;
+  for (std::size_t i = 0; i < node->items.size(); ++i) {
+    const Node& row = node->items[i];
+    const std::string row_path = path + "[" + std::to_string(i) + "]";
+    context_.given[row_path] = row.origin;
+    if (row.kind != Node::Kind::kSequence) {
+      Report(row.origin, row_path, "expected a row (a sequence of numbers), got " + Describe(row));
+      ok = false;
+      continue;
+    }
+    if (i == 0) columns = row.items.size();
+    if (row.items.size() != columns) {
+      Report(row.origin, row_path,
+             "has " + std::to_string(row.items.size()) + " entries but row 0 has " +
+                 std::to_string(columns));
+      ok = false;
+    }
+    for (std::size_t j = 0; j < row.items.size(); ++j) {
+      const std::string item_path = row_path + "[" + std::to_string(j) + "]";
+      context_.given[item_path] = row.items[j].origin;
+      const auto item = ReadNumber(row.items[j], item_path, bounds, context_.diagnostics);
+      ok = ok && item.has_value();
+      if (item) read.push_back(*item);
+    }
   }
   if (ok) value = std::move(read);
   return ok;

@@ -104,6 +104,9 @@ class Reader {
   const Node* Take(std::string_view key);
   // Assigns `value` and returns true when `key` holds a valid list of numbers.
   bool ReadVector(const char* key, std::vector<double>& value, const Bounds& bounds);
+  // Assigns `value`, row after row, when `key` holds a valid list of equally long lists of
+  // numbers.
+  bool ReadRows(const char* key, std::vector<double>& value, const Bounds& bounds);
 
   std::string prefix_;
   ReadContext& context_;

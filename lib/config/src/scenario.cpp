@@ -73,13 +73,22 @@ void CheckTime(const TimeConfig& t, IssueList& issues) {
 // the same step, so a model outside the bound is named at its conductivity.
 void CheckFtcsStability(const Scenario& s, IssueList& issues) {
   const double dx = s.target.length / s.target.cells;
-  const auto rate = [dx](const MaterialConfig& m) {  // 1/s
-    return (2.0 * m.conductivity / (dx * dx) + m.heat_loss) / m.heat_capacity;
+  const bool across = s.target.cells_across > 1;
+  const double dy = s.target.width / s.target.cells_across;
+  // The 5-point stencil across adds 2 lambda / dy^2.
+  const auto rate = [dx, dy, across](const MaterialConfig& m) {  // 1/s
+    const double along = 2.0 * m.conductivity / (dx * dx);
+    return (across ? along + 2.0 * m.conductivity / (dy * dy) + m.heat_loss : along + m.heat_loss) /
+           m.heat_capacity;
   };
   const std::string rule =
-      " for FTCS stability: plant_dt * (2 * conductivity / dx^2 + heat_loss) / heat_capacity <= "
-      "1, dx = target.length / target.cells = " +
-      common::ShortestText(dx);
+      across ? " for FTCS stability: plant_dt * (2 * conductivity * (1 / dx^2 + 1 / dy^2) + "
+               "heat_loss) / heat_capacity <= 1, dx = target.length / target.cells = " +
+                   common::ShortestText(dx) +
+                   ", dy = target.width / target.cells_across = " + common::ShortestText(dy)
+             : " for FTCS stability: plant_dt * (2 * conductivity / dx^2 + heat_loss) / "
+               "heat_capacity <= 1, dx = target.length / target.cells = " +
+                   common::ShortestText(dx);
   const double truth_rate = rate(s.material);
   if (s.time.plant_dt * truth_rate > 1.0) {
     issues.Add("time.plant_dt", "= " + common::ShortestText(s.time.plant_dt) +
@@ -88,7 +97,9 @@ void CheckFtcsStability(const Scenario& s, IssueList& issues) {
   }
   if (s.time.plant_dt * rate(s.model.material) > 1.0) {
     const MaterialConfig& m = s.model.material;
-    const double limit = (m.heat_capacity / s.time.plant_dt - m.heat_loss) * dx * dx / 2.0;
+    const double limit = across ? (m.heat_capacity / s.time.plant_dt - m.heat_loss) /
+                                      (2.0 * (1.0 / (dx * dx) + 1.0 / (dy * dy)))
+                                : (m.heat_capacity / s.time.plant_dt - m.heat_loss) * dx * dx / 2.0;
     issues.Add("model.material.conductivity",
                "= " + common::ShortestText(m.conductivity) +
                    " must be <= " + common::ShortestText(limit) + rule +
@@ -96,9 +107,37 @@ void CheckFtcsStability(const Scenario& s, IssueList& issues) {
   }
 }
 
+// The points of one axis of an absorption table or map: within the panel, strictly increasing.
+void CheckAxis(const std::vector<double>& points, const std::string& key, const char* extent_key,
+               double extent, IssueList& issues) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (points[i] < 0.0 || points[i] > extent) {
+      issues.Add(Indexed(key, i), "= " + common::ShortestText(points[i]) + " must be in [0, " +
+                                      extent_key + " = " + common::ShortestText(extent) + "]");
+    }
+  }
+  issues.StrictlyIncreasing(points, key);
+}
+
 void CheckAbsorption(const TargetConfig& target, IssueList& issues) {
   const Profile& a = target.absorption;
-  if (a.x.empty() && a.values.size() == 1) return;  // a constant
+  if (a.x.empty() && a.y.empty() && a.values.size() == 1) return;  // a constant
+  if (!a.y.empty()) {  // a map: values holds y.size() rows of x.size()
+    if (a.values.size() != a.x.size() * a.y.size()) {
+      issues.Add("target.absorption.eta",
+                 "has " + std::to_string(a.values.size()) + " entries but a map of " +
+                     std::to_string(a.y.size()) + " rows (target.absorption.y) of " +
+                     std::to_string(a.x.size()) + " (target.absorption.x) needs " +
+                     std::to_string(a.x.size() * a.y.size()));
+    } else if (a.x.size() < 2 || a.y.size() < 2) {
+      issues.Add("target.absorption", "a map needs at least 2 points along x and along y, got " +
+                                          std::to_string(a.x.size()) + " by " +
+                                          std::to_string(a.y.size()));
+    }
+    CheckAxis(a.x, "target.absorption.x", "target.length", target.length, issues);
+    CheckAxis(a.y, "target.absorption.y", "target.width", target.width, issues);
+    return;
+  }
   if (a.x.size() != a.values.size()) {
     // Named at eta, the list to fix when the table's points are given by x.
     issues.Add("target.absorption.eta", "has " + std::to_string(a.values.size()) +
@@ -108,14 +147,67 @@ void CheckAbsorption(const TargetConfig& target, IssueList& issues) {
     issues.Add("target.absorption",
                "a table needs at least 2 points, got " + std::to_string(a.x.size()));
   }
-  for (std::size_t i = 0; i < a.x.size(); ++i) {
-    if (a.x[i] < 0.0 || a.x[i] > target.length) {
-      issues.Add(Indexed("target.absorption.x", i), "= " + common::ShortestText(a.x[i]) +
-                                                        " must be in [0, target.length = " +
-                                                        common::ShortestText(target.length) + "]");
+  CheckAxis(a.x, "target.absorption.x", "target.length", target.length, issues);
+}
+
+// The passes lie on the panel; given one way only. A path of several passes needs a panel with
+// cells across, and (for now) the open loop and the perfect estimator, the blocks that work on
+// every cell of it alike.
+void CheckPath(const Scenario& s, IssueList& issues) {
+  const PathConfig& p = s.actuator.path;
+  if (p.count > 0 && !p.y.empty()) {
+    issues.Add("actuator.path.y", "and actuator.path.count = " + std::to_string(p.count) +
+                                      " both give the passes; give one of them");
+    return;
+  }
+  if (p.count == 0 && (p.first != 0.0 || p.spacing != 0.0)) {
+    issues.Add(p.first != 0.0 ? "actuator.path.first" : "actuator.path.spacing",
+               "is given but actuator.path.count = 0; set the number of passes");
+  }
+  const double width = s.target.width;
+  const auto check_on_panel = [&](double y, const std::string& key) {
+    if (y < 0.0 || y > width) {
+      issues.Add(key, "= " + common::ShortestText(y) +
+                          " must be in [0, target.width = " + common::ShortestText(width) + "]");
+    }
+  };
+  for (int i = 0; i < p.count; ++i) {
+    const double y = p.first + i * p.spacing;
+    if (y < 0.0 || y > width) {
+      issues.Add(i == 0 ? "actuator.path.first" : "actuator.path.spacing",
+                 "puts pass " + std::to_string(i) + " at y = " + common::ShortestText(y) +
+                     ", outside [0, target.width = " + common::ShortestText(width) + "]");
+      break;
     }
   }
-  issues.StrictlyIncreasing(a.x, "target.absorption.x");
+  if (p.count > 1 && p.spacing == 0.0) {
+    issues.Add("actuator.path.spacing", "= 0 puts every pass on the same line; must be != 0");
+  }
+  for (std::size_t i = 0; i < p.y.size(); ++i) {
+    check_on_panel(p.y[i], Indexed("actuator.path.y", i));
+    if (i > 0 && p.y[i] == p.y[i - 1]) {
+      issues.Add(Indexed("actuator.path.y", i),
+                 "= " + common::ShortestText(p.y[i]) + " repeats the pass before it");
+    }
+  }
+  const bool across = s.target.cells_across > 1;
+  const std::size_t passes = p.count > 0 ? static_cast<std::size_t>(p.count) : p.y.size();
+  if (!across && passes > 1) {
+    issues.Add("actuator.path", "has " + std::to_string(passes) +
+                                    " passes but the panel has one cell across; set "
+                                    "target.cells_across");
+  }
+  if (across && s.estimator.type != EstimatorType::kPerfect) {
+    issues.Add("estimator.type",
+               "must be perfect on a panel with cells across (target.cells_across = " +
+                   std::to_string(s.target.cells_across) + "): the DEKF is not yet 2-D");
+  }
+  if (across && s.controller.type != ControllerType::kOpenLoop) {
+    issues.Add("controller.type",
+               "must be open_loop on a panel with cells across (target.cells_across = " +
+                   std::to_string(s.target.cells_across) +
+                   "): the other controllers are not yet 2-D");
+  }
 }
 
 void CheckActuator(const Scenario& s, IssueList& issues) {
@@ -203,7 +295,7 @@ std::string CountText(double count) {
 // computed in doubles, so that no count can overflow before it is compared.
 void CheckRunCost(const Scenario& s, IssueList& issues) {
   const RunCost cost = EstimateRunCost(s);
-  const std::string cells = CountText(s.target.cells);
+  const std::string cells = CountText(static_cast<double>(s.target.cells) * s.target.cells_across);
   if (cost.substeps > kMaxSubstepsPerControlStep) {
     issues.Add("time.plant_dt",
                "= " + common::ShortestText(s.time.plant_dt) + " gives " + CountText(cost.substeps) +
@@ -279,13 +371,14 @@ std::int64_t PlantSubsteps(const Scenario& s) {
 
 RunCost EstimateRunCost(const Scenario& s) {
   RunCost cost;
-  const double cells = s.target.cells;
+  const double cells = static_cast<double>(s.target.cells) * s.target.cells_across;
   const double last_step = std::floor(ControlStepsToEnd(s));
   cost.records = std::max(0.0, last_step) + 1.0;
   cost.substeps = std::max(1.0, RoundedSubsteps(s.time.control_dt, s.time.plant_dt));
   cost.plant_cell_steps = (cost.records - 1.0) * cost.substeps * cells;
-  cost.history_bytes =
-      cost.records * (kHistoryArraysPerRecord * cells * 8.0 + kHistoryScalarBytesPerRecord);
+  const double scalar_bytes = kHistoryScalarBytesPerRecord +
+                              (s.target.cells_across > 1 ? kHistoryPanelScalarBytesPerRecord : 0.0);
+  cost.history_bytes = cost.records * (kHistoryArraysPerRecord * cells * 8.0 + scalar_bytes);
   return cost;
 }
 
@@ -300,6 +393,7 @@ std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {
   CheckFtcsStability(scenario, issues);
   CheckAbsorption(scenario.target, issues);
   CheckActuator(scenario, issues);
+  CheckPath(scenario, issues);
   CheckOpenLoop(scenario, issues);
   CheckHorizon(scenario.controller.horizon, issues);
   CheckDekfGrid(scenario, issues);

@@ -9,13 +9,12 @@ namespace curesim::control {
 OpenLoopController::OpenLoopController(const config::Scenario& scenario)
     : velocity_(scenario.controller.velocity),
       power_(scenario.controller.power),
-      schedule_(scenario.controller.schedule),
-      x_end_(scenario.actuator.x_end) {}
+      schedule_(scenario.controller.schedule) {}
 
 ControlStep<OpenLoopState> OpenLoopController::Compute(
     const OpenLoopState&, const signals::Estimate&, const signals::ControlContext& context) const {
   ControlStep<OpenLoopState> step;
-  if (context.source_position_m >= x_end_ - plant::kArrivalTolerance_m) {
+  if (context.path.at_pass_end) {
     step.input = {0.0, 0.0};
   } else if (schedule_.t.empty()) {
     step.input = {power_, velocity_};

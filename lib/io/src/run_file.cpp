@@ -233,20 +233,24 @@ class RunFileWriter {
   Handle file_;  // declared last: destroyed first, but every other object is closed by then
 };
 
-// The extents of `dims` in this history: K control steps along time, N cells along x.
+// The extents of `dims` in this history: K control steps along time, N_x cells along x, N_y rows
+// along y (a panel).
 std::vector<hsize_t> Extents(Dims dims, const loop::RunHistory& h) {
   std::vector<hsize_t> extents;
-  for (std::string_view name : DimNames(dims)) {
-    extents.push_back(name == "time" ? h.steps() : h.cells());
+  for (std::string_view name : DimNames(dims, h.panel())) {
+    extents.push_back(name == "time" ? h.steps()
+                      : name == "y"  ? h.rows()
+                                     : static_cast<std::size_t>(h.x.size()));
   }
   return extents;
 }
 
-// "K x N", "K", "N": the extents as the layout names them.
-std::string ExtentNames(Dims dims) {
+// "K x N", "K", "N", "K x N_y x N_x": the extents as the layout names them.
+std::string ExtentNames(Dims dims, bool panel) {
   std::string out;
-  for (std::string_view name : DimNames(dims)) {
-    out += (out.empty() ? "" : " x ") + std::string(name == "time" ? "K" : "N");
+  for (std::string_view name : DimNames(dims, panel)) {
+    const char* extent = name == "time" ? "K" : name == "y" ? "N_y" : panel ? "N_x" : "N";
+    out += (out.empty() ? "" : " x ") + std::string(extent);
   }
   return out;
 }
@@ -267,13 +271,14 @@ std::size_t ValueCount(const DatasetValues& values) {
 // this history.
 void CheckHistory(const RunFileContent& content) {
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (d.dims == Dims::kScalar || !WrittenAt(d.levels, content.level)) continue;
+    const bool panel = content.history.panel();
+    if (d.dims == Dims::kScalar || !DatasetWritten(d, content.level, panel)) continue;
     std::size_t expected = 1;
     for (hsize_t extent : Extents(d.dims, content.history)) expected *= extent;
     const std::size_t actual = ValueCount(d.values(content));
     if (actual != expected) {
       throw std::runtime_error(std::string(d.path) + " has " + std::to_string(actual) +
-                               " values, expected " + ExtentNames(d.dims) + " = " +
+                               " values, expected " + ExtentNames(d.dims, panel) + " = " +
                                std::to_string(expected));
     }
   }
@@ -329,7 +334,7 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
     }
   };
   Handle dataset = write();
-  const std::vector<std::string_view> names = DimNames(d.dims);
+  const std::vector<std::string_view> names = DimNames(d.dims, content.history.panel());
   if (names.size() == 1 && d.path.substr(1) == names[0]) {  // /x is the scale of x
     Check(H5DSset_scale(dataset.get(), std::string(names[0]).c_str()),
           "making " + path + " a dimension scale");
@@ -356,7 +361,8 @@ std::vector<char> BuildImage(const std::string& file_name, const RunFileContent&
                             : std::optional<Handle>(w.CreateGroup(std::string(group.path)));
       WriteAttributes(w, created ? created->get() : w.file(), group, content);
       for (const DatasetLayout& d : RunFileDatasets()) {
-        if (ParentGroup(d.path) == group.path && WrittenAt(d.levels, content.level)) {
+        if (ParentGroup(d.path) == group.path &&
+            DatasetWritten(d, content.level, content.history.panel())) {
           WriteDataset(w, d, content, scales);
         }
       }

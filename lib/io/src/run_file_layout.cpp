@@ -41,8 +41,11 @@ constexpr GroupLayout kGroups[] = {
 
 // In creation order within each group: the order changes the file's bytes.
 constexpr DatasetLayout kDatasets[] = {
-    {"/x", Dims::kX, ElementType::kFloat64, "m", kAtFullFinal, "cell centres",
+    {"/x", Dims::kXAxis, ElementType::kFloat64, "m", kAtFullFinal, "cell centres",
      [](Content c) -> DatasetValues { return Doubles(c.history.x); }},
+    {"/y", Dims::kY, ElementType::kFloat64, "m", kAtFullFinal,
+     "row centres (a panel with cells across)",
+     [](Content c) -> DatasetValues { return Doubles(c.history.y); }, false, true},
     {"/time", Dims::kTime, ElementType::kFloat64, "s", kAtFullFinal, "control-step times",
      [](Content c) -> DatasetValues { return std::span(c.history.time); }},
     {"/plant/cure", Dims::kTimeX, ElementType::kFloat64, "1", kAtFull, "true cure conversion alpha",
@@ -94,8 +97,15 @@ constexpr DatasetLayout kDatasets[] = {
     {"/estimate/final_absorption_std", Dims::kX, ElementType::kFloat64, "1", kAtFinal,
      "standard deviation of the absorption estimate at the last record",
      [](Content c) -> DatasetValues { return LastRecord(c.history.estimate_absorption_std, c); }},
-    {"/actuator/position", Dims::kTime, ElementType::kFloat64, "m", kAtFullFinal, "source position",
+    {"/actuator/position", Dims::kTime, ElementType::kFloat64, "m", kAtFullFinal,
+     "source position (x)",
      [](Content c) -> DatasetValues { return std::span(c.history.position); }},
+    {"/actuator/position_y", Dims::kTime, ElementType::kFloat64, "m", kAtFullFinal,
+     "source position across, y (a panel with cells across)",
+     [](Content c) -> DatasetValues { return std::span(c.history.position_y); }, false, true},
+    {"/actuator/arc_length", Dims::kTime, ElementType::kFloat64, "m", kAtFullFinal,
+     "arc length s travelled along the raster path (a panel with cells across)",
+     [](Content c) -> DatasetValues { return std::span(c.history.arc_length); }, false, true},
     {"/actuator/velocity", Dims::kTime, ElementType::kFloat64, "m/s", kAtFullFinal,
      "source velocity", [](Content c) -> DatasetValues { return std::span(c.history.velocity); }},
     {"/actuator/power", Dims::kTime, ElementType::kFloat64, "W", kAtFullFinal, "source power",
@@ -157,10 +167,14 @@ std::string_view ParentGroup(std::string_view path) {
   return slash == 0 ? std::string_view("/") : path.substr(0, slash);
 }
 
+// "(time, x)", and "(time, [y,] x)" where a panel adds y.
 std::string DimsText(Dims dims) {
   if (dims == Dims::kScalar) return "scalar";
   std::string out;
-  for (std::string_view name : DimNames(dims)) out += (out.empty() ? "" : ", ") + std::string(name);
+  for (std::string_view name : DimNames(dims)) {
+    const bool over_cells = dims == Dims::kX || dims == Dims::kTimeX;
+    out += (out.empty() ? "" : ", ") + std::string(name == "x" && over_cells ? "[y,] x" : name);
+  }
   return "(" + out + ")";
 }
 
@@ -222,18 +236,28 @@ bool GroupWrittenAt(const GroupLayout& group, config::OutputLevel level) {
   return false;
 }
 
-std::vector<std::string_view> DimNames(Dims dims) {
+std::vector<std::string_view> DimNames(Dims dims, bool panel) {
   switch (dims) {
     case Dims::kScalar:
       return {};
     case Dims::kX:
+      if (panel) return {"y", "x"};
       return {"x"};
+    case Dims::kXAxis:
+      return {"x"};
+    case Dims::kY:
+      return {"y"};
     case Dims::kTime:
       return {"time"};
     case Dims::kTimeX:
+      if (panel) return {"time", "y", "x"};
       return {"time", "x"};
   }
   return {};
+}
+
+bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, bool panel) {
+  return WrittenAt(d.levels, level) && (panel || !d.panel_only);
 }
 
 std::string_view ToString(ElementType type) {

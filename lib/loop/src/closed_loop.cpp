@@ -23,12 +23,15 @@ Eigen::Index FirstNonFinite(const Eigen::VectorXd& v) {
 }
 
 void RequireFinite(const Eigen::VectorXd& v, const char* what, double time_s,
-                   const Eigen::VectorXd& x) {
+                   const plant::CuringPlant& plant) {
   const Eigen::Index j = FirstNonFinite(v);
   if (j < 0) return;
+  const Eigen::VectorXd& x = plant.cell_centres();
   std::ostringstream msg;
-  msg << "non-finite " << what << " at t = " << time_s << " s, cell " << j << " (x = " << x[j]
-      << " m)";
+  msg << "non-finite " << what << " at t = " << time_s << " s, cell " << j
+      << " (x = " << x[j % x.size()] << " m";
+  if (plant.row_centres().size() > 1) msg << ", y = " << plant.row_centres()[j / x.size()] << " m";
+  msg << ")";
   throw common::NumericalError(msg.str());
 }
 
@@ -63,7 +66,7 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
   const double plant_dt = control_dt / static_cast<double>(substeps);
   const std::int64_t last_step = config::LastControlStep(scenario);
   const plant::ActuatorLimits limits(scenario);
-  const Eigen::VectorXd& x = blocks.plant.cell_centres();
+  const plant::RasterPath& path = blocks.plant.path();
 
   common::GaussianNoise noise(static_cast<std::uint64_t>(scenario.seed));
   plant::PlantState state = blocks.plant.Initial();
@@ -79,20 +82,25 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
     estimator_memory = k == 0 ? blocks.estimator.Initial({frame, state})
                               : blocks.estimator.Update(estimator_memory, {frame, state});
     const signals::Estimate& estimate = blocks.estimator.EstimateOf(estimator_memory);
-    RequireFinite(estimate.monomer, "monomer estimate", t, x);
-    RequireFinite(estimate.absorption, "absorption estimate", t, x);
+    RequireFinite(estimate.monomer, "monomer estimate", t, blocks.plant);
+    RequireFinite(estimate.absorption, "absorption estimate", t, blocks.plant);
 
+    const signals::ControlContext context{
+        t,
+        state.source_position_m,
+        applied,
+        {state.path.y_m, state.path.arc_m, state.path.pass, state.path.turning,
+         path.AtPassEnd(state.source_position_m, state.path)}};
     const auto started = std::chrono::steady_clock::now();
-    Controller::Step decision = blocks.controller.Compute(controller_memory, estimate,
-                                                          {t, state.source_position_m, applied});
+    Controller::Step decision = blocks.controller.Compute(controller_memory, estimate, context);
     const double solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     RequireFinite(decision.input, t);
     if (decision.report.fallback) ++fallback_steps;
 
     const signals::ActuatorInput command =
-        limits.Saturate(decision.input, applied, state.source_position_m);
-    const bool finished = limits.Finished(command, state.source_position_m);
+        limits.Saturate(decision.input, applied, state.source_position_m, state.path);
+    const bool finished = limits.Finished(command, state.source_position_m, state.path);
     const bool out_of_time = k >= last_step;
     const bool stopped = stop != nullptr && stop->load();
     const bool last = finished || out_of_time || stopped;
@@ -112,8 +120,8 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
       state = blocks.plant.Step(state, command, plant_dt);
     }
     state.time_s = static_cast<double>(k + 1) * control_dt;
-    RequireFinite(state.monomer, "monomer", state.time_s, x);
-    RequireFinite(state.temperature, "temperature", state.time_s, x);
+    RequireFinite(state.monomer, "monomer", state.time_s, blocks.plant);
+    RequireFinite(state.temperature, "temperature", state.time_s, blocks.plant);
     applied = command;
     controller_memory = std::move(decision.memory);
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "curesim/plant/physics.hpp"
+#include "curesim/plant/raster_path.hpp"
 
 namespace curesim::loop {
 
@@ -25,6 +26,33 @@ std::map<std::string, double> RunMetrics::Named() const {
 
 namespace {
 
+// Whether cell j lies in the scanned area: x in [x_start, x_end], and on a panel y between the
+// first and the last pass's.
+class ScannedArea {
+ public:
+  ScannedArea(const RunHistory& h, const config::Scenario& s)
+      : history_(h), x_start_(s.actuator.x_start), x_end_(s.actuator.x_end) {
+    const std::vector<double> passes = plant::PassPositions(s);
+    y_lo_ = *std::min_element(passes.begin(), passes.end());
+    y_hi_ = *std::max_element(passes.begin(), passes.end());
+  }
+  double X(std::size_t j) const {
+    return history_.x[static_cast<Eigen::Index>(j % static_cast<std::size_t>(history_.x.size()))];
+  }
+  bool Contains(std::size_t j) const {
+    const double x = X(j);
+    if (x < x_start_ || x > x_end_) return false;
+    if (!history_.panel()) return true;
+    const double y =
+        history_.y[static_cast<Eigen::Index>(j / static_cast<std::size_t>(history_.x.size()))];
+    return y >= y_lo_ - plant::kArrivalTolerance_m && y <= y_hi_ + plant::kArrivalTolerance_m;
+  }
+
+ private:
+  const RunHistory& history_;
+  double x_start_, x_end_, y_lo_ = 0.0, y_hi_ = 0.0;
+};
+
 // The estimate's final errors against the plant truth (zero for the perfect estimator).
 void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, RunMetrics& m) {
   const std::size_t n = h.cells();
@@ -33,16 +61,17 @@ void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, Run
   const double furthest = *std::max_element(h.position.begin(), h.position.end());
   const double lo = scenario.actuator.x_start + kPassedCellMargin_m;
   const double hi = std::min(scenario.actuator.x_end, furthest) - kPassedCellMargin_m;
+  const ScannedArea area(h, scenario);
   double cure_sq = 0.0, eta_sq = 0.0, eta_rel = 0.0;
   int cure_count = 0, eta_count = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    const double x = h.x[static_cast<Eigen::Index>(j)];
-    if (x >= scenario.actuator.x_start && x <= scenario.actuator.x_end) {
+    const double x = area.X(j);
+    if (area.Contains(j)) {
       const double e = h.estimate_cure[last + j] - h.plant_cure[last + j];
       cure_sq += e * e;
       ++cure_count;
     }
-    if (x >= lo && x <= hi) {
+    if (area.Contains(j) && x >= lo && x <= hi) {
       const double eta = h.absorption[static_cast<Eigen::Index>(j)];
       const double e = h.estimate_absorption[last + j] - eta;
       eta_sq += e * e;
@@ -70,10 +99,11 @@ RunMetrics ComputeMetrics(const RunHistory& h, const config::Scenario& scenario)
   if (k == 0) return m;
   const double setpoint = scenario.setpoint.cure;
   const double* final_cure = h.plant_cure.data() + (k - 1) * n;
+  const ScannedArea area(h, scenario);
   double sum = 0.0, sum_sq = 0.0, max_dev = 0.0;
   int count = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    if (h.x[j] < scenario.actuator.x_start || h.x[j] > scenario.actuator.x_end) continue;
+    if (!area.Contains(j)) continue;
     const double dev = final_cure[j] - setpoint;
     sum += final_cure[j];
     sum_sq += dev * dev;

@@ -11,10 +11,11 @@ void Append(std::vector<double>& out, const Eigen::VectorXd& v) {
 
 }  // namespace
 
-HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption,
-                                 std::size_t records) {
+HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records,
+                                 Eigen::VectorXd y) {
   RunHistory& h = history_;
   h.x = std::move(x);
+  h.y = std::move(y);
   h.absorption = std::move(absorption);
   const std::size_t frame_values = records * h.cells();
   for (std::vector<double>* frames :
@@ -27,6 +28,10 @@ HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption,
         &h.estimate_thermal_gain_std, &h.solve_time, &h.solver_cost}) {
     series->reserve(records);
   }
+  if (h.panel()) {
+    h.position_y.reserve(records);
+    h.arc_length.reserve(records);
+  }
   h.solver_status.reserve(records);
   h.solver_iterations.reserve(records);
 }
@@ -35,6 +40,10 @@ void HistoryRecorder::OnStep(const StepRecord& r) {
   RunHistory& h = history_;
   h.time.push_back(r.time_s);
   h.position.push_back(r.plant.source_position_m);
+  if (h.panel()) {
+    h.position_y.push_back(r.plant.path.y_m);
+    h.arc_length.push_back(r.plant.path.arc_m);
+  }
   h.velocity.push_back(r.input.velocity_mps);
   h.power.push_back(r.input.power_w);
   Append(h.plant_cure, r.cure);

@@ -32,4 +32,56 @@ Eigen::VectorXd CellCentres(double length_m, int cells) {
   return (Eigen::VectorXd::LinSpaced(cells, 0.0, cells - 1.0).array() + 0.5) * dx;
 }
 
+namespace {
+
+// The interval [lo, lo + 1] of the sorted `points` holding `at` and the weight of lo + 1, with
+// `at` clamped to the table.
+struct Bracket {
+  std::size_t lo = 0;
+  double weight = 0.0;
+};
+Bracket Locate(const std::vector<double>& points, double at) {
+  if (at <= points.front()) return {0, 0.0};
+  if (at >= points.back()) return {points.size() - 2, 1.0};
+  const auto hi =
+      static_cast<std::size_t>(std::upper_bound(points.begin(), points.end(), at) - points.begin());
+  const std::size_t lo = hi - 1;
+  return {lo, (at - points[lo]) / (points[hi] - points[lo])};
+}
+
+}  // namespace
+
+Eigen::VectorXd EvaluateAbsorption(const config::Profile& profile, const Eigen::VectorXd& x,
+                                   const Eigen::VectorXd& y) {
+  const Eigen::Index nx = x.size();
+  const Eigen::Index ny = y.size();
+  Eigen::VectorXd out(nx * ny);
+  if (profile.y.empty()) {
+    const Eigen::VectorXd row = EvaluateProfile(profile, x);
+    for (Eigen::Index i = 0; i < ny; ++i) out.segment(i * nx, nx) = row;
+    return out;
+  }
+  const std::size_t columns = profile.x.size();
+  const auto value = [&](std::size_t row, std::size_t column) {
+    return profile.values[row * columns + column];
+  };
+  for (Eigen::Index i = 0; i < ny; ++i) {
+    const Bracket by = Locate(profile.y, y[i]);
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      const Bracket bx = Locate(profile.x, x[j]);
+      const double below =
+          value(by.lo, bx.lo) + bx.weight * (value(by.lo, bx.lo + 1) - value(by.lo, bx.lo));
+      const double above = value(by.lo + 1, bx.lo) +
+                           bx.weight * (value(by.lo + 1, bx.lo + 1) - value(by.lo + 1, bx.lo));
+      out[i * nx + j] = below + by.weight * (above - below);
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXd RowCentres(const config::TargetConfig& target) {
+  if (target.cells_across == 1) return Eigen::VectorXd::Constant(1, 0.5 * target.width);
+  return CellCentres(target.width, target.cells_across);
+}
+
 }  // namespace curesim::plant

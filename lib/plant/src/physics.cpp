@@ -33,4 +33,20 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_pos
   return scale / r2.array().square();
 }
 
+Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                     double source_x, double source_y, double power_w,
+                                     double distance_m) {
+  const double d2 = distance_m * distance_m;
+  const double scale = power_w * d2 / std::numbers::pi;
+  const Eigen::Index nx = x.size();
+  const Eigen::ArrayXd along = (x.array() - source_x).square();
+  Eigen::VectorXd out(nx * y.size());
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const double across = (y[i] - source_y) * (y[i] - source_y);
+    const Eigen::ArrayXd r2 = (along + across) + d2;
+    out.segment(i * nx, nx) = scale / r2.square();
+  }
+  return out;
+}
+
 }  // namespace curesim::plant

@@ -70,7 +70,8 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   const auto controller = MakeController(belief);
   // Room for every record of a run that lasts t_end: the history never reallocates.
   const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
-  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records);
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records,
+                                 plant.row_centres());
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
   ScenarioRun run{outcome, recorder.TakeHistory(), {}};

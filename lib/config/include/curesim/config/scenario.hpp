@@ -35,11 +35,15 @@ inline constexpr Bounds NonNegative() { return {0.0, std::numeric_limits<double>
 inline constexpr Bounds Closed(double lo, double hi) { return {lo, hi}; }
 inline constexpr Bounds OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
 
-// A piecewise-linear profile over x, or a constant when `x` is empty and `values` has one entry.
-// Written in YAML either as a number or as a table `{x: [...], <value_key>: [...]}`.
+// A piecewise-linear profile over x, or a constant when `x` is empty and `values` has one entry,
+// or a map over the panel when `y` is not empty: `values` then holds y.size() rows of x.size()
+// values (row-major, row i at y[i]), interpolated bilinearly. Written in YAML as a number, as a
+// table `{x: [...], <value_key>: [...]}` or as a map `{x: [...], y: [...], <value_key>: [[...],
+// ...]}`.
 struct Profile {
   std::vector<double> x;
   std::vector<double> values;
+  std::vector<double> y = {};
 };
 
 struct TimeConfig {
@@ -55,17 +59,27 @@ struct TimeConfig {
   }
 };
 
+// The panel: `cells` along x (the scan direction) by `cells_across` along y. One cell across is
+// the strip of the 1-D model, lying under the lamp's path; more make a 2-D panel whose fields are
+// stored row by row (cell (i, j) at index i * cells + j, row i at y_i).
 struct TargetConfig {
-  double length = 1.4;            // m, panel length L
-  int cells = 140;                // N, x_j at cell centres
-  Profile absorption{{}, {1.0}};  // eta(x), dimensionless
+  double length = 1.4;                // m, panel length L along x
+  int cells = 140;                    // N_x, x_j at cell centres
+  double width = 0.01;                // m, panel width W along y
+  int cells_across = 1;               // N_y, y_i at cell centres
+  Profile absorption{{}, {1.0}, {}};  // eta(x) or eta(x, y), dimensionless
 
   template <class V>
   void Visit(V& v) {
-    v.Number("length", length, OpenClosed(0.0, 100.0), "m: panel length L");
-    v.Integer("cells", cells, 2, 100000, "number of cells N (x_j at cell centres)");
+    v.Number("length", length, OpenClosed(0.0, 100.0), "m: panel length L along x");
+    v.Integer("cells", cells, 2, 100000, "number of cells N along x (x_j at cell centres)");
+    v.Number("width", width, OpenClosed(0.0, 100.0),
+             "m: panel width W along y; with one cell across, the strip under the lamp's path");
+    v.Integer("cells_across", cells_across, 1, 100000,
+              "number of cells across, along y (y_i at cell centres); 1: a strip (1-D)");
     v.ProfileField("absorption", "eta", absorption, Positive(),
-                   "UV absorption eta(x): a number or a table {x, eta}");
+                   "UV absorption: a number, a table {x, eta} (uniform across) or a map {x, y, "
+                   "eta: rows over x, one per y}");
   }
 };
 
@@ -138,21 +152,48 @@ struct ModelConfig {
   }
 };
 
+// The raster (boustrophedon) path over the panel (plant/raster_path.hpp): passes along x between
+// x_start and x_end at the y of each pass, alternating direction, joined by turns across at a set
+// speed and power. The passes are `count` from `first` at `spacing`, or the list `y`; neither
+// given: one pass along the panel's centre line y = W / 2 (the 1-D scan).
+struct PathConfig {
+  double first = 0.0;       // m, y of the first pass (with count)
+  double spacing = 0.0;     // m, y distance between passes (with count)
+  int count = 0;            // passes; 0: the list y, or the centre line
+  std::vector<double> y;    // m, y of each pass (instead of first, spacing, count)
+  double turn_speed = 0.1;  // m/s, speed of the move across between passes
+  double turn_power = 0.0;  // W, lamp power during a turn
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("first", first, NonNegative(), "m: y of the first pass (with count)");
+    v.Number("spacing", spacing, Any(), "m: y distance from each pass to the next (with count)");
+    v.Integer("count", count, 0, 10000,
+              "number of passes from first at spacing; 0: the list y, or one pass at W / 2");
+    v.Vector("y", y, NonNegative(), "m: y of each pass, in order (instead of count)");
+    v.Number("turn_speed", turn_speed, Positive(), "m/s: speed of the move across between passes");
+    v.Number("turn_power", turn_power, NonNegative(),
+             "W: lamp power during a turn; a pass ends at its end once the power is at most this");
+  }
+};
+
 struct ActuatorConfig {
   double x_start = 0.2;         // m, scan start (source starts here, at rest, power off)
   double x_end = 1.2;           // m, scan end
   double velocity_max = 0.2;    // m/s
   double velocity_min = 0.0;    // m/s (forward scan)
   double power_slew_max = 0.2;  // fraction of power_max per control step
+  PathConfig path;
 
   template <class V>
   void Visit(V& v) {
     v.Number("x_start", x_start, NonNegative(), "m: scan start; the source starts here at rest");
     v.Number("x_end", x_end, Positive(), "m: scan end");
-    v.Number("velocity_max", velocity_max, Positive(), "m/s: maximum forward velocity");
-    v.Number("velocity_min", velocity_min, NonNegative(), "m/s: minimum velocity");
+    v.Number("velocity_max", velocity_max, Positive(), "m/s: maximum speed along the path");
+    v.Number("velocity_min", velocity_min, NonNegative(), "m/s: minimum speed along the path");
     v.Number("power_slew_max", power_slew_max, OpenClosed(0.0, 1.0),
              "fraction of power_max the power may change per control step");
+    v.Section("path", path);
   }
 };
 
@@ -494,9 +535,11 @@ RunCost EstimateRunCost(const Scenario& scenario);
 // What loop::HistoryRecorder keeps per record: K x N arrays of doubles (plant cure and
 // temperature, camera frame, estimated cure and absorption and their two std), and per-step
 // scalars (time, position, velocity, power, thermal gain and its std, solve time, cost; status
-// and iterations as int).
+// and iterations as int; on a panel with cells across also the source's y and the arc length).
+// N counts every cell of a panel.
 inline constexpr double kHistoryArraysPerRecord = 7.0;
 inline constexpr double kHistoryScalarBytesPerRecord = 8.0 * 8.0 + 2.0 * 4.0;
+inline constexpr double kHistoryPanelScalarBytesPerRecord = 2.0 * 8.0;
 
 // The budgets ValidateScenario holds a run to (README, "Scenario files"). Far above the shipped
 // scenarios (1.9 MB of history, 1.7e5 cell updates) and the heaviest runs the tests make (0.94

@@ -1,7 +1,9 @@
 #pragma once
 // `controller.type: open_loop`: the way a line is run today, without feedback. The source scans at
 // a constant velocity and power (or follows a piecewise-linear schedule in time) until it reaches
-// x_end, where its power goes off. The actuator limits (power slew, velocity bounds) still apply.
+// the end of its pass (x_end on a strip), where its power goes off; on a raster path the turn
+// follows and the next pass starts again at the scan's power. The actuator limits (power slew,
+// velocity bounds) still apply.
 
 #include "curesim/config/scenario.hpp"
 #include "curesim/control/control_step.hpp"
@@ -24,7 +26,6 @@ class OpenLoopController {
   double velocity_;
   double power_;
   config::ScheduleConfig schedule_;
-  double x_end_;
 };
 
 }  // namespace curesim::control

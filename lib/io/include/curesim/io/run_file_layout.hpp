@@ -14,6 +14,10 @@
 // are dimension scales attached to every dataset along those dimensions; every dataset has a
 // `units` attribute. Numbers are little-endian; strings are variable-length UTF-8.
 //
+// A panel with cells across (target.cells_across > 1) has a dimension y too (/y, the row
+// centres): every field over x is then over (y, x), a history (time, y, x), and the items marked
+// `panel_only` (the source's y, the path's arc length) are written. A strip's file has neither.
+//
 // Each item says at which output levels (config::OutputLevel, `output.level`) it is written, and
 // a file holds exactly the items of its level (recorded in the root attribute `output_level`):
 // a group is created when one of its items is written. `final` keeps the last record of each
@@ -33,7 +37,8 @@ namespace curesim::io {
 
 struct RunFileContent;  // run_file.hpp
 
-enum class Dims { kScalar, kX, kTime, kTimeX };
+// kX: over the cells, (x) on a strip and (y, x) on a panel; kXAxis, kY: the axes themselves.
+enum class Dims { kScalar, kX, kXAxis, kY, kTime, kTimeX };
 enum class ElementType { kFloat64, kFloat32, kInt32, kInt64, kString };
 
 // The output levels an item is written at, one bit per config::OutputLevel.
@@ -51,7 +56,8 @@ bool WrittenAt(LevelSet levels, config::OutputLevel level);
 std::string_view ToString(config::OutputLevel level);
 
 // "time", "x": the names of the dimensions, which are also the names of their scales (/time, /x).
-std::vector<std::string_view> DimNames(Dims dims);
+// On a panel (`panel`), x stands for (y, x).
+std::vector<std::string_view> DimNames(Dims dims, bool panel = false);
 
 // "float64", "float32", "int32", "int64", "string": as `curesim compare` names them.
 std::string_view ToString(ElementType type);
@@ -74,7 +80,11 @@ struct DatasetLayout {
   std::string_view content;
   DatasetValues (*values)(const RunFileContent& content);
   bool camera_frames = false;  // stored as `output.frames` says (float64 or float32)
+  bool panel_only = false;     // written for a panel with cells across only
 };
+
+// Whether `d` is in a file of `level` for a run on a panel (`panel`) or a strip.
+bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, bool panel);
 
 // The element type of `d` in a file written with `frames`.
 ElementType StoredType(const DatasetLayout& d, config::FramePrecision frames);

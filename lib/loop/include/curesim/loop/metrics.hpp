@@ -1,5 +1,6 @@
 #pragma once
-// Run metrics of model.md section 5, over the cells whose centres lie in [x_start, x_end].
+// Run metrics of model.md section 5, over the cells whose centres lie in [x_start, x_end]; on a
+// panel with cells across, and between the first and the last pass's y (the scanned area).
 
 #include <map>
 #include <string>

@@ -36,12 +36,15 @@ class RunObserver {
   virtual void OnStep(const StepRecord& record) = 0;
 };
 
-// Row-major K x N histories (time first), as written to the file.
+// Row-major K x N histories (time first), as written to the file; on a panel with cells across,
+// each record's N = N_y N_x values row by row (plant/grid.hpp).
 struct RunHistory {
-  Eigen::VectorXd x;           // cell centres [m]
+  Eigen::VectorXd x;           // cell centres along x [m]
+  Eigen::VectorXd y;           // row centres along y [m]; empty or one for a strip
   Eigen::VectorXd absorption;  // true eta [-]
   std::vector<double> time;
   std::vector<double> position, velocity, power;
+  std::vector<double> position_y, arc_length;  // y_a and the path's s [m], per step (panels)
   std::vector<double> plant_cure, plant_temperature, sensor_temperature;
   std::vector<double> estimate_cure, estimate_absorption;
   std::vector<double> estimate_cure_std, estimate_absorption_std;
@@ -52,7 +55,10 @@ struct RunHistory {
   double energy_j = 0.0;  // at the last record
 
   std::size_t steps() const { return time.size(); }
-  std::size_t cells() const { return static_cast<std::size_t>(x.size()); }
+  std::size_t rows() const { return y.size() > 1 ? static_cast<std::size_t>(y.size()) : 1; }
+  std::size_t cells() const { return static_cast<std::size_t>(x.size()) * rows(); }
+  // A panel with cells across: its fields are written over (y, x).
+  bool panel() const { return y.size() > 1; }
 };
 
 class HistoryRecorder : public RunObserver {
@@ -60,7 +66,8 @@ class HistoryRecorder : public RunObserver {
   // `records`: the records to make room for up front (config::LastControlStep + 1 for a run that
   // may last t_end), so that appending never reallocates, and a run's largest arrays are
   // allocated once; more records still fit, by reallocation.
-  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0);
+  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0,
+                  Eigen::VectorXd y = {});
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
   // The history, moved out: a run's largest data, never copied.

@@ -48,6 +48,13 @@ double BleachRate(const config::MaterialConfig& material);
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
                                      double power_w, double distance_m);
 
+// The same over a panel (x_j, y_i), row by row (grid.hpp): I = phi d0^2 / (pi ((x_a - x)^2 +
+// (y_a - y)^2 + d0^2)^2), whose integral over the plane is phi. On the row y_i = y_a it equals
+// LambertianIrradiance bit for bit.
+Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
+                                     double source_x, double source_y, double power_w,
+                                     double distance_m);
+
 // F(y) = (1 - exp(-y)) / y, accurate for small y.
 inline double OneMinusExpOverY(double y) {
   if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
