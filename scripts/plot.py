@@ -9,6 +9,11 @@ Writes PNGs into DIR (default: next to the run file, in RUN_plots/):
   actuator.png       normalised power and velocity histories              (paper Figs. 4, 6, 8)
   estimate.png       estimate against truth, cure and absorption, with the estimate's +-2 std
                      band (runs with an estimator)
+A panel's run (with cells across, at output level full or final) gets instead:
+  panel_cure.png        heat map of the final cure, the set point's colour in the middle, the
+                        path drawn over it
+  panel_absorption.png  heat maps of the true absorption and of the final estimate
+  actuator.png          power and speed along the path, and the pass the source is on
 Needs Debian's python3-numpy, python3-h5py, python3-matplotlib and python3-yaml.
 """
 import argparse
@@ -124,6 +129,86 @@ def plot_estimate(run, out):
     plt.close(fig)
 
 
+def load_panel(f):
+    """The final fields of a panel's run, at output level full or final."""
+    def final(name):  # /plant/final_cure at level final, else the last record of /plant/cure
+        group, item = name.split("/")
+        final_name = f"{group}/final_{item}"
+        return f[final_name][()] if final_name in f else f[name][-1]
+    run = {name: f[name][()] for name in (
+        "x", "y", "time", "actuator/position", "actuator/position_y", "actuator/arc_length",
+        "actuator/velocity", "actuator/power")}
+    run["cure"] = final("plant/cure")
+    run["absorption"] = f["plant/absorption"][()]
+    run["estimate_absorption"] = final("estimate/absorption")
+    run["scenario"] = yaml.safe_load(f["input/scenario"][()].decode())
+    run["metrics"] = dict(f["metrics"].attrs)
+    return run
+
+
+def panel_extent(run):
+    x, y = run["x"], run["y"]
+    dx, dy = x[1] - x[0], y[1] - y[0]
+    return (x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2)
+
+
+def draw_path(ax, run):
+    ax.plot(run["actuator/position"], run["actuator/position_y"], "k-", lw=0.6, alpha=0.7,
+            label="lamp path")
+
+
+def plot_panel_cure(run, out):
+    setpoint = run["scenario"]["setpoint"]["cure"]
+    m = run["metrics"]
+    spread = max(0.05, float(np.max(np.abs(run["cure"] - setpoint))))
+    fig, ax = plt.subplots(figsize=(8, 4))
+    image = ax.imshow(run["cure"], origin="lower", extent=panel_extent(run), cmap="RdBu_r",
+                      vmin=setpoint - spread, vmax=setpoint + spread, aspect="equal")
+    draw_path(ax, run)
+    fig.colorbar(image, ax=ax, label="final cure [-]")
+    ax.set(xlabel="x [m]", ylabel="y [m]",
+           title=(f"Final cure (set point {setpoint} white): RMS dev "
+                  f"{m['cure_rms_deviation']:.4f}, max dev {m['cure_max_deviation']:.4f}"))
+    ax.legend(loc="upper right", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "panel_cure.png"), dpi=120)
+    plt.close(fig)
+
+
+def plot_panel_absorption(run, out):
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    lo = min(run["absorption"].min(), run["estimate_absorption"].min())
+    hi = max(run["absorption"].max(), run["estimate_absorption"].max())
+    for ax, field, title in ((axes[0], run["absorption"], "true absorption eta"),
+                             (axes[1], run["estimate_absorption"], "final estimate of eta")):
+        image = ax.imshow(field, origin="lower", extent=panel_extent(run), cmap="viridis",
+                          vmin=lo, vmax=hi, aspect="equal")
+        draw_path(ax, run)
+        ax.set(ylabel="y [m]", title=title)
+        fig.colorbar(image, ax=ax, label="eta [-]")
+    axes[1].set(xlabel="x [m]")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "panel_absorption.png"), dpi=120)
+    plt.close(fig)
+
+
+def plot_panel_actuator(run, out):
+    s = run["scenario"]
+    t = run["time"]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.step(t, run["actuator/power"] / s["source"]["power_max"], where="post", label="power / max")
+    ax.step(t, run["actuator/velocity"] / s["actuator"]["velocity_max"], where="post",
+            label="speed along the path / max")
+    arc = run["actuator/arc_length"]
+    ax.plot(t, arc / max(arc[-1], 1e-12), "k:", lw=0.8, label="path progress (arc length)")
+    ax.set(xlabel="time [s]", ylabel="normalised [-]", ylim=(-0.05, 1.1),
+           title="Intensity and speed of the source along its raster path")
+    ax.legend(loc="lower right", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "actuator.png"), dpi=120)
+    plt.close(fig)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="curesim run file (.h5)")
@@ -131,6 +216,15 @@ def main():
     args = parser.parse_args()
     out = args.out or os.path.splitext(args.run)[0] + "_plots"
     os.makedirs(out, exist_ok=True)
+    with h5py.File(args.run, "r") as f:
+        panel = "y" in f
+        run = load_panel(f) if panel else None
+    if panel:
+        plot_panel_cure(run, out)
+        plot_panel_absorption(run, out)
+        plot_panel_actuator(run, out)
+        print(out)
+        return
     run = load(args.run)
     plot_cure_profiles(run, out)
     plot_final_cure(run, out)

@@ -32,10 +32,10 @@ std::string Quoted(const fs::path& path) {
 }
 
 fs::path RunShort(const std::string& scenario, const fs::path& out, const std::string& extra = "") {
-  const auto r =
-      testing::RunCuresim("run " + Quoted(kSourceDir / "scenarios" / scenario) +
-                              " --set time.t_end=1.5 " + extra + " -o " + Quoted(out) + " --quiet",
-                          out.parent_path());
+  const auto r = testing::RunCuresim("run " + Quoted(kSourceDir / "scenarios" / scenario) +
+                                         " --set time.t_end=1.5 --set output.level=full " + extra +
+                                         " -o " + Quoted(out) + " --quiet",
+                                     out.parent_path());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return out;
 }

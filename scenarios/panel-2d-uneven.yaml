@@ -1,0 +1,45 @@
+# The panel of panel-2d.yaml with uneven absorption: a low-absorption patch (eta 0.6 over
+# x 0.4-0.6 m, y 0.15-0.35 m) and a high-absorption one (eta 1.4 over x 0.8-1.0 m, y 0.25-0.45 m),
+# 1.0 elsewhere, each keeping its value over its whole stated rectangle, with 0.02 m bilinear ramps
+# just outside its edges; each patch lies across two passes (y = 0.2 and 0.3 m; 0.3 and 0.4 m).
+# The same open-loop scan as panel-2d.yaml, tuned for the nominal panel: what a line runs today
+# without feedback (docs/panels.md).
+name: panel-2d-uneven
+seed: 1
+time:
+  t_end: 40            # s
+target:
+  length: 1.4          # m
+  cells: 140
+  width: 0.6           # m
+  cells_across: 60
+  absorption:
+    x: [0.0, 0.38, 0.4, 0.6, 0.62, 0.78, 0.8, 1.0, 1.02, 1.4]   # m
+    y: [0.0, 0.13, 0.15, 0.23, 0.25, 0.35, 0.37, 0.45, 0.47, 0.6]   # m
+    eta:                # one row over x per y above
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0.13
+      - [1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0.15
+      - [1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0.23
+      - [1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0]   # y = 0.25
+      - [1.0, 1.0, 0.6, 0.6, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0]   # y = 0.35
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0]   # y = 0.37
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.4, 1.4, 1.0, 1.0]   # y = 0.45
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0.47
+      - [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # y = 0.6
+actuator:
+  path:
+    first: 0.1         # m
+    spacing: 0.1       # m
+    count: 5
+setpoint:
+  cure: 0.6
+estimator:
+  type: perfect
+controller:
+  type: open_loop
+  velocity: 0.2        # m/s
+  power: 56.44         # W: tuned on the nominal panel (panel-2d.yaml)
+output:
+  path: results/panel-2d-uneven.h5
+  level: final
