@@ -141,6 +141,40 @@ TEST_F(CompareTest, SameContentWithOtherProvenanceIsWithinTolerance) {
   EXPECT_FALSE(Item(report, "/plant/cure").max_abs_error) << "no difference, no location";
 }
 
+// A panel's history: rows y = 0.1 and 0.3 m of the strip's cells.
+loop::RunHistory MakePanelHistory() {
+  loop::RunHistory h = MakeHistory();
+  h.y = Eigen::Vector2d(0.1, 0.3);
+  h.absorption = Eigen::VectorXd::Ones(2 * kCells);
+  for (std::vector<double>* frames :
+       {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
+        &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
+    frames->resize(2 * frames->size(), 0.25);
+  }
+  h.position_y = Series(kSteps, 0.1, 0.0);
+  h.arc_length = Series(kSteps, 0.0, 0.01);
+  return h;
+}
+
+TEST_F(CompareTest, APanelsDifferenceIsLocatedInTimeXAndY) {
+  RunContent golden;
+  golden.history = MakePanelHistory();
+  Write(golden_, golden);
+  RunContent result = golden;
+  result.history.plant_cure[2 * (2 * kCells) + kCells + 3] += 1e-3;  // k = 2, row 1, column 3
+  const CompareReport report = CompareWith(result);
+  const ItemComparison& cure = Item(report, "/plant/cure");
+  EXPECT_EQ(cure.status, ItemStatus::kDiffers);
+  ASSERT_TRUE(cure.max_abs_error);
+  EXPECT_EQ(cure.max_abs_error->index, (std::vector<std::uint64_t>{2, 1, 3}));
+  EXPECT_DOUBLE_EQ(*cure.max_abs_error->time_s, 0.1);
+  EXPECT_DOUBLE_EQ(*cure.max_abs_error->y_m, 0.3);
+  EXPECT_DOUBLE_EQ(*cure.max_abs_error->x_m, 0.35);
+  EXPECT_NE(FormatCompareTable(report).find("at t=0.1 s, x=0.35 m, y=0.3 m"), std::string::npos);
+  EXPECT_EQ(Item(report, "/actuator/position_y").status, ItemStatus::kWithinTolerance);
+  EXPECT_EQ(report.DifferingCount(), 1u);
+}
+
 TEST_F(CompareTest, ReportsFailingCountFractionAndWhereTheMaxErrorsAre) {
   RunContent result;
   result.history.plant_cure[At(2, 3)] += 1e-3;  // the largest absolute error

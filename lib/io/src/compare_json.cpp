@@ -31,9 +31,11 @@ Json Optional(const std::optional<double>& value) { return value ? Number(*value
 
 Json Location(const std::optional<ValueLocation>& l) {
   if (!l) return nullptr;
-  return {{"value", Number(l->error)},   {"index", l->index},
-          {"time", Optional(l->time_s)}, {"x", Optional(l->x_m)},
-          {"golden", Number(l->golden)}, {"result", Number(l->result)}};
+  Json out = {{"value", Number(l->error)},   {"index", l->index},
+              {"time", Optional(l->time_s)}, {"x", Optional(l->x_m)},
+              {"golden", Number(l->golden)}, {"result", Number(l->result)}};
+  if (l->y_m) out["y"] = Number(*l->y_m);  // a panel's file
+  return out;
 }
 
 Json ToleranceJson(const config::Tolerance& t) {

@@ -30,6 +30,7 @@ std::string Where(const ValueLocation& l) {
   std::string out;
   if (l.time_s) out += "t=" + Format("%.6g", *l.time_s) + " s";
   if (l.x_m) out += (out.empty() ? "" : ", ") + std::string("x=") + Format("%.6g", *l.x_m) + " m";
+  if (l.y_m) out += (out.empty() ? "" : ", ") + std::string("y=") + Format("%.6g", *l.y_m) + " m";
   if (out.empty() && !l.index.empty()) {
     for (std::uint64_t i : l.index) out += (out.empty() ? "[" : ", ") + std::to_string(i);
     out += "]";

@@ -285,8 +285,8 @@ std::string FormatRunFileLayoutMarkdown() {
   out += "| dataset | dims | dtype | units | levels | content |\n|---|---|---|---|---|---|\n";
   for (const DatasetLayout& d : kDatasets) {
     out += "| " + Code(d.path) + " | " + DimsText(d.dims) + " | " + TypeText(d) + " | " +
-           (d.units.empty() ? "" : Code(d.units)) + " | " + LevelsText(d.levels) + " | " +
-           std::string(d.content) + " |\n";
+           (d.units.empty() ? "" : Code(d.units)) + " | " + LevelsText(d.levels) +
+           (d.panel_only ? "; panels only" : "") + " | " + std::string(d.content) + " |\n";
   }
   out += "\n| attribute | dtype | levels | content |\n|---|---|---|---|\n";
   for (const AttributeLayout& a : kAttributes) {

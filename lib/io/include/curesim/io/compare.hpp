@@ -68,6 +68,7 @@ struct ValueLocation {
   std::vector<std::uint64_t> index;  // one per dimension, row-major; empty for a scalar
   std::optional<double> time_s;      // golden /time at the index along a dimension /time scales
   std::optional<double> x_m;         // golden /x likewise
+  std::optional<double> y_m;         // golden /y likewise (a panel's file)
   double golden = 0.0;
   double result = 0.0;
   double error = 0.0;  // |r - g| or |r - g| / |g|, whichever this location is the maximum of
