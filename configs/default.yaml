@@ -69,7 +69,8 @@ estimator:
                                 #   cells, their pixels averaged; must divide target.cells
 controller:
   type: open_loop               # open_loop: constant (or scheduled) velocity and power; mpc;
-                                #   rule_based: coordinated rules on the estimate
+                                #   rule_based: coordinated rules on the estimate; oracle: the
+                                #   schedule optimised on the truth before the run (docs/oracle.md)
   horizon:
     prediction: 8               # control steps, prediction horizon H_p
     control: 6                  # control steps, control horizon H_u (<= prediction)
@@ -100,6 +101,11 @@ controller:
   rule_based:                   # coordinated rules on the estimate (docs/rule-based.md)
     lookahead: 0.1              # m ahead of the source: the cells the pass must serve, in [0, 1]
     lookbehind: 0.05            # m behind it: the cells whose shortfall slows it, in [0, 1]
+  oracle:                       # the whole schedule optimised on the truth (docs/oracle.md)
+    node_spacing: 0.2           # s between the schedule's nodes (whole control steps, >= 1)
+    time_weight: 2.0e-6         # per s of process time, against the mean squared cure deviation
+    max_evaluations: 2000       # cap on SLSQP's cost evaluations of the final optimisation
+    tolerance: 1.0e-8           # relative cost tolerance of SLSQP (ftol_rel)
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5
   level: full                   # full: every history; final: the last record of each (time, x)

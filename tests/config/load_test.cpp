@@ -149,9 +149,9 @@ TEST(LoadScenario, ValueOutsideItsBoundsStatesTheBound) {
 TEST(LoadScenario, ChoiceOutsideItsListNamesTheValidValues) {
   EXPECT_EQ(LoadErrors("estimator:\n  type: kalman\n"),
             "s.yaml:2:9: estimator.type = kalman must be one of: perfect, dekf");
-  EXPECT_EQ(
-      LoadErrors("controller: {type: [mpc]}\n"),
-      "s.yaml:1:20: controller.type: expected one of: open_loop, mpc, rule_based, got a sequence");
+  EXPECT_EQ(LoadErrors("controller: {type: [mpc]}\n"),
+            "s.yaml:1:20: controller.type: expected one of: open_loop, mpc, rule_based, oracle, "
+            "got a sequence");
 }
 
 TEST(LoadScenario, ProfileIsANumberOrATable) {

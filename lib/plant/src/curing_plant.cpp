@@ -37,22 +37,21 @@ PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInp
                              double dt_s) const {
   const Eigen::Index n = x_.size();
   PlantState next = state;
+  const SourceMove move = MoveOverStep(state.source_position_m, input.velocity_mps, dt_s);
   next.time_s = state.time_s + dt_s;
-  next.source_position_m = state.source_position_m + input.velocity_mps * dt_s;
+  next.source_position_m = move.end_m;
   next.energy_j = state.energy_j + input.power_w * dt_s;
 
   // Kinetics, exact for the irradiance at the step's mid position.
-  const double mid_position = state.source_position_m + 0.5 * input.velocity_mps * dt_s;
   Eigen::VectorXd heat_release(n);  // J/m^3 released over the step
   if (input.power_w > 0.0) {
     const Eigen::VectorXd photon_flux =
-        (eta_.array() * LambertianIrradiance(x_, mid_position, input.power_w, distance_).array()) /
-        photon_energy_;
+        PhotonFlux(eta_, x_, move.mid_m, input.power_w, distance_, photon_energy_);
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double ip = photon_flux[j];
-      const double exposure = ExposureOverStep(ip, state.dose[j], bleach_rate_, dt_s).exposure;
-      next.monomer[j] = state.monomer[j] * std::exp(kappa_ * exposure);
-      next.dose[j] = state.dose[j] + ip * dt_s;
+      const CellCure cure =
+          CureOverStep(state.monomer[j], state.dose[j], photon_flux[j], kappa_, bleach_rate_, dt_s);
+      next.monomer[j] = cure.monomer;
+      next.dose[j] = cure.dose;
       heat_release[j] = enthalpy_ * monomer_initial_ * (state.monomer[j] - next.monomer[j]);
     }
   } else {

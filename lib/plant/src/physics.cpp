@@ -33,4 +33,11 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_pos
   return scale / r2.array().square();
 }
 
+Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
+                           double source_position, double power_w, double distance_m,
+                           double photon_energy) {
+  return (eta.array() * LambertianIrradiance(x, source_position, power_w, distance_m).array()) /
+         photon_energy;
+}
+
 }  // namespace curesim::plant

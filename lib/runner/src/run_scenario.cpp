@@ -4,6 +4,7 @@
 #include "curesim/config/load.hpp"
 #include "curesim/control/mpc_controller.hpp"
 #include "curesim/control/open_loop_controller.hpp"
+#include "curesim/control/oracle_controller.hpp"
 #include "curesim/control/rule_based_controller.hpp"
 #include "curesim/estimation/dekf_estimator.hpp"
 #include "curesim/estimation/perfect_estimator.hpp"
@@ -32,6 +33,8 @@ std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenari
       return std::make_unique<loop::ControllerBlock<control::MpcController>>(scenario);
     case config::ControllerType::kRuleBased:
       return std::make_unique<loop::ControllerBlock<control::RuleBasedController>>(scenario);
+    case config::ControllerType::kOracle:
+      return std::make_unique<loop::ControllerBlock<control::OracleController>>(scenario);
   }
   throw std::logic_error("MakeController: unhandled controller type");
 }
@@ -67,7 +70,9 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   // The estimator and the controller compute with the model; plant, camera and loop the truth.
   const config::Scenario belief = config::BeliefOf(scenario);
   const auto estimator = MakeEstimator(belief, plant);
-  const auto controller = MakeController(belief);
+  // The oracle is the bound with full knowledge: it plans on the truth itself.
+  const bool knows_truth = scenario.controller.type == config::ControllerType::kOracle;
+  const auto controller = MakeController(knows_truth ? scenario : belief);
   // Room for every record of a run that lasts t_end: the history never reallocates.
   const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
   loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records);

@@ -243,7 +243,7 @@ struct EstimatorConfig {
   }
 };
 
-enum class ControllerType { kOpenLoop, kMpc, kRuleBased };
+enum class ControllerType { kOpenLoop, kMpc, kRuleBased, kOracle };
 
 struct HorizonConfig {
   int prediction = 8;  // H_p, control steps
@@ -354,6 +354,26 @@ struct RuleBasedConfig {
   }
 };
 
+// The oracle (docs/oracle.md): the schedule of the whole scan optimised before the run on the
+// truth, then played open loop; the bound other controllers are measured against.
+struct OracleConfig {
+  double node_spacing = 0.2;  // s between the schedule's nodes (whole control steps, at least one)
+  double time_weight = 2.0e-6;  // per s of process time, against the mean squared cure deviation
+  int max_evaluations = 2000;   // of the final optimisation
+  double tolerance = 1.0e-8;    // relative cost tolerance of SLSQP (ftol_rel)
+
+  template <class V>
+  void Visit(V& v) {
+    v.Number("node_spacing", node_spacing, Closed(1.0e-3, 10.0),
+             "s: time between the schedule's nodes, rounded to whole control steps (>= 1)");
+    v.Number("time_weight", time_weight, NonNegative(),
+             "weight per s of process time against the mean squared final-cure deviation");
+    v.Integer("max_evaluations", max_evaluations, 1, 1000000,
+              "cap on SLSQP's cost evaluations in the final optimisation (at the chosen K)");
+    v.Number("tolerance", tolerance, Positive(), "relative cost tolerance of SLSQP (ftol_rel)");
+  }
+};
+
 struct ControllerConfig {
   ControllerType type = ControllerType::kOpenLoop;
   HorizonConfig horizon;
@@ -362,21 +382,25 @@ struct ControllerConfig {
   ScheduleConfig schedule;
   MpcConfig mpc;
   RuleBasedConfig rule_based;
+  OracleConfig oracle;
 
   template <class V>
   void Visit(V& v) {
     v.Choice("type", type,
              {{"open_loop", ControllerType::kOpenLoop},
               {"mpc", ControllerType::kMpc},
-              {"rule_based", ControllerType::kRuleBased}},
+              {"rule_based", ControllerType::kRuleBased},
+              {"oracle", ControllerType::kOracle}},
              "open_loop: constant (or scheduled) velocity and power; mpc: model predictive; "
-             "rule_based: coordinated rules on the estimate");
+             "rule_based: coordinated rules on the estimate; oracle: the schedule optimised on "
+             "the truth before the run");
     v.Section("horizon", horizon);
     v.Number("velocity", velocity, NonNegative(), "m/s: open-loop scan velocity");
     v.Number("power", power, NonNegative(), "W: open-loop power");
     v.Section("schedule", schedule);
     v.Section("mpc", mpc);
     v.Section("rule_based", rule_based);
+    v.Section("oracle", oracle);
   }
 };
 

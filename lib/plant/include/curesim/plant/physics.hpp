@@ -48,6 +48,22 @@ double BleachRate(const config::MaterialConfig& material);
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
                                      double power_w, double distance_m);
 
+// Photon flux I_p = eta I / E_ph [einstein/(m^2 s)] on the cells `x` of absorption `eta`, from a
+// source at `source_position` of radiant power `power_w` (E_ph = `photon_energy`, J/einstein).
+Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
+                           double source_position, double power_w, double distance_m,
+                           double photon_energy);
+
+// The source over one plant step of `dt_s` at held velocity: the mid position, where the
+// kinetics take the irradiance, and the position at the step's end.
+struct SourceMove {
+  double mid_m = 0.0;
+  double end_m = 0.0;
+};
+inline SourceMove MoveOverStep(double position_m, double velocity_mps, double dt_s) {
+  return {position_m + 0.5 * velocity_mps * dt_s, position_m + velocity_mps * dt_s};
+}
+
 // F(y) = (1 - exp(-y)) / y, accurate for small y.
 inline double OneMinusExpOverY(double y) {
   if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
@@ -72,6 +88,25 @@ inline StepExposure ExposureOverStep(double photon_flux, double dose, double ble
   e.unbleached = std::sqrt(photon_flux) * std::exp(-bleach_rate * dose) * dt_s;
   e.exposure = e.unbleached * e.bleach_factor;
   return e;
+}
+
+// A cell's monomer m and dose D after one step of `dt_s` at constant photon flux: m exp(kappa E)
+// (E by ExposureOverStep) and D + I_p dt. The truth plant's kinetics, shared with the models
+// that must reproduce it exactly (the oracle's schedule model, which also keeps the factors).
+struct CellCure {
+  double monomer = 1.0;
+  double dose = 0.0;
+  StepExposure exposure;  // E and its factors
+  double growth = 1.0;    // exp(kappa E) = m' / m
+};
+inline CellCure CureOverStep(double monomer, double dose, double photon_flux, double kappa,
+                             double bleach_rate, double dt_s) {
+  CellCure out;
+  out.exposure = ExposureOverStep(photon_flux, dose, bleach_rate, dt_s);
+  out.growth = std::exp(kappa * out.exposure.exposure);
+  out.monomer = monomer * out.growth;
+  out.dose = dose + photon_flux * dt_s;
+  return out;
 }
 
 // L_j of the field `t`, with mirror ghost cells at both ends.

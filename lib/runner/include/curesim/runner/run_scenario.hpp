@@ -18,8 +18,10 @@
 namespace curesim::runner {
 
 // The estimator and the controller the scenario names, computing with its `material` and `source`:
-// RunScenario passes them config::BeliefOf(scenario), the model. The estimator is wired to the
-// camera or (`perfect`) to the plant's truth.
+// RunScenario passes them config::BeliefOf(scenario), the model, except to the oracle
+// (`controller.type: oracle`), which it passes the scenario itself: the oracle is the bound with
+// full knowledge of the truth. The estimator is wired to the camera or (`perfect`) to the
+// plant's truth.
 std::unique_ptr<loop::Estimator> MakeEstimator(const config::Scenario& scenario,
                                                const plant::CuringPlant& plant);
 std::unique_ptr<loop::Controller> MakeController(const config::Scenario& scenario);
