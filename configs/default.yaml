@@ -106,6 +106,8 @@ controller:
     time_weight: 2.0e-6         # per s of process time, against the mean squared cure deviation
     max_evaluations: 2000       # cap on SLSQP's cost evaluations of the final optimisation
     tolerance: 1.0e-8           # relative cost tolerance of SLSQP (ftol_rel)
+    process_time: 0             # s; 0: searched (time_weight); > 0: fixed, in whole control
+                                #   steps, within what the limits allow
 output:
   path: ""                      # HDF5 output file; empty: results/<name>.h5
   level: full                   # full: every history; final: the last record of each (time, x)

@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Baseline comparison: closed loop (MPC on the DEKF estimate, the shipped scenarios as they are)
-# against the open-loop scan tuned for nominal absorption, on scenarios/uniform-low.yaml,
-# uniform-high.yaml and uneven.yaml. Prints a markdown table of both controllers' final-cure
-# uniformity, process time and energy (the table of docs/results.md).
+# Baseline comparison on scenarios/uniform-low.yaml, uniform-high.yaml and uneven.yaml: the oracle
+# (the schedule optimised on the truth, docs/oracle.md; also at the MPC's process time), the closed
+# loop (MPC on the DEKF estimate, the shipped scenarios as they are; and on the plant truth), the
+# rule-based controller and the open-loop scan tuned for nominal absorption. Prints a markdown
+# table of the controllers' final-cure uniformity, process time and energy and the MPC's ratio to
+# the oracle (the tables of docs/results.md), and plots the oracle's and the MPC's power and
+# velocity (OUT_DIR/NAME-oracle-mpc.png; with PLOTS=DIR also DIR/NAME.png, docs/img/oracle for
+# the docs).
 #
 # Usage: scripts/compare-controllers.sh [BUILD_DIR] [OUT_DIR]
 #   BUILD_DIR  build tree holding app/curesim (default: build-tests); not built here
@@ -44,5 +48,7 @@ if [[ ! $jobs =~ ^[1-9][0-9]*$ ]]; then
 fi
 ((jobs <= 3)) || jobs=3
 mkdir -p "$out"
+plots=${PLOTS:-}
+[[ -z $plots || $plots == /* ]] || plots=$root/$plots
 exec "$python" "$root/scripts/compare_controllers.py" --curesim "$curesim" --root "$root" \
-  --out "$out" --jobs "$jobs"
+  --out "$out" --jobs "$jobs" --plots "$plots"

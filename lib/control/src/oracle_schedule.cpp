@@ -287,6 +287,11 @@ OraclePlan PlanOracleSchedule(const config::Scenario& truth) {
         k_hi, static_cast<std::int64_t>(std::floor(length / (model.velocity_min() * dt) + 1e-9)));
   }
 
+  if (config.process_time > 0.0) {
+    const auto fixed = static_cast<std::int64_t>(std::llround(config.process_time / dt));
+    k_lo = k_hi = std::clamp(fixed, k_lo, std::max(k_lo, k_hi));
+  }
+
   OraclePlan plan;
   std::map<std::int64_t, OracleOptimisation> tried;
   const auto cost_of = [&](std::int64_t k) {

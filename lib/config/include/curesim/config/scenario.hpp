@@ -361,6 +361,7 @@ struct OracleConfig {
   double time_weight = 2.0e-6;  // per s of process time, against the mean squared cure deviation
   int max_evaluations = 2000;   // of the final optimisation
   double tolerance = 1.0e-8;    // relative cost tolerance of SLSQP (ftol_rel)
+  double process_time = 0.0;    // s; > 0 fixes the number of control steps instead of the search
 
   template <class V>
   void Visit(V& v) {
@@ -371,6 +372,9 @@ struct OracleConfig {
     v.Integer("max_evaluations", max_evaluations, 1, 1000000,
               "cap on SLSQP's cost evaluations in the final optimisation (at the chosen K)");
     v.Number("tolerance", tolerance, Positive(), "relative cost tolerance of SLSQP (ftol_rel)");
+    v.Number("process_time", process_time, NonNegative(),
+             "s: 0 searches the process time (time_weight); > 0 fixes it (whole control steps, "
+             "within what the limits allow)");
   }
 };
 

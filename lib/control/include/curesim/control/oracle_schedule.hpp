@@ -23,7 +23,8 @@
 // Outer search: K over [ceil((x_end - x_start) / (v_max control_dt)), last step] (and at most
 // (x_end - x_start) / (v_min control_dt)) by golden section on the integers, minimising
 //   C(K) = J*(K) + time_weight K control_dt,
-// each J*(K) from a short optimisation (relative tolerance kSearchTolerance, at most
+// (controller.oracle.process_time > 0 fixes K to it instead, clamped to that range), each J*(K)
+// from a short optimisation (relative tolerance kSearchTolerance, at most
 // kSearchEvaluations) on a coarse model (one plant step per control step); then the optimisation
 // at the chosen K is continued from there on the exact model to controller.oracle.tolerance and
 // .max_evaluations.
