@@ -213,6 +213,11 @@ TEST(OracleSchedule, NoWorseThanTheOpenLoopAndFarBetterThanItsStart) {
   EXPECT_NEAR(std::sqrt(plan.open_loop_deviation), open_rms, 1e-12);
   const runner::ScenarioRun oracle = runner::RunScenario(s);
   EXPECT_LT(oracle.metrics.cure_rms_deviation, open_rms);
+  // The open-loop baseline is the constant scan: a schedule (not validated for the oracle, here
+  // an inconsistent one) is not read.
+  config::Scenario scheduled = s;
+  scheduled.controller.schedule.t = {0.0, 1.0};
+  EXPECT_EQ(PlanOracleSchedule(scheduled).open_loop_deviation, plan.open_loop_deviation);
   // The tuned constant scan the optimisation starts from at the chosen K: at least 5 times worse
   // in RMS (measured: 9.4 times).
   const ScheduleCureModel model(s);

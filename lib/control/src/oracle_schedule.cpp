@@ -348,7 +348,10 @@ OraclePlan PlanOracleSchedule(const config::Scenario& truth) {
   }
 
   // The scenario's open-loop scan, through the actuator's limits: kept if it is better.
-  const OpenLoopController open_loop(truth);
+  // Its constant velocity and power: the schedule keys are validated only for the open loop.
+  config::Scenario constant_scan = truth;
+  constant_scan.controller.schedule = {};
+  const OpenLoopController open_loop(constant_scan);
   const PlayedScan scan =
       model.Play([&](std::int64_t k, double position, const signals::ActuatorInput& previous) {
         return open_loop.Compute({}, {}, {static_cast<double>(k) * dt, position, previous}).input;
