@@ -49,4 +49,19 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::Vect
   return out;
 }
 
+Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
+                           double source_position, double power_w, double distance_m,
+                           double photon_energy) {
+  return (eta.array() * LambertianIrradiance(x, source_position, power_w, distance_m).array()) /
+         photon_energy;
+}
+
+Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
+                           const Eigen::VectorXd& y, double source_x, double source_y,
+                           double power_w, double distance_m, double photon_energy) {
+  return (eta.array() *
+          LambertianIrradiance(x, y, source_x, source_y, power_w, distance_m).array()) /
+         photon_energy;
+}
+
 }  // namespace curesim::plant
