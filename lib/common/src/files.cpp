@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <filesystem>
@@ -60,10 +61,17 @@ std::string ReadInputFile(const std::string& path, const std::string& what, std:
   try {
     if (::fstat(fd, &info) != 0) Refuse(path, "cannot read file");
     CheckRegularFile(path, what, info, max_bytes);  // the path may name another file by now
-    // One byte more than the cap tells a file that grew since fstat.
-    text.resize(max_bytes + 1);
+    // Room for the size fstat gave and one byte more, which tells a file that grew since; a
+    // file that did grows the buffer, up to one byte more than the cap. (Not the cap's size up
+    // front: zeroing 1 MiB for a 2 KiB scenario was a measurable part of a run.)
+    const std::size_t limit = max_bytes + 1;
+    text.resize(std::min(limit, static_cast<std::size_t>(info.st_size) + 1));
     std::size_t size = 0;
-    while (size < text.size()) {
+    for (;;) {
+      if (size == text.size()) {
+        if (size >= limit) break;
+        text.resize(std::min(limit, 2 * size));
+      }
       const ssize_t n = ::read(fd, text.data() + size, text.size() - size);
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) Refuse(path, "cannot read file");
