@@ -53,8 +53,13 @@ using internal::ThrowHdf5Failure;
 // touches few chunks and a chunk fits HDF5's default 1 MiB chunk cache.
 constexpr hsize_t kChunkValues = 16384;
 constexpr hsize_t kChunkMaxCells = 1024;
-// The in-memory file grows in steps of 1 MiB.
-constexpr std::size_t kImageIncrement = std::size_t{1} << 20;
+// The in-memory file grows in steps of 64 KiB: HDF5 zeroes each step as it allocates it, and a
+// step of 1 MiB was mostly zeroed for nothing in a file of 9 KiB (the metrics level) or 42 KiB
+// (final). The larger files' steps are blocks that glibc maps apart and grows without copying.
+constexpr std::size_t kImageIncrement = std::size_t{64} << 10;
+// HDF5's type-conversion buffer for a dataset write that converts (the variable-length strings):
+// by default 1 MiB, allocated and zeroed at each such write, for a scalar of 16 bytes here.
+constexpr std::size_t kConversionBufferBytes = 4096;
 
 // The chunk's extent along a dimension of `extent` where at most `cap` fit: the extent cut into
 // equal parts, so that the last chunk is not mostly padding (which HDF5 fills and compresses).
@@ -146,8 +151,11 @@ class RunFileWriter {
     Handle dataset(H5Dcreate2(file_.get(), path.c_str(), string_type_.get(), space.get(),
                               H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                    H5Dclose, "creating dataset " + path);
+    Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "creating transfer properties of " + path);
+    Check(H5Pset_buffer(dxpl.get(), kConversionBufferBytes, nullptr, nullptr),
+          "setting the conversion buffer of " + path);
     const char* data = text.c_str();
-    Check(H5Dwrite(dataset.get(), string_type_.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &data),
+    Check(H5Dwrite(dataset.get(), string_type_.get(), H5S_ALL, H5S_ALL, dxpl.get(), &data),
           "writing dataset " + path);
     WriteString(dataset.get(), path, "units", units);
   }
