@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
@@ -107,6 +108,51 @@ TEST(HistoryRecorder, WithoutAReserveItStillRecordsEveryStep) {
   EXPECT_EQ(growing.history().plant_cure, reserved.history().plant_cure);
   EXPECT_EQ(growing.history().sensor_temperature, reserved.history().sensor_temperature);
   EXPECT_EQ(growing.history().power, reserved.history().power);
+}
+
+// The final and metrics levels keep the last record of each (time, x) array alone: N values, equal
+// to the full history's last row, and the same metrics and (time) series, bit for bit.
+TEST(HistoryRecorder, BelowTheFullLevelKeepsTheLastRecordAloneWithTheSameMetrics) {
+  config::Scenario full = SlowScan();
+  full.estimator.type = config::EstimatorType::kDekf;
+  const runner::ScenarioRun every = runner::RunScenario(full);
+  const std::size_t n = every.history.cells();
+  const std::size_t k = every.history.steps();
+  ASSERT_GT(k, 1u);
+  for (const config::OutputLevel level :
+       {config::OutputLevel::kFinal, config::OutputLevel::kMetrics}) {
+    config::Scenario s = full;
+    s.output.level = level;
+    const runner::ScenarioRun last = runner::RunScenario(s);
+    const RunHistory& h = last.history;
+    EXPECT_FALSE(h.every_frame);
+    ASSERT_EQ(h.steps(), k);
+    EXPECT_EQ(h.frame_records(), 1u);
+    const std::vector<double> RunHistory::*frames[] = {&RunHistory::plant_cure,
+                                                       &RunHistory::plant_temperature,
+                                                       &RunHistory::sensor_temperature,
+                                                       &RunHistory::estimate_cure,
+                                                       &RunHistory::estimate_absorption,
+                                                       &RunHistory::estimate_cure_std,
+                                                       &RunHistory::estimate_absorption_std};
+    for (const auto member : frames) {
+      const std::vector<double>& kept = h.*member;
+      const std::vector<double>& all = every.history.*member;
+      ASSERT_EQ(kept.size(), n);
+      EXPECT_LE(kept.capacity(), n);
+      EXPECT_EQ(kept, std::vector<double>(all.end() - static_cast<std::ptrdiff_t>(n), all.end()));
+      const std::span<const double> final_record = h.LastFrame(kept);
+      EXPECT_EQ(std::vector<double>(final_record.begin(), final_record.end()), kept);
+    }
+    EXPECT_EQ(h.time, every.history.time);
+    EXPECT_EQ(h.power, every.history.power);
+    EXPECT_EQ(h.peak_plant_temperature, every.history.peak_plant_temperature);
+    const auto a = every.metrics.Named(), b = last.metrics.Named();
+    for (const auto& [name, value] : a) {
+      if (name.starts_with("solve_time")) continue;  // wall clock
+      EXPECT_EQ(b.at(name), value) << name;
+    }
+  }
 }
 
 }  // namespace

@@ -17,13 +17,11 @@ std::span<const double> Doubles(const Eigen::VectorXd& v) {
   return {v.data(), static_cast<std::size_t>(v.size())};
 }
 
-// The last record, row K - 1, of a K x N history; empty when there is none or the history has
-// not K x N values, which the writer then reports as a count that is not N.
+// The last record, row K - 1, of a K x N history (or the one record of a history that keeps the
+// last alone); empty when there is none or the history has not that many values, which the
+// writer then reports as a count that is not N.
 std::span<const double> LastRecord(const std::vector<double>& history, Content c) {
-  const std::size_t k = c.history.steps();
-  const std::size_t n = c.history.cells();
-  if (k == 0 || history.size() != k * n) return {};
-  return std::span(history).last(n);
+  return c.history.LastFrame(history);
 }
 
 constexpr LevelSet kAtFullFinal = kAtFull | kAtFinal;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "curesim/plant/physics.hpp"
 
@@ -28,8 +29,10 @@ namespace {
 // The estimate's final errors against the plant truth (zero for the perfect estimator).
 void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, RunMetrics& m) {
   const std::size_t n = h.cells();
-  const std::size_t last = (h.steps() - 1) * n;
-  if (h.estimate_cure.size() < last + n || h.estimate_absorption.size() < last + n) return;
+  const std::span<const double> cure = h.LastFrame(h.plant_cure);
+  const std::span<const double> cure_estimate = h.LastFrame(h.estimate_cure);
+  const std::span<const double> absorption_estimate = h.LastFrame(h.estimate_absorption);
+  if (cure.size() != n || cure_estimate.size() != n || absorption_estimate.size() != n) return;
   const double furthest = *std::max_element(h.position.begin(), h.position.end());
   const double lo = scenario.actuator.x_start + kPassedCellMargin_m;
   const double hi = std::min(scenario.actuator.x_end, furthest) - kPassedCellMargin_m;
@@ -38,13 +41,13 @@ void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, Run
   for (std::size_t j = 0; j < n; ++j) {
     const double x = h.x[static_cast<Eigen::Index>(j)];
     if (x >= scenario.actuator.x_start && x <= scenario.actuator.x_end) {
-      const double e = h.estimate_cure[last + j] - h.plant_cure[last + j];
+      const double e = cure_estimate[j] - cure[j];
       cure_sq += e * e;
       ++cure_count;
     }
     if (x >= lo && x <= hi) {
       const double eta = h.absorption[static_cast<Eigen::Index>(j)];
-      const double e = h.estimate_absorption[last + j] - eta;
+      const double e = absorption_estimate[j] - eta;
       eta_sq += e * e;
       eta_rel = std::max(eta_rel, std::abs(e) / eta);
       ++eta_count;
@@ -69,7 +72,8 @@ RunMetrics ComputeMetrics(const RunHistory& h, const config::Scenario& scenario)
   const std::size_t k = h.steps();
   if (k == 0) return m;
   const double setpoint = scenario.setpoint.cure;
-  const double* final_cure = h.plant_cure.data() + (k - 1) * n;
+  const std::span<const double> final_cure = h.LastFrame(h.plant_cure);
+  if (final_cure.size() != n) return m;
   double sum = 0.0, sum_sq = 0.0, max_dev = 0.0;
   int count = 0;
   for (std::size_t j = 0; j < n; ++j) {
@@ -87,7 +91,10 @@ RunMetrics ComputeMetrics(const RunHistory& h, const config::Scenario& scenario)
   }
   m.process_time_s = h.time.back();
   m.energy_j = h.energy_j;
-  m.peak_temperature_k = *std::max_element(h.plant_temperature.begin(), h.plant_temperature.end());
+  // The recorder's peak, or (for a history built without one) the records' largest value.
+  m.peak_temperature_k = h.peak_plant_temperature;
+  for (const double t : h.plant_temperature)
+    m.peak_temperature_k = std::max(m.peak_temperature_k, t);
   std::vector<double> solve = h.solve_time;
   std::sort(solve.begin(), solve.end());
   m.solve_time_median_s = solve[solve.size() / 2];

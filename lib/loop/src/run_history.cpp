@@ -2,21 +2,30 @@
 // appended.
 #include "curesim/loop/run_history.hpp"
 
+#include <algorithm>
+
 namespace curesim::loop {
 namespace {
 
-void Append(std::vector<double>& out, const Eigen::VectorXd& v) {
-  out.insert(out.end(), v.data(), v.data() + v.size());
+// Appends a record, or with `every` false replaces the one record held.
+template <typename Vector>
+void Record(std::vector<double>& out, const Vector& v, bool every) {
+  if (every) {
+    out.insert(out.end(), v.data(), v.data() + v.size());
+  } else {
+    out.assign(v.data(), v.data() + v.size());
+  }
 }
 
 }  // namespace
 
-HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption,
-                                 std::size_t records) {
+HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records,
+                                 FrameRecords frames) {
   RunHistory& h = history_;
   h.x = std::move(x);
   h.absorption = std::move(absorption);
-  const std::size_t frame_values = records * h.cells();
+  h.every_frame = frames == FrameRecords::kEvery;
+  const std::size_t frame_values = (h.every_frame ? records : 1) * h.cells();
   for (std::vector<double>* frames :
        {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
         &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
@@ -37,13 +46,17 @@ void HistoryRecorder::OnStep(const StepRecord& r) {
   h.position.push_back(r.plant.source_position_m);
   h.velocity.push_back(r.input.velocity_mps);
   h.power.push_back(r.input.power_w);
-  Append(h.plant_cure, r.cure);
-  Append(h.plant_temperature, r.plant.temperature);
-  Append(h.sensor_temperature, r.measurement.temperature);
-  Append(h.estimate_cure, (1.0 - r.estimate.monomer.array()).matrix());
-  Append(h.estimate_absorption, r.estimate.absorption);
-  Append(h.estimate_cure_std, r.estimate.monomer_std);
-  Append(h.estimate_absorption_std, r.estimate.absorption_std);
+  const bool every = h.every_frame;
+  Record(h.plant_cure, r.cure, every);
+  Record(h.plant_temperature, r.plant.temperature, every);
+  Record(h.sensor_temperature, r.measurement.temperature, every);
+  Record(h.estimate_cure, Eigen::VectorXd((1.0 - r.estimate.monomer.array()).matrix()), every);
+  Record(h.estimate_absorption, r.estimate.absorption, every);
+  Record(h.estimate_cure_std, r.estimate.monomer_std, every);
+  Record(h.estimate_absorption_std, r.estimate.absorption_std, every);
+  for (const double t : r.plant.temperature) {
+    h.peak_plant_temperature = std::max(h.peak_plant_temperature, t);
+  }
   h.estimate_thermal_gain.push_back(r.estimate.thermal_gain);
   h.estimate_thermal_gain_std.push_back(r.estimate.thermal_gain_std);
   h.solve_time.push_back(r.solve_time_s);

@@ -68,9 +68,13 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   const config::Scenario belief = config::BeliefOf(scenario);
   const auto estimator = MakeEstimator(belief, plant);
   const auto controller = MakeController(belief);
-  // Room for every record of a run that lasts t_end: the history never reallocates.
+  // Room for every record of a run that lasts t_end: the history never reallocates. The (time, x)
+  // records only as far as the output level writes them (the metrics need the last alone).
   const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
-  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records);
+  const loop::FrameRecords frames = scenario.output.level == config::OutputLevel::kFull
+                                        ? loop::FrameRecords::kEvery
+                                        : loop::FrameRecords::kLastOnly;
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records, frames);
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
   ScenarioRun run{outcome, recorder.TakeHistory(), {}};

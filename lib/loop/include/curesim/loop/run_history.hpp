@@ -5,7 +5,10 @@
 // what the output file and the metrics are made from.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,7 +39,9 @@ class RunObserver {
   virtual void OnStep(const StepRecord& record) = 0;
 };
 
-// Row-major K x N histories (time first), as written to the file.
+// Row-major K x N histories (time first), as written to the file; or, when `every_frame` is
+// false, the (time, x) arrays hold the last record alone (N values), for an output level that
+// writes no (time, x) history.
 struct RunHistory {
   Eigen::VectorXd x;           // cell centres [m]
   Eigen::VectorXd absorption;  // true eta [-]
@@ -50,17 +55,39 @@ struct RunHistory {
   std::vector<int> solver_status, solver_iterations;
   std::vector<double> solver_cost;
   double energy_j = 0.0;  // at the last record
+  // The largest plant temperature of every record, kept apart so that it is known when the
+  // records themselves are not (-inf before the first record).
+  double peak_plant_temperature = -std::numeric_limits<double>::infinity();
+  bool every_frame = true;
 
   std::size_t steps() const { return time.size(); }
   std::size_t cells() const { return static_cast<std::size_t>(x.size()); }
+  // The records a (time, x) array holds: steps(), or the last one alone.
+  std::size_t frame_records() const {
+    return every_frame ? steps() : std::min<std::size_t>(1, steps());
+  }
+  // The last record of a (time, x) array (N values), or an empty span when it has not
+  // frame_records() x N values.
+  std::span<const double> LastFrame(const std::vector<double>& frames) const {
+    const std::size_t k = frame_records(), n = cells();
+    if (k == 0 || frames.size() != k * n) return {};
+    return std::span(frames).last(n);
+  }
 };
+
+// Which records of the (time, x) arrays a recorder keeps.
+enum class FrameRecords { kEvery, kLastOnly };
 
 class HistoryRecorder : public RunObserver {
  public:
   // `records`: the records to make room for up front (config::LastControlStep + 1 for a run that
   // may last t_end), so that appending never reallocates, and a run's largest arrays are
   // allocated once; more records still fit, by reallocation.
-  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0);
+  // With FrameRecords::kLastOnly the (time, x) arrays keep the last record alone (the (time)
+  // series keep every record): what the final and metrics output levels need, in N values
+  // instead of K x N per array.
+  HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0,
+                  FrameRecords frames = FrameRecords::kEvery);
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
   // The history, moved out: a run's largest data, never copied.
