@@ -14,7 +14,7 @@ namespace curesim::runner {
 namespace {
 
 ScenarioRun Counted(loop::EndReason reason, std::int64_t steps, std::int64_t fallbacks) {
-  return {{reason, plant::PlantState{}, steps, fallbacks}, {}, {}};
+  return {{reason, plant::PlantState{}, steps, fallbacks}, {}, {}, {}};
 }
 
 TEST(RunStatus, FailsWhenMoreThanHalfTheStepsFellBack) {

@@ -77,7 +77,7 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records, frames);
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
-  ScenarioRun run{outcome, recorder.TakeHistory(), {}};
+  ScenarioRun run{outcome, recorder.TakeHistory(), {}, {}};
   run.metrics = loop::ComputeMetrics(run.history, scenario);
   return run;
 }
@@ -89,8 +89,9 @@ ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& pat
   io::Provenance provenance = origin;
   provenance.seed = scenario.seed;
   provenance.status = run.Status();
-  io::WriteRunFile(path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario),
-                          provenance, scenario.output.level, scenario.output.frames});
+  run.scenario_yaml = config::ScenarioToYaml(scenario);
+  io::WriteRunFile(path, {run.history, run.metrics.Named(), run.scenario_yaml, provenance,
+                          scenario.output.level, scenario.output.frames});
   return run;
 }
 

@@ -88,7 +88,7 @@ SweepRunOutcome Unfinished(SweepRunState state, const std::string& status,
     common::WriteTextAtomically(status_path, line + "\n");
   } catch (const std::exception&) {
   }
-  return {state, false, line};
+  return {state, false, line, ""};
 }
 
 SweepRunOutcome RunOne(const RunContext& c, std::size_t index) {
@@ -111,7 +111,8 @@ SweepRunOutcome RunOne(const RunContext& c, std::size_t index) {
     // The run file carries the status from now on, a failed run's too.
     std::error_code ignored;
     fs::remove(status_path, ignored);
-    return {run.Failed() ? SweepRunState::kFailed : SweepRunState::kFinished, false, run.Status()};
+    return {run.Failed() ? SweepRunState::kFailed : SweepRunState::kFinished, false, run.Status(),
+            run.scenario_yaml};
   } catch (const common::NumericalError& e) {
     failure = std::string("failed: ") + e.what();
   } catch (const std::exception& e) {
@@ -180,7 +181,7 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
                                       const SweepOptions& options, const std::atomic<bool>* stop) {
   const std::size_t run_count = sweep.runs.size();
   std::vector<SweepRunOutcome> outcomes(run_count,
-                                        {SweepRunState::kNotRequested, false, "not requested"});
+                                        {SweepRunState::kNotRequested, false, "not requested", ""});
   if (indices.empty()) {
     indices.resize(run_count);
     std::iota(indices.begin(), indices.end(), std::size_t{0});
@@ -216,14 +217,14 @@ std::vector<SweepRunOutcome> RunSweep(const config::Sweep& sweep, std::vector<st
   std::vector<std::size_t> todo;
   for (const std::size_t i : indices) {
     if (options.resume) {
-      if (const auto info = FinishedRunFile(SweepRunPath(sweep, options.directory, i),
-                                            config::ScenarioToYaml(sweep.runs[i].scenario))) {
-        outcomes[i] = {SweepRunState::kFinished, true, info->status};
+      std::string yaml = config::ScenarioToYaml(sweep.runs[i].scenario);
+      if (const auto info = FinishedRunFile(SweepRunPath(sweep, options.directory, i), yaml)) {
+        outcomes[i] = {SweepRunState::kFinished, true, info->status, std::move(yaml)};
         report(i);
         continue;
       }
     }
-    outcomes[i] = {SweepRunState::kStopped, false, "stopped: not started"};
+    outcomes[i] = {SweepRunState::kStopped, false, "stopped: not started", ""};
     todo.push_back(i);
   }
 
@@ -266,7 +267,10 @@ SweepSummary CollectSweep(const config::Sweep& sweep, const std::string& directo
   std::set<std::string> extra;
   for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
     SweepSummaryRow row;
-    const std::string yaml = config::ScenarioToYaml(sweep.runs[i].scenario);
+    const bool known =
+        outcomes != nullptr && i < outcomes->size() && !(*outcomes)[i].scenario_yaml.empty();
+    const std::string yaml =
+        known ? (*outcomes)[i].scenario_yaml : config::ScenarioToYaml(sweep.runs[i].scenario);
     const auto info = io::ReadRunFileInfo(SweepRunPath(sweep, directory, i));
     const bool reported = outcomes != nullptr && i < outcomes->size() &&
                           ((*outcomes)[i].state == SweepRunState::kFailed ||

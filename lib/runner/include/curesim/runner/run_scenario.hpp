@@ -36,6 +36,7 @@ struct ScenarioRun {
   loop::RunOutcome outcome;
   loop::RunHistory history;
   loop::RunMetrics metrics;
+  std::string scenario_yaml;  // what RunAndWrite wrote to /input/scenario (empty otherwise)
 
   // More than kMaxFallbackShare of the control steps fell back (never for a stopped run).
   bool Failed() const;

@@ -63,6 +63,10 @@ struct SweepRunOutcome {
   SweepRunState state = SweepRunState::kStopped;
   bool skipped = false;  // --resume found the run finished and did not run it
   std::string status;    // the run file's status, or `failed: why`, `stopped: ...`
+  // The resolved scenario as the run file holds it (config::ScenarioToYaml), when the pool wrote
+  // or found the file; empty otherwise. CollectSweep compares it with the file's instead of
+  // emitting it again, which took a fifth of the collect.
+  std::string scenario_yaml;
 };
 
 struct SweepProgress {
