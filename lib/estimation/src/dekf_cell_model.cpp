@@ -47,7 +47,7 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
 }
 
 CellPrediction DekfCellModel::Predict(const CellState& x0, double eta, const CellDrive& drive,
-                                      double thermal_gain) const {
+                                      double thermal_gain, bool with_gain_sensitivity) const {
   const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
@@ -97,6 +97,7 @@ CellPrediction DekfCellModel::Predict(const CellState& x0, double eta, const Cel
     b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
     b[1] = lit ? b1 + bs_d : b1;
     b[2] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
+    if (!with_gain_sensitivity) continue;
     const double g0 = gain[0], g1 = gain[1], g2 = gain[2];
     gain[0] = lit ? e * g0 + a_md * g1 : g0;
     gain[2] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m - m_next);

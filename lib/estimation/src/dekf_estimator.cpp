@@ -100,7 +100,9 @@ Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& 
   const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
                         in.substep_s,
                         in.conduction_k[j]};
-  const CellPrediction pred = model.Predict(cell.state, cell.absorption, drive, thermal_gain);
+  // The thermal gain's sensitivity only when theta is estimated: it feeds phi- alone.
+  const CellPrediction pred =
+      model.Predict(cell.state, cell.absorption, drive, thermal_gain, panel);
   Prior prior;
   prior.state = pred.state;
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;

@@ -65,9 +65,10 @@ class DekfCellModel {
   explicit DekfCellModel(const config::Scenario& scenario);
 
   // f(x, eta) over one interval and its Jacobians, at the thermal gain `thermal_gain` (c_h).
-  // eta > 0.
+  // eta > 0. Without `with_gain_sensitivity` (a filter that does not estimate the thermal gain)
+  // `gain_sensitivity` is left zero and not computed; the rest is the same, bit for bit.
   CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive,
-                         double thermal_gain) const;
+                         double thermal_gain, bool with_gain_sensitivity = true) const;
   // At the model's thermal gain.
   CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const {
     return Predict(x, eta, drive, heating_k_);
