@@ -7,32 +7,40 @@
 #     binary knows (tried with `curesim check`; levels it does not know are left out);
 #   - sweep throughput: a sweep of N seeds of uneven.yaml (output.level metrics where known) at
 #     -j 1 and -j 2, wall time, the ratio t(-j1)/t(-j2) and the parallel efficiency, ratio / 2;
+#     the same for a sweep of M seeds (default 1,000) at output.level metrics, for the binaries
+#     that know the level;
 #   - peak memory of the default uneven run (/usr/bin/time -v, maximum resident set size);
 #   - N scaling: a whole uneven run at target.cells = 1400 against 140 (the DEKF's cell_size of
 #     1 cm groups the 1 mm plant cells by 10);
 #   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), the median
-#     over a few rounds, then the whole output of the first round.
+#     over a few rounds, then the whole output of the first round;
+#   - the run-file write of bench/ (io::WriteRunFile of each scenario's file into tmpfs, at the
+#     levels full, final and metrics with the default storage), median of W writes.
 # With --baseline BIN, every figure is also taken for another curesim binary (e.g. one built from
 # another commit), the binaries run alternately, and printed as a second column (--baseline may be
 # repeated: one column each); the bench/ figures of a baseline come from BIN's build tree
 # (BIN/../../bench) when it has them.
 #
 # Usage: scripts/bench.sh [--baseline BIN] [--curesim BIN] [--runs R] [--startup-runs S]
-#                         [--seeds N] [--scaling-runs K] [--bench-rounds B]
+#                         [--seeds N] [--big-seeds M] [--scaling-runs K] [--bench-rounds B]
+#                         [--write-repeats W]
 #   --curesim BIN     measure BIN instead of building build/app/curesim
 #   --runs R          whole runs per figure and binary (default 20)
 #   --startup-runs S  start-up runs per figure and binary (default 50)
 #   --seeds N         runs of the sweep (default 200)
+#   --big-seeds M     runs of the large metrics-level sweep (default 1000; 0 leaves it out)
 #   --scaling-runs K  runs per figure of the N scaling (default 10)
 #   --bench-rounds B  runs of each bench/ binary (default 3)
+#   --write-repeats W writes per figure of the run-file write bench (default 7)
 # Wall time on a shared machine follows its load: the load average is printed at start and end,
 # and only figures of one run of this script, the binaries alternating, compare well.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-runs=20 startup_runs=50 seeds=200 scaling_runs=10 bench_rounds=3 curesim=""
+runs=20 startup_runs=50 seeds=200 big_seeds=1000 scaling_runs=10 bench_rounds=3 write_repeats=7
+curesim=""
 baselines=()
-usage() { sed -n '/^# Usage:/,/^#   --bench-rounds/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '/^# Usage:/,/^#   --write-repeats/p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case $1 in
     --baseline) baselines+=("${2:?}"); shift 2 ;;
@@ -40,6 +48,8 @@ while (($#)); do
     --runs) runs=${2:?}; shift 2 ;;
     --startup-runs) startup_runs=${2:?}; shift 2 ;;
     --seeds) seeds=${2:?}; shift 2 ;;
+    --big-seeds) big_seeds=${2:?}; shift 2 ;;
+    --write-repeats) write_repeats=${2:?}; shift 2 ;;
     --scaling-runs) scaling_runs=${2:?}; shift 2 ;;
     --bench-rounds) bench_rounds=${2:?}; shift 2 ;;
     *) usage ;;
@@ -53,7 +63,7 @@ if [[ -z $curesim ]]; then
   cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DCURESIM_BUILD_TESTS=OFF \
     -DCURESIM_BUILD_BENCH=ON "${launcher[@]}" >/dev/null
   cmake --build "$root/build" -j "$(nproc)" --target curesim curesim_mpc_step_bench \
-    curesim_dekf_update_bench >/dev/null
+    curesim_dekf_update_bench curesim_run_file_write_bench >/dev/null
   curesim="$root/build/app/curesim"
 fi
 bins=("$(realpath "$curesim")")
@@ -195,6 +205,46 @@ done
 row "ratio t(-j1)/t(-j2)" "${cols[@]}"
 row "parallel efficiency, ratio / 2" "${eff[@]}"
 
+if ((big_seeds > 0)); then
+  echo
+  echo "sweep of $big_seeds seeds of uneven.yaml at output.level metrics, wall time (s)"
+  declare -A big_s
+  for ((k = 0; k < nb; k++)); do
+    {
+      echo "name: bench-sweep-metrics"
+      echo "scenario: $uneven"
+      echo "seeds: {first: 1, count: $big_seeds}"
+      echo "set: {output.level: metrics}"
+    } >"$tmp/big-$k.yaml"
+  done
+  for j in 1 2; do
+    for ((k = 0; k < nb; k++)); do
+      big_s[$k,$j]=-
+      knows_level "${bins[k]}" metrics || continue
+      rm -rf "$tmp/sweep-out"
+      start=$EPOCHREALTIME
+      "${bins[k]}" sweep "$tmp/big-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q \
+        >/dev/null 2>"$tmp/stderr" || {
+        echo "bench.sh: ${bins[k]} sweep -j $j failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
+      end=$EPOCHREALTIME
+      big_s[$k,$j]=$(awk -v us="$(elapsed_us "$start" "$end")" 'BEGIN { printf "%.2f", us / 1e6 }')
+    done
+  done
+  rm -rf "$tmp/sweep-out"
+  row "" "${header[@]}"
+  for j in 1 2; do
+    cols=(); for ((k = 0; k < nb; k++)); do cols+=("${big_s[$k,$j]}"); done
+    row "-j $j" "${cols[@]}"
+  done
+  cols=(); eff=(); for ((k = 0; k < nb; k++)); do
+    if [[ ${big_s[$k,1]} == - ]]; then cols+=(-); eff+=(-); continue; fi
+    cols+=("$(awk -v a="${big_s[$k,1]}" -v b="${big_s[$k,2]}" 'BEGIN { printf "%.2f", a / b }')")
+    eff+=("$(awk -v a="${big_s[$k,1]}" -v b="${big_s[$k,2]}" 'BEGIN { printf "%.0f %%", 50 * a / b }')")
+  done
+  row "ratio t(-j1)/t(-j2)" "${cols[@]}"
+  row "parallel efficiency, ratio / 2" "${eff[@]}"
+fi
+
 echo
 echo "peak memory of \`curesim run scenarios/uneven.yaml\` (/usr/bin/time -v, MB)"
 row "" "${header[@]}"
@@ -257,6 +307,32 @@ for f in "${figures[@]}"; do
           bench_figure "$tmp/$bench-$k-$r.txt" "$section" "$line"; done | median)
     cols+=("$v"); done
   row "$label" "${cols[@]}"
+done
+
+echo
+echo "run-file write of bench/ (io::WriteRunFile into tmpfs, default storage), median of" \
+  "$write_repeats writes (ms)"
+for ((k = 0; k < nb; k++)); do
+  for variant in default final metrics; do
+    exe="${bench_dirs[k]}/curesim_run_file_write_bench"
+    if [[ -x $exe ]]; then
+      "$exe" "$write_repeats" --variant "$variant" >"$tmp/write-$k-$variant.txt"
+    else
+      : >"$tmp/write-$k-$variant.txt"
+    fi
+  done
+done
+row "" "${header[@]}"
+for scenario in uniform-low uniform-high uneven; do
+  for variant in default final metrics; do
+    cols=(); for ((k = 0; k < nb; k++)); do
+      v=$(awk -F'|' -v s="$scenario" '{ gsub(/ /, "", $2); gsub(/ /, "", $6) } $2 == s { print $6 }' \
+        "$tmp/write-$k-$variant.txt")
+      cols+=("${v:--}")
+    done
+    level=$variant; [[ $level == default ]] && level=full
+    row "$scenario, level $level" "${cols[@]}"
+  done
 done
 
 echo
