@@ -53,9 +53,11 @@ using internal::ThrowHdf5Failure;
 // touches few chunks and a chunk fits HDF5's default 1 MiB chunk cache.
 constexpr hsize_t kChunkValues = 16384;
 constexpr hsize_t kChunkMaxCells = 1024;
-// The in-memory file grows in steps of 64 KiB: HDF5 zeroes each step as it allocates it, and a
-// step of 1 MiB was mostly zeroed for nothing in a file of 9 KiB (the metrics level) or 42 KiB
-// (final). The larger files' steps are blocks that glibc maps apart and grows without copying.
+// The in-memory file grows in steps of 1 MiB at the full level (0.7-1.1 MB: one step, or two),
+// 64 KiB below it: HDF5 zeroes each step as it allocates it, and a step of 1 MiB was mostly zeroed
+// for nothing in a file of 9 KiB (metrics) or 42 KiB (final). (Steps of 64 KiB for a full file
+// cost 10 % more page faults than one of 1 MiB: each growth moves the image.)
+constexpr std::size_t kFullImageIncrement = std::size_t{1} << 20;
 constexpr std::size_t kImageIncrement = std::size_t{64} << 10;
 // HDF5's type-conversion buffer for a dataset write that converts (the variable-length strings):
 // by default 1 MiB, allocated and zeroed at each such write, for a scalar of 16 bytes here.
@@ -84,8 +86,11 @@ std::vector<hsize_t> ChunkDims(const std::vector<hsize_t>& dims, const StorageOp
 
 class RunFileWriter {
  public:
-  RunFileWriter(const std::string& file_name, const StorageOptions& storage)
-      : storage_(storage), string_type_(MakeStringType()), file_(CreateFile(file_name)) {}
+  RunFileWriter(const std::string& file_name, const StorageOptions& storage,
+                std::size_t image_increment)
+      : storage_(storage),
+        string_type_(MakeStringType()),
+        file_(CreateFile(file_name, image_increment)) {}
 
   Handle CreateGroup(const std::string& path) {
     Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "creating properties of group " + path);
@@ -200,7 +205,7 @@ class RunFileWriter {
     return type;
   }
 
-  static Handle CreateFile(const std::string& file_name) {
+  static Handle CreateFile(const std::string& file_name, std::size_t image_increment) {
     // The root group's timestamps are set through the file-creation list (a group-creation list).
     Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "creating file-creation properties");
     Check(H5Pset_obj_track_times(fcpl.get(), false), "switching off timestamps of /");
@@ -215,7 +220,7 @@ class RunFileWriter {
     // Built in memory and written out by WriteImage: a full disk or a failing mount is then an
     // error of write(2) with errno, never a failure inside HDF5's flush on close, after which
     // HDF5 1.10 keeps a half-closed file that crashes the library's shutdown at exit.
-    Check(H5Pset_fapl_core(fapl.get(), kImageIncrement, false), "choosing the in-memory driver");
+    Check(H5Pset_fapl_core(fapl.get(), image_increment, false), "choosing the in-memory driver");
     return Handle(H5Fcreate(file_name.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
                   "creating file " + file_name);
   }
@@ -354,7 +359,9 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
 // its attributes, then its datasets. `file_name` names the file in HDF5's messages; nothing is
 // written there.
 std::vector<char> BuildImage(const std::string& file_name, const RunFileContent& content) {
-  RunFileWriter w(file_name, content.storage);
+  RunFileWriter w(
+      file_name, content.storage,
+      content.level == config::OutputLevel::kFull ? kFullImageIncrement : kImageIncrement);
   {
     Scales scales;
     for (const GroupLayout& group : RunFileGroups()) {
