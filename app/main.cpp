@@ -2,6 +2,8 @@
 //
 // Exit codes: 0 success; 1 the run failed (non-finite state, solver failure, I/O failure);
 // 2 bad input (usage, scenario, file not found). CLI11's own codes never leak out.
+#include <malloc.h>
+
 #include <iostream>
 
 #include "commands.hpp"
@@ -20,6 +22,11 @@ const std::string& CommandLine() { return g_command_line; }
 
 int main(int argc, char** argv) {
   using namespace curesim::app;
+  // Blocks up to 32 MiB from the heap, and freed memory kept up to 64 MiB: by default glibc maps
+  // each block over 128 KiB (HDF5's filter buffers, a chunk each) apart and unmaps it when freed,
+  // so every such block's pages fault in again; page faults were a third of a run's time here.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
   for (int i = 0; i < argc; ++i) g_command_line += (i > 0 ? " " : "") + std::string(argv[i]);
 
   CLI::App app{"curesim: simulate, estimate and control UV curing with a moving source"};
