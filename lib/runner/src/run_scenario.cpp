@@ -73,13 +73,17 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   // The oracle is the bound with full knowledge: it plans on the truth itself.
   const bool knows_truth = scenario.controller.type == config::ControllerType::kOracle;
   const auto controller = MakeController(knows_truth ? scenario : belief);
-  // Room for every record of a run that lasts t_end: the history never reallocates.
+  // Room for every record of a run that lasts t_end: the history never reallocates. The (time, x)
+  // records only as far as the output level writes them (the metrics need the last alone).
   const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
-  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records,
+  const loop::FrameRecords frames = scenario.output.level == config::OutputLevel::kFull
+                                        ? loop::FrameRecords::kEvery
+                                        : loop::FrameRecords::kLastOnly;
+  loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records, frames,
                                  plant.row_centres());
   const loop::RunOutcome outcome =
       loop::RunClosedLoop(scenario, {plant, camera, *estimator, *controller}, recorder, stop);
-  ScenarioRun run{outcome, recorder.TakeHistory(), {}};
+  ScenarioRun run{outcome, recorder.TakeHistory(), {}, {}};
   run.metrics = loop::ComputeMetrics(run.history, scenario);
   return run;
 }
@@ -91,8 +95,9 @@ ScenarioRun RunAndWrite(const config::Scenario& scenario, const std::string& pat
   io::Provenance provenance = origin;
   provenance.seed = scenario.seed;
   provenance.status = run.Status();
-  io::WriteRunFile(path, {run.history, run.metrics.Named(), config::ScenarioToYaml(scenario),
-                          provenance, scenario.output.level, scenario.output.frames});
+  run.scenario_yaml = config::ScenarioToYaml(scenario);
+  io::WriteRunFile(path, {run.history, run.metrics.Named(), run.scenario_yaml, provenance,
+                          scenario.output.level, scenario.output.frames});
   return run;
 }
 

@@ -5,7 +5,10 @@
 // what the output file and the metrics are made from.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,7 +40,9 @@ class RunObserver {
 };
 
 // Row-major K x N histories (time first), as written to the file; on a panel with cells across,
-// each record's N = N_y N_x values row by row (plant/grid.hpp).
+// each record's N = N_y N_x values row by row (plant/grid.hpp). When `every_frame` is false, the
+// (time, x) arrays hold the last record alone (N values), for an output level that writes no
+// (time, x) history.
 struct RunHistory {
   Eigen::VectorXd x;           // cell centres along x [m]
   Eigen::VectorXd y;           // row centres along y [m]; empty or one for a strip
@@ -53,21 +58,42 @@ struct RunHistory {
   std::vector<int> solver_status, solver_iterations;
   std::vector<double> solver_cost;
   double energy_j = 0.0;  // at the last record
+  // The largest plant temperature of every record, kept apart so that it is known when the
+  // records themselves are not (-inf before the first record).
+  double peak_plant_temperature = -std::numeric_limits<double>::infinity();
+  bool every_frame = true;
 
   std::size_t steps() const { return time.size(); }
   std::size_t rows() const { return y.size() > 1 ? static_cast<std::size_t>(y.size()) : 1; }
   std::size_t cells() const { return static_cast<std::size_t>(x.size()) * rows(); }
   // A panel with cells across: its fields are written over (y, x).
   bool panel() const { return y.size() > 1; }
+  // The records a (time, x) array holds: steps(), or the last one alone.
+  std::size_t frame_records() const {
+    return every_frame ? steps() : std::min<std::size_t>(1, steps());
+  }
+  // The last record of a (time, x) array (N values), or an empty span when it has not
+  // frame_records() x N values.
+  std::span<const double> LastFrame(const std::vector<double>& frames) const {
+    const std::size_t k = frame_records(), n = cells();
+    if (k == 0 || frames.size() != k * n) return {};
+    return std::span(frames).last(n);
+  }
 };
+
+// Which records of the (time, x) arrays a recorder keeps.
+enum class FrameRecords { kEvery, kLastOnly };
 
 class HistoryRecorder : public RunObserver {
  public:
   // `records`: the records to make room for up front (config::LastControlStep + 1 for a run that
   // may last t_end), so that appending never reallocates, and a run's largest arrays are
   // allocated once; more records still fit, by reallocation.
+  // With FrameRecords::kLastOnly the (time, x) arrays keep the last record alone (the (time)
+  // series keep every record): what the final and metrics output levels need, in N values
+  // instead of K x N per array. `y`: the rows' centres of a panel with cells across.
   HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0,
-                  Eigen::VectorXd y = {});
+                  FrameRecords frames = FrameRecords::kEvery, Eigen::VectorXd y = {});
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
   // The history, moved out: a run's largest data, never copied.
