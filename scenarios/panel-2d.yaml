@@ -30,4 +30,4 @@ controller:
   power: 56.44         # W: interior mean cure 0.6000 on this panel (docs/panels.md)
 output:
   path: results/panel-2d.h5
-  level: final         # the final fields and the per-step histories (a full file is 1 GB)
+  level: final         # the final fields and the per-step histories (a full file: 113 MB)
