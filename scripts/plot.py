@@ -91,19 +91,22 @@ def plot_final_cure(run, out):
     plt.close(fig)
 
 
-def plot_actuator(run, out):
+def plot_actuator(run, out, progress=None, speed_label="velocity / max",
+                  progress_label="scan progress",
+                  title="Intensity and velocity of the source", legend="lower center"):
+    """Normalised power and velocity; `progress` (default: the position over the scan range)."""
     s = run["scenario"]
     t = run["time"]
+    if progress is None:
+        progress = ((run["actuator/position"] - s["actuator"]["x_start"]) /
+                    (s["actuator"]["x_end"] - s["actuator"]["x_start"]))
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.step(t, run["actuator/power"] / s["source"]["power_max"], where="post", label="power / max")
     ax.step(t, run["actuator/velocity"] / s["actuator"]["velocity_max"], where="post",
-            label="velocity / max")
-    ax.plot(t, (run["actuator/position"] - s["actuator"]["x_start"]) /
-            (s["actuator"]["x_end"] - s["actuator"]["x_start"]), "k:", lw=0.8,
-            label="scan progress")
-    ax.set(xlabel="time [s]", ylabel="normalised [-]", ylim=(-0.05, 1.1),
-           title="Intensity and velocity of the source")
-    ax.legend(loc="lower center")
+            label=speed_label)
+    ax.plot(t, progress, "k:", lw=0.8, label=progress_label)
+    ax.set(xlabel="time [s]", ylabel="normalised [-]", ylim=(-0.05, 1.1), title=title)
+    ax.legend(loc=legend)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "actuator.png"), dpi=120)
     plt.close(fig)
@@ -193,20 +196,12 @@ def plot_panel_absorption(run, out):
 
 
 def plot_panel_actuator(run, out):
-    s = run["scenario"]
-    t = run["time"]
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.step(t, run["actuator/power"] / s["source"]["power_max"], where="post", label="power / max")
-    ax.step(t, run["actuator/velocity"] / s["actuator"]["velocity_max"], where="post",
-            label="speed along the path / max")
     arc = run["actuator/arc_length"]
-    ax.plot(t, arc / max(arc[-1], 1e-12), "k:", lw=0.8, label="path progress (arc length)")
-    ax.set(xlabel="time [s]", ylabel="normalised [-]", ylim=(-0.05, 1.1),
-           title="Intensity and speed of the source along its raster path")
-    ax.legend(loc="lower right", fontsize="small")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "actuator.png"), dpi=120)
-    plt.close(fig)
+    plot_actuator(run, out, progress=arc / max(arc[-1], 1e-12),
+                  speed_label="speed along the path / max",
+                  progress_label="path progress (arc length)",
+                  title="Intensity and speed of the source along its raster path",
+                  legend="center right")
 
 
 def main():
