@@ -40,6 +40,7 @@ ScheduleCureModel::ScheduleCureModel(const config::Scenario& s)
       velocity_min_(s.actuator.velocity_min),
       velocity_max_(s.actuator.velocity_max),
       setpoint_(s.setpoint.cure),
+      path_(s),
       limits_(s) {
   // As the closed loop divides the control step.
   plant_dt_ = control_dt_ / static_cast<double>(substeps_);
@@ -73,33 +74,34 @@ PlayedScan ScheduleCureModel::Run(const CommandSource& commands, Trajectory* tra
   const Eigen::Index n = x_.size();
   Eigen::VectorXd monomer = Eigen::VectorXd::Ones(n);
   Eigen::VectorXd dose = Eigen::VectorXd::Zero(n);
-  double position = x_start_;
-  signals::ActuatorInput applied;      // at rest, power off
-  const plant::PathProgress one_pass;  // a strip's path: its single pass, never turning
+  double position = path_.StartX();
+  plant::PathProgress progress = path_.Start();  // a strip's single pass: it never turns
+  signals::ActuatorInput applied;                // at rest, power off
   PlayedScan out;
   for (std::int64_t k = 0;; ++k) {
     const signals::ActuatorInput command =
-        limits_.Saturate(commands(k, position, applied), applied, position, one_pass);
-    out.finished = limits_.Finished(command, position, one_pass);
+        limits_.Saturate(commands(k, position, applied), applied, position, progress);
+    out.finished = limits_.Finished(command, position, progress);
     if (out.finished || k >= last_step_) {
       out.end_step = k;
       break;
     }
     out.applied.push_back(command);
     for (std::int64_t s = 0; s < substeps_; ++s) {
-      const plant::SourceMove move = plant::MoveOverStep(position, command.velocity_mps, plant_dt_);
+      const plant::PathPoint mid =
+          path_.Midway(position, progress, command.velocity_mps, command.power_w, plant_dt_);
       Eigen::VectorXd flux;
       double* stored = nullptr;  // this substep's row of the trajectory
       if (trajectory != nullptr) {
         trajectory->control_step.push_back(k);
-        trajectory->mid.push_back(move.mid_m);
+        trajectory->mid.push_back(mid.x_m);
         trajectory->power.push_back(command.power_w);
         const std::size_t row = trajectory->cells.size();
         trajectory->cells.resize(row + kStoredPerCell * static_cast<std::size_t>(n));
         stored = trajectory->cells.data() + row;
       }
       if (command.power_w > 0.0) {
-        flux = plant::PhotonFlux(eta_, x_, move.mid_m, command.power_w, distance_, photon_energy_);
+        flux = plant::PhotonFlux(eta_, x_, mid.x_m, command.power_w, distance_, photon_energy_);
         for (Eigen::Index j = 0; j < n; ++j) {
           const plant::CellCure cure =
               plant::CureOverStep(monomer[j], dose[j], flux[j], kappa_, bleach_rate_, plant_dt_);
@@ -116,7 +118,7 @@ PlayedScan ScheduleCureModel::Run(const CommandSource& commands, Trajectory* tra
         }
       }
       out.energy_j += command.power_w * plant_dt_;
-      position = move.end_m;
+      path_.Advance(position, progress, command.velocity_mps, command.power_w, plant_dt_);
     }
     applied = command;
   }

@@ -8,7 +8,7 @@
 // control step k the command (phi_k, v_k) through ActuatorLimits::Saturate, the run's end by
 // ActuatorLimits::Finished, then S = control_dt / plant_dt substeps of h = plant_dt with
 //
-//   mid  = p + v h / 2,   p' = p + v h                                   (MoveOverStep)
+//   mid  = p + v h / 2,   p' = p + v h              (RasterPath::Midway, Advance; a strip's pass)
 //   I_pj = eta_j phi d0^2 / (pi ((x_j - mid)^2 + d0^2)^2) / E_ph          (PhotonFlux)
 //   E_j  = sqrt(I_pj) exp(-a D_j) h F(a I_pj h),  F(y) = (1 - e^-y) / y  (ExposureOverStep)
 //   m_j' = m_j exp(kappa E_j),   D_j' = D_j + I_pj h                      (CureOverStep)
@@ -41,6 +41,7 @@
 
 #include "curesim/config/scenario.hpp"
 #include "curesim/plant/actuator_limits.hpp"
+#include "curesim/plant/raster_path.hpp"
 #include "curesim/signals/actuator_input.hpp"
 
 namespace curesim::control {
@@ -127,6 +128,7 @@ class ScheduleCureModel {
   double power_max_, power_slew_w_;
   double velocity_min_, velocity_max_;
   double setpoint_;
+  plant::RasterPath path_;  // a strip's: one pass from x_start to x_end
   plant::ActuatorLimits limits_;
 };
 

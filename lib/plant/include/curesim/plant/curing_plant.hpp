@@ -68,7 +68,6 @@ class CuringPlant {
   // x_j, the centres along x (N_x of them), and y_i, the rows' (N_y; one for a strip).
   const Eigen::VectorXd& cell_centres() const { return x_; }
   const Eigen::VectorXd& row_centres() const { return y_; }
-  Eigen::Index cells() const { return eta_.size(); }  // N_x N_y
   const Eigen::VectorXd& absorption() const { return eta_; }
   double cell_width() const { return dx_; }
   const RasterPath& path() const { return path_; }

@@ -65,17 +65,6 @@ Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
                            const Eigen::VectorXd& y, double source_x, double source_y,
                            double power_w, double distance_m, double photon_energy);
 
-// The source over one plant step of `dt_s` at held velocity along x: the mid position, where the
-// kinetics take the irradiance, and the position at the step's end (on a strip's single pass,
-// what RasterPath::Midway and Advance give, bit for bit).
-struct SourceMove {
-  double mid_m = 0.0;
-  double end_m = 0.0;
-};
-inline SourceMove MoveOverStep(double position_m, double velocity_mps, double dt_s) {
-  return {position_m + 0.5 * velocity_mps * dt_s, position_m + velocity_mps * dt_s};
-}
-
 // F(y) = (1 - exp(-y)) / y, accurate for small y.
 inline double OneMinusExpOverY(double y) {
   if (std::abs(y) < 1e-8) return 1.0 - 0.5 * y;
