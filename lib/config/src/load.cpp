@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -133,10 +134,11 @@ class Writer {
       Numbers(profile.values);
     } else {  // one flow sequence per row
       out_.BeginSequence();
-      const auto columns = static_cast<std::ptrdiff_t>(profile.x.size());
-      for (auto row = profile.values.begin(); profile.values.end() - row >= columns && columns > 0;
-           row += columns) {
-        Numbers(std::vector<double>(row, row + columns));
+      const std::span<const double> values(profile.values);
+      const std::size_t columns = profile.x.size();
+      for (std::size_t start = 0; columns > 0 && start + columns <= values.size();
+           start += columns) {
+        Numbers(values.subspan(start, columns));
       }
       out_.EndSequence();
     }
@@ -158,7 +160,7 @@ class Writer {
   }
 
  private:
-  void Numbers(const std::vector<double>& values) {
+  void Numbers(std::span<const double> values) {
     out_.BeginFlowSequence();
     for (double v : values) out_.Scalar(YamlFloat(v));
     out_.EndSequence();

@@ -269,14 +269,7 @@ bool Reader::ReadVector(const char* key, std::vector<double>& value, const Bound
     return false;
   }
   std::vector<double> read;
-  bool ok = true;
-  for (std::size_t i = 0; i < node->items.size(); ++i) {
-    const std::string item_path = path + "[" + std::to_string(i) + "]";
-    context_.given[item_path] = node->items[i].origin;
-    const auto item = ReadNumber(node->items[i], item_path, bounds, context_.diagnostics);
-    ok = ok && item.has_value();
-    if (item) read.push_back(*item);
-  }
+  const bool ok = AppendNumbers(*node, path, bounds, read);
   if (ok) value = std::move(read);
   return ok;
 }
@@ -309,15 +302,22 @@ bool Reader::ReadRows(const char* key, std::vector<double>& value, const Bounds&
                  std::to_string(columns));
       ok = false;
     }
-    for (std::size_t j = 0; j < row.items.size(); ++j) {
-      const std::string item_path = row_path + "[" + std::to_string(j) + "]";
-      context_.given[item_path] = row.items[j].origin;
-      const auto item = ReadNumber(row.items[j], item_path, bounds, context_.diagnostics);
-      ok = ok && item.has_value();
-      if (item) read.push_back(*item);
-    }
+    ok = AppendNumbers(row, row_path, bounds, read) && ok;
   }
   if (ok) value = std::move(read);
+  return ok;
+}
+
+bool Reader::AppendNumbers(const Node& sequence, const std::string& path, const Bounds& bounds,
+                           std::vector<double>& out) {
+  bool ok = true;
+  for (std::size_t i = 0; i < sequence.items.size(); ++i) {
+    const std::string item_path = path + "[" + std::to_string(i) + "]";
+    context_.given[item_path] = sequence.items[i].origin;
+    const auto item = ReadNumber(sequence.items[i], item_path, bounds, context_.diagnostics);
+    ok = ok && item.has_value();
+    if (item) out.push_back(*item);
+  }
   return ok;
 }
 

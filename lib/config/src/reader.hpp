@@ -107,6 +107,10 @@ class Reader {
   // Assigns `value`, row after row, when `key` holds a valid list of equally long lists of
   // numbers.
   bool ReadRows(const char* key, std::vector<double>& value, const Bounds& bounds);
+  // Appends the numbers of the sequence `sequence` (at `path`) to `out`, reporting each bad item;
+  // true when every item is a number within `bounds`.
+  bool AppendNumbers(const Node& sequence, const std::string& path, const Bounds& bounds,
+                     std::vector<double>& out);
 
   std::string prefix_;
   ReadContext& context_;

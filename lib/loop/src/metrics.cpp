@@ -68,17 +68,16 @@ void EstimationErrors(const RunHistory& h, const config::Scenario& scenario, Run
   double cure_sq = 0.0, eta_sq = 0.0, eta_rel = 0.0;
   int cure_count = 0, eta_count = 0;
   for (std::size_t j = 0; j < n; ++j) {
+    if (!area.Contains(j)) continue;
+    const double e = cure_estimate[j] - cure[j];
+    cure_sq += e * e;
+    ++cure_count;
     const double x = area.X(j);
-    if (area.Contains(j)) {
-      const double e = cure_estimate[j] - cure[j];
-      cure_sq += e * e;
-      ++cure_count;
-    }
-    if (area.Contains(j) && x >= lo && x <= hi) {
+    if (x >= lo && x <= hi) {
       const double eta = h.absorption[static_cast<Eigen::Index>(j)];
-      const double e = absorption_estimate[j] - eta;
-      eta_sq += e * e;
-      eta_rel = std::max(eta_rel, std::abs(e) / eta);
+      const double eta_error = absorption_estimate[j] - eta;
+      eta_sq += eta_error * eta_error;
+      eta_rel = std::max(eta_rel, std::abs(eta_error) / eta);
       ++eta_count;
     }
   }
