@@ -24,18 +24,12 @@ const fs::path kSourceDir = CURESIM_SOURCE_DIR;
 
 bool IsTiming(const std::string& path) { return path == "/controller/solve_time"; }
 
-// A path as one shell word. (Appending, because GCC 12 warns falsely, -Wrestrict, on "'" + s.)
-std::string Quoted(const fs::path& path) {
-  std::string word(1, '\'');
-  word.append(path.string()).push_back('\'');
-  return word;
-}
-
 fs::path RunShort(const std::string& scenario, const fs::path& out, const std::string& extra = "") {
-  const auto r = testing::RunCuresim("run " + Quoted(kSourceDir / "scenarios" / scenario) +
-                                         " --set time.t_end=1.5 --set output.level=full " + extra +
-                                         " -o " + Quoted(out) + " --quiet",
-                                     out.parent_path());
+  const auto r =
+      testing::RunCuresim("run " + testing::ShellWord(kSourceDir / "scenarios" / scenario) +
+                              " --set time.t_end=1.5 --set output.level=full " + extra + " -o " +
+                              testing::ShellWord(out) + " --quiet",
+                          out.parent_path());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return out;
 }

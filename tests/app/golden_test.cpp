@@ -60,20 +60,14 @@ std::vector<GoldenCase> ReadCases() {
   return cases;
 }
 
-// A path as one shell word. (Appending, because GCC 12 warns falsely, -Wrestrict, on "'" + s.)
-std::string Quoted(const fs::path& path) {
-  std::string word(1, '\'');
-  word.append(path.string()).push_back('\'');
-  return word;
-}
-
 // Runs a case with the current build into `dir`; extra arguments go after the case's own.
 fs::path RunCase(const GoldenCase& c, const fs::path& dir, const std::string& extra = "",
                  const std::string& file_name = "") {
   const fs::path out = dir / (file_name.empty() ? c.name + ".h5" : file_name);
-  const auto r = testing::RunCuresim("run " + Quoted(kSourceDir / c.scenario) + " " + c.arguments +
-                                         " " + extra + " -o " + Quoted(out) + " --quiet",
-                                     dir);
+  const auto r =
+      testing::RunCuresim("run " + testing::ShellWord(kSourceDir / c.scenario) + " " + c.arguments +
+                              " " + extra + " -o " + testing::ShellWord(out) + " --quiet",
+                          dir);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return out;
 }
@@ -95,8 +89,9 @@ TEST_P(Golden, CurrentBuildMatchesTheGoldenFile) {
   const testing::TestDirectory directory("golden-" + c.name);
   const fs::path& dir = directory.path();
   const fs::path result = RunCase(c, dir);
-  const auto r = testing::RunCuresim("compare " + Quoted(golden) + " " + Quoted(result) +
-                                         " --tolerances " + Quoted(kGoldenDir / "tolerances.yaml"),
+  const auto r = testing::RunCuresim("compare " + testing::ShellWord(golden) + " " +
+                                         testing::ShellWord(result) + " --tolerances " +
+                                         testing::ShellWord(kGoldenDir / "tolerances.yaml"),
                                      dir);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err << kUpdateHint;
 }
@@ -139,8 +134,9 @@ TEST_P(Golden, AModelWrittenOutEqualToTheTruthReproducesTheCaseBitForBit) {
       set("source.wavelength", truth.source.wavelength);
   const fs::path plain = RunCase(c, dir);
   const fs::path written = RunCase(c, dir, model, "model-written.h5");
-  const auto r = testing::RunCuresim(
-      "compare " + Quoted(plain) + " " + Quoted(written) + " --rtol 0 --atol 0", dir);
+  const auto r = testing::RunCuresim("compare " + testing::ShellWord(plain) + " " +
+                                         testing::ShellWord(written) + " --rtol 0 --atol 0",
+                                     dir);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
@@ -174,9 +170,11 @@ TEST(GoldenPerturbation, CompareCatchesASmallParameterChangeAndPointsAtIt) {
       RunCase(c, dir, "--set material.kp_over_sqrt_kt=0.1861", "perturbed.h5");  // 0.186 + 0.05 %
 
   // The command: exit 1 (not an error), the report names the dataset and where.
-  const std::string tolerances = Quoted(kGoldenDir / "tolerances.yaml");
-  const auto r = testing::RunCuresim(
-      "compare " + Quoted(baseline) + " " + Quoted(perturbed) + " --tolerances " + tolerances, dir);
+  const std::string tolerances = testing::ShellWord(kGoldenDir / "tolerances.yaml");
+  const auto r =
+      testing::RunCuresim("compare " + testing::ShellWord(baseline) + " " +
+                              testing::ShellWord(perturbed) + " --tolerances " + tolerances,
+                          dir);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   const auto row = r.out.find("DIFFERS  /plant/cure ");
@@ -184,9 +182,10 @@ TEST(GoldenPerturbation, CompareCatchesASmallParameterChangeAndPointsAtIt) {
   const std::string line = r.out.substr(row, r.out.find('\n', row) - row);
   EXPECT_NE(line.find(" at t="), std::string::npos) << line;
   EXPECT_NE(line.find(" s, x="), std::string::npos) << line;
-  const auto json = testing::RunCuresim("compare " + Quoted(baseline) + " " + Quoted(perturbed) +
-                                            " --json --tolerances " + tolerances,
-                                        dir);
+  const auto json =
+      testing::RunCuresim("compare " + testing::ShellWord(baseline) + " " +
+                              testing::ShellWord(perturbed) + " --json --tolerances " + tolerances,
+                          dir);
   EXPECT_EQ(json.exit_code, 1);
   EXPECT_NE(json.out.find("\"verdict\": \"differs\""), std::string::npos) << json.out;
 

@@ -24,13 +24,8 @@ namespace fs = std::filesystem;
 using support::H5Reader;
 using testing::ReadFile;
 using testing::RunCuresim;
+using testing::ShellWord;
 using testing::WriteFile;
-
-std::string Q(const fs::path& path) {
-  std::string word(1, '\'');
-  word.append(path.string()).push_back('\'');
-  return word;
-}
 
 // The (time, x) histories and the name of their last record at the final level.
 const std::vector<std::pair<std::string, std::string>> kLastRecords{
@@ -74,16 +69,18 @@ class OutputLevels : public ::testing::Test {
   }
 
   static void Run(const std::string& file, const std::string& sets) {
-    const auto r = RunCuresim("run " + Q(fs::path(CURESIM_SOURCE_DIR) / "scenarios/uneven.yaml") +
-                                  " --set time.t_end=3 --set target.cells=70 -o " + Q(Path(file)) +
-                                  " --quiet" + sets,
-                              directory_->path());
+    const auto r =
+        RunCuresim("run " + ShellWord(fs::path(CURESIM_SOURCE_DIR) / "scenarios/uneven.yaml") +
+                       " --set time.t_end=3 --set target.cells=70 -o " + ShellWord(Path(file)) +
+                       " --quiet" + sets,
+                   directory_->path());
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   static std::string Path(const std::string& file) { return (directory_->path() / file).string(); }
 
   static testing::CommandResult Compare(const std::string& golden, const std::string& result) {
-    return RunCuresim("compare " + Q(Path(golden)) + " " + Q(Path(result)), directory_->path());
+    return RunCuresim("compare " + ShellWord(Path(golden)) + " " + ShellWord(Path(result)),
+                      directory_->path());
   }
 
   static testing::TestDirectory* directory_;
@@ -212,9 +209,9 @@ TEST_F(OutputLevels, CompareOfFilesOfTwoLevelsReportsWhatIsMissingAndExitsOne) {
   EXPECT_NE(versus_final.out.find("EXTRA    /plant/final_cure "), std::string::npos)
       << versus_final.out;
   EXPECT_TRUE(LineOf(versus_final.out, "/actuator/power").starts_with("ok ")) << versus_final.out;
-  const auto json =
-      RunCuresim("compare " + Q(Path("final.h5")) + " " + Q(Path("metrics.h5")) + " --json",
-                 directory_->path());
+  const auto json = RunCuresim(
+      "compare " + ShellWord(Path("final.h5")) + " " + ShellWord(Path("metrics.h5")) + " --json",
+      directory_->path());
   EXPECT_EQ(json.exit_code, 1) << json.err;
   EXPECT_NE(json.out.find("\"output_level\": {\"golden\": \"final\", \"result\": \"metrics\"}"),
             std::string::npos)
@@ -224,16 +221,16 @@ TEST_F(OutputLevels, CompareOfFilesOfTwoLevelsReportsWhatIsMissingAndExitsOne) {
 TEST(OutputLevelKeys, BadValuesAreInputErrors) {
   const testing::TestDirectory dir("output-level-keys");
   WriteFile(dir / "s.yaml", "name: s\ntime: {t_end: 0.2}\ntarget: {cells: 20}\n");
-  const auto level =
-      RunCuresim("run " + Q(dir / "s.yaml") + " -o " + Q(dir / "a.h5") + " --set output.level=half",
-                 dir.path());
+  const auto level = RunCuresim("run " + ShellWord(dir / "s.yaml") + " -o " +
+                                    ShellWord(dir / "a.h5") + " --set output.level=half",
+                                dir.path());
   EXPECT_EQ(level.exit_code, 2);
   EXPECT_NE(level.err.find("output.level = half must be one of: full, final, metrics"),
             std::string::npos)
       << level.err;
-  const auto frames = RunCuresim(
-      "run " + Q(dir / "s.yaml") + " -o " + Q(dir / "a.h5") + " --set output.frames=float16",
-      dir.path());
+  const auto frames = RunCuresim("run " + ShellWord(dir / "s.yaml") + " -o " +
+                                     ShellWord(dir / "a.h5") + " --set output.frames=float16",
+                                 dir.path());
   EXPECT_EQ(frames.exit_code, 2);
   EXPECT_NE(frames.err.find("output.frames = float16 must be one of: float64, float32"),
             std::string::npos)
@@ -278,9 +275,9 @@ TEST(OutputLevelSweep, MetricsLevelResumesAndCollectsToTheSummaryOfTheFullLevel)
                   "}\ngrid:\n  setpoint.cure: [0.4, 0.6]\nseeds: [1, 2]\n");
   }
   const auto sweep = [&](const std::string& level, const std::string& options) {
-    return RunCuresim(
-        "sweep " + Q(dir / (level + ".yaml")) + " -o " + Q(dir / level) + " " + options,
-        dir.path());
+    return RunCuresim("sweep " + ShellWord(dir / (level + ".yaml")) + " -o " +
+                          ShellWord(dir / level) + " " + options,
+                      dir.path());
   };
   const auto full = sweep("full", "-j 2 -q");
   ASSERT_EQ(full.exit_code, 0) << full.err;

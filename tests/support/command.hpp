@@ -23,6 +23,14 @@ inline std::string ReadFile(const std::filesystem::path& path) {
   return text.str();
 }
 
+// A path as one shell word, in single quotes (for the paths tests make: none holds a quote).
+// (Appending, because GCC 12 warns falsely, -Wrestrict, on "'" + s.)
+inline std::string ShellWord(const std::filesystem::path& path) {
+  std::string word(1, '\'');
+  word.append(path.string()).push_back('\'');
+  return word;
+}
+
 // `arguments` is appended to the executable's path as shell words.
 inline CommandResult RunCuresim(const std::string& arguments, const std::filesystem::path& dir) {
   const auto out_path = dir / "stdout.txt";
