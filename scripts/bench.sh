@@ -167,6 +167,36 @@ for scenario in uniform-low uniform-high uneven; do
 done
 rm -f "$tmp/run.h5"
 
+# time_sweep BIN FILE J: `BIN sweep FILE -j J` into a fresh directory, timed in this shell; sets
+# seconds.
+time_sweep() {
+  rm -rf "$tmp/sweep-out"
+  local start=$EPOCHREALTIME
+  "$1" sweep "$2" -j "$3" -o "$tmp/sweep-out" -q >/dev/null 2>"$tmp/stderr" || {
+    echo "bench.sh: $1 sweep -j $3 failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
+  local end=$EPOCHREALTIME
+  seconds=$(awk -v us="$(elapsed_us "$start" "$end")" 'BEGIN { printf "%.2f", us / 1e6 }')
+  rm -rf "$tmp/sweep-out"
+}
+
+# sweep_rows NAME: the rows -j 1 and -j 2 of the associative array NAME[k,j] (seconds, or "-" for
+# a binary that did not run it), their ratio and the parallel efficiency.
+sweep_rows() {
+  local -n s=$1
+  local j k
+  for j in 1 2; do
+    cols=(); for ((k = 0; k < nb; k++)); do cols+=("${s[$k,$j]}"); done
+    row "-j $j" "${cols[@]}"
+  done
+  cols=(); eff=(); for ((k = 0; k < nb; k++)); do
+    if [[ ${s[$k,1]} == - ]]; then cols+=(-); eff+=(-); continue; fi
+    cols+=("$(awk -v a="${s[$k,1]}" -v b="${s[$k,2]}" 'BEGIN { printf "%.2f", a / b }')")
+    eff+=("$(awk -v a="${s[$k,1]}" -v b="${s[$k,2]}" 'BEGIN { printf "%.0f %%", 50 * a / b }')")
+  done
+  row "ratio t(-j1)/t(-j2)" "${cols[@]}"
+  row "parallel efficiency, ratio / 2" "${eff[@]}"
+}
+
 echo
 echo "sweep of $seeds seeds of uneven.yaml (\`curesim sweep FILE -j J -o DIR -q\`), wall time (s)"
 declare -A sweep_s
@@ -180,30 +210,15 @@ for ((k = 0; k < nb; k++)); do
 done
 for j in 1 2; do
   for ((k = 0; k < nb; k++)); do
-    rm -rf "$tmp/sweep-out"
-    start=$EPOCHREALTIME
-    "${bins[k]}" sweep "$tmp/sweep-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q \
-      >/dev/null 2>"$tmp/stderr" || {
-      echo "bench.sh: ${bins[k]} sweep -j $j failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
-    end=$EPOCHREALTIME
-    sweep_s[$k,$j]=$(awk -v us="$(elapsed_us "$start" "$end")" 'BEGIN { printf "%.2f", us / 1e6 }')
+    time_sweep "${bins[k]}" "$tmp/sweep-$k.yaml" "$j"
+    sweep_s[$k,$j]=$seconds
   done
 done
-rm -rf "$tmp/sweep-out"
 row "" "${header[@]}"
 cols=(); for ((k = 0; k < nb; k++)); do
   if knows_level "${bins[k]}" metrics; then cols+=(metrics); else cols+=("as scenario"); fi; done
 row "output" "${cols[@]}"
-for j in 1 2; do
-  cols=(); for ((k = 0; k < nb; k++)); do cols+=("${sweep_s[$k,$j]}"); done
-  row "-j $j" "${cols[@]}"
-done
-cols=(); eff=(); for ((k = 0; k < nb; k++)); do
-  cols+=("$(awk -v a="${sweep_s[$k,1]}" -v b="${sweep_s[$k,2]}" 'BEGIN { printf "%.2f", a / b }')")
-  eff+=("$(awk -v a="${sweep_s[$k,1]}" -v b="${sweep_s[$k,2]}" 'BEGIN { printf "%.0f %%", 50 * a / b }')")
-done
-row "ratio t(-j1)/t(-j2)" "${cols[@]}"
-row "parallel efficiency, ratio / 2" "${eff[@]}"
+sweep_rows sweep_s
 
 if ((big_seeds > 0)); then
   echo
@@ -221,28 +236,12 @@ if ((big_seeds > 0)); then
     for ((k = 0; k < nb; k++)); do
       big_s[$k,$j]=-
       knows_level "${bins[k]}" metrics || continue
-      rm -rf "$tmp/sweep-out"
-      start=$EPOCHREALTIME
-      "${bins[k]}" sweep "$tmp/big-$k.yaml" -j "$j" -o "$tmp/sweep-out" -q \
-        >/dev/null 2>"$tmp/stderr" || {
-        echo "bench.sh: ${bins[k]} sweep -j $j failed:" >&2; cat "$tmp/stderr" >&2; exit 1; }
-      end=$EPOCHREALTIME
-      big_s[$k,$j]=$(awk -v us="$(elapsed_us "$start" "$end")" 'BEGIN { printf "%.2f", us / 1e6 }')
+      time_sweep "${bins[k]}" "$tmp/big-$k.yaml" "$j"
+      big_s[$k,$j]=$seconds
     done
   done
-  rm -rf "$tmp/sweep-out"
   row "" "${header[@]}"
-  for j in 1 2; do
-    cols=(); for ((k = 0; k < nb; k++)); do cols+=("${big_s[$k,$j]}"); done
-    row "-j $j" "${cols[@]}"
-  done
-  cols=(); eff=(); for ((k = 0; k < nb; k++)); do
-    if [[ ${big_s[$k,1]} == - ]]; then cols+=(-); eff+=(-); continue; fi
-    cols+=("$(awk -v a="${big_s[$k,1]}" -v b="${big_s[$k,2]}" 'BEGIN { printf "%.2f", a / b }')")
-    eff+=("$(awk -v a="${big_s[$k,1]}" -v b="${big_s[$k,2]}" 'BEGIN { printf "%.0f %%", 50 * a / b }')")
-  done
-  row "ratio t(-j1)/t(-j2)" "${cols[@]}"
-  row "parallel efficiency, ratio / 2" "${eff[@]}"
+  sweep_rows big_s
 fi
 
 echo
