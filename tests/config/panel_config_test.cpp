@@ -66,6 +66,10 @@ TEST(PanelConfig, ThePathIsGivenOneWayAndLiesOnThePanel) {
   EXPECT_EQ(LoadErrors("actuator: {path: {first: 0.002}}\n"),
             "s.yaml:1:26: actuator.path.first: is given but actuator.path.count = 0; set the "
             "number of passes");
+  EXPECT_EQ(LoadErrors(Panel("", "y: [0.05, 0.25]")),
+            "s.yaml:1:55: actuator.path.y[1] = 0.25 must be in [0, target.width = 0.2]");
+  EXPECT_EQ(LoadErrors(Panel("", "y: [0.05, 0.05]")),
+            "s.yaml:1:55: actuator.path.y[1] = 0.05 repeats the pass before it");
   EXPECT_EQ(LoadErrors(kPanel), "(no error)");
 }
 

@@ -165,35 +165,33 @@ void CheckPath(const Scenario& s, IssueList& issues) {
                "is given but actuator.path.count = 0; set the number of passes");
   }
   const double width = s.target.width;
-  const auto check_on_panel = [&](double y, const std::string& key) {
-    if (y < 0.0 || y > width) {
-      issues.Add(key, "= " + common::ShortestText(y) +
-                          " must be in [0, target.width = " + common::ShortestText(width) + "]");
-    }
-  };
-  for (int i = 0; i < p.count; ++i) {
-    const double y = p.first + i * p.spacing;
-    if (y < 0.0 || y > width) {
+  const std::vector<double> passes = PassPositions(s);
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    const double y = passes[i];
+    const bool on_panel = y >= 0.0 && y <= width;
+    if (p.count > 0 && !on_panel) {  // generated: named at the key that put it there
       issues.Add(i == 0 ? "actuator.path.first" : "actuator.path.spacing",
                  "puts pass " + std::to_string(i) + " at y = " + common::ShortestText(y) +
                      ", outside [0, target.width = " + common::ShortestText(width) + "]");
       break;
     }
+    if (p.count > 0) continue;
+    if (!on_panel && !p.y.empty()) {
+      issues.Add(Indexed("actuator.path.y", i),
+                 "= " + common::ShortestText(y) +
+                     " must be in [0, target.width = " + common::ShortestText(width) + "]");
+    }
+    if (i > 0 && y == passes[i - 1]) {
+      issues.Add(Indexed("actuator.path.y", i),
+                 "= " + common::ShortestText(y) + " repeats the pass before it");
+    }
   }
   if (p.count > 1 && p.spacing == 0.0) {
     issues.Add("actuator.path.spacing", "= 0 puts every pass on the same line; must be != 0");
   }
-  for (std::size_t i = 0; i < p.y.size(); ++i) {
-    check_on_panel(p.y[i], Indexed("actuator.path.y", i));
-    if (i > 0 && p.y[i] == p.y[i - 1]) {
-      issues.Add(Indexed("actuator.path.y", i),
-                 "= " + common::ShortestText(p.y[i]) + " repeats the pass before it");
-    }
-  }
   const bool across = s.target.cells_across > 1;
-  const std::size_t passes = p.count > 0 ? static_cast<std::size_t>(p.count) : p.y.size();
-  if (!across && passes > 1) {
-    issues.Add("actuator.path", "has " + std::to_string(passes) +
+  if (!across && passes.size() > 1) {
+    issues.Add("actuator.path", "has " + std::to_string(passes.size()) +
                                     " passes but the panel has one cell across; set "
                                     "target.cells_across");
   }
@@ -459,6 +457,17 @@ std::vector<ModelError> ModelErrors(const Scenario& scenario) {
   AddDifferences(scenario.material, scenario.model.material, "model.material.", errors);
   AddDifferences(scenario.source, scenario.model.source, "model.source.", errors);
   return errors;
+}
+
+std::vector<double> PassPositions(const Scenario& s) {
+  const PathConfig& p = s.actuator.path;
+  if (p.count > 0) {
+    std::vector<double> y;
+    for (int i = 0; i < p.count; ++i) y.push_back(p.first + i * p.spacing);
+    return y;
+  }
+  if (!p.y.empty()) return p.y;
+  return {0.5 * s.target.width};
 }
 
 std::string ResolvedOutputPath(const Scenario& scenario) {

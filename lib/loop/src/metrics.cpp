@@ -6,7 +6,6 @@
 #include <span>
 
 #include "curesim/plant/physics.hpp"
-#include "curesim/plant/raster_path.hpp"
 
 namespace curesim::loop {
 
@@ -33,7 +32,7 @@ class ScannedArea {
  public:
   ScannedArea(const RunHistory& h, const config::Scenario& s)
       : history_(h), x_start_(s.actuator.x_start), x_end_(s.actuator.x_end) {
-    const std::vector<double> passes = plant::PassPositions(s);
+    const std::vector<double> passes = config::PassPositions(s);
     y_lo_ = *std::min_element(passes.begin(), passes.end());
     y_hi_ = *std::max_element(passes.begin(), passes.end());
   }

@@ -8,19 +8,8 @@
 
 namespace curesim::plant {
 
-std::vector<double> PassPositions(const config::Scenario& s) {
-  const config::PathConfig& p = s.actuator.path;
-  if (p.count > 0) {
-    std::vector<double> y;
-    for (int i = 0; i < p.count; ++i) y.push_back(p.first + i * p.spacing);
-    return y;
-  }
-  if (!p.y.empty()) return p.y;
-  return {0.5 * s.target.width};
-}
-
 RasterPath::RasterPath(const config::Scenario& s)
-    : pass_y_(PassPositions(s)),
+    : pass_y_(config::PassPositions(s)),
       x_start_(s.actuator.x_start),
       x_end_(s.actuator.x_end),
       turn_speed_(s.actuator.path.turn_speed),

@@ -537,6 +537,10 @@ struct ConfigIssue {
 // Cross-field rules the per-field bounds cannot express. Empty when the scenario is consistent.
 std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario);
 
+// The y of each pass of the raster path (plant/raster_path.hpp): actuator.path's `count` from
+// `first` at `spacing`, its list `y`, or (neither given) the panel's centre line, target.width / 2.
+std::vector<double> PassPositions(const Scenario& scenario);
+
 // The output path: `output.path`, or results/<name>.h5 when empty.
 std::string ResolvedOutputPath(const Scenario& scenario);
 

@@ -90,8 +90,4 @@ class RasterPath {
   double turn_power_;
 };
 
-// The y of each pass: actuator.path's count from first at spacing, its list y, or the panel's
-// centre line.
-std::vector<double> PassPositions(const config::Scenario& scenario);
-
 }  // namespace curesim::plant
