@@ -283,8 +283,8 @@ std::size_t ValueCount(const DatasetValues& values) {
 // Every numeric dataset of the layout written at the content's level has K, N or K x N values in
 // this history.
 void CheckHistory(const RunFileContent& content) {
+  const bool panel = content.history.panel();
   for (const DatasetLayout& d : RunFileDatasets()) {
-    const bool panel = content.history.panel();
     if (d.dims == Dims::kScalar || !DatasetWritten(d, content.level, panel)) continue;
     std::size_t expected = 1;
     for (hsize_t extent : Extents(d.dims, content.history)) expected *= extent;

@@ -5,14 +5,31 @@
 
 namespace curesim::plant {
 
+namespace {
+
+// Where `at` lies in the sorted table `points`: between points lo and hi with the weight of hi;
+// lo = hi with weight 0 beyond either end (the end's value held exactly).
+struct Bracket {
+  std::size_t lo = 0;
+  std::size_t hi = 0;
+  double weight = 0.0;
+};
+Bracket Locate(const std::vector<double>& points, double at) {
+  if (at <= points.front()) return {0, 0, 0.0};
+  if (at >= points.back()) return {points.size() - 1, points.size() - 1, 0.0};
+  const auto hi =
+      static_cast<std::size_t>(std::upper_bound(points.begin(), points.end(), at) - points.begin());
+  const std::size_t lo = hi - 1;
+  return {lo, hi, (at - points[lo]) / (points[hi] - points[lo])};
+}
+
+}  // namespace
+
 double InterpolatePiecewiseLinear(const std::vector<double>& x, const std::vector<double>& values,
                                   double at) {
-  if (at <= x.front()) return values.front();
-  if (at >= x.back()) return values.back();
-  const auto hi = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin());
-  const std::size_t lo = hi - 1;
-  const double s = (at - x[lo]) / (x[hi] - x[lo]);
-  return values[lo] + s * (values[hi] - values[lo]);
+  const Bracket b = Locate(x, at);
+  if (b.lo == b.hi) return values[b.lo];
+  return values[b.lo] + b.weight * (values[b.hi] - values[b.lo]);
 }
 
 Eigen::VectorXd EvaluateProfile(const config::Profile& profile, const Eigen::VectorXd& x) {
@@ -31,25 +48,6 @@ Eigen::VectorXd CellCentres(double length_m, int cells) {
   const double dx = length_m / cells;
   return (Eigen::VectorXd::LinSpaced(cells, 0.0, cells - 1.0).array() + 0.5) * dx;
 }
-
-namespace {
-
-// The interval [lo, lo + 1] of the sorted `points` holding `at` and the weight of lo + 1, with
-// `at` clamped to the table.
-struct Bracket {
-  std::size_t lo = 0;
-  double weight = 0.0;
-};
-Bracket Locate(const std::vector<double>& points, double at) {
-  if (at <= points.front()) return {0, 0.0};
-  if (at >= points.back()) return {points.size() - 2, 1.0};
-  const auto hi =
-      static_cast<std::size_t>(std::upper_bound(points.begin(), points.end(), at) - points.begin());
-  const std::size_t lo = hi - 1;
-  return {lo, (at - points[lo]) / (points[hi] - points[lo])};
-}
-
-}  // namespace
 
 Eigen::VectorXd EvaluateAbsorption(const config::Profile& profile, const Eigen::VectorXd& x,
                                    const Eigen::VectorXd& y) {
@@ -70,9 +68,9 @@ Eigen::VectorXd EvaluateAbsorption(const config::Profile& profile, const Eigen::
     for (Eigen::Index j = 0; j < nx; ++j) {
       const Bracket bx = Locate(profile.x, x[j]);
       const double below =
-          value(by.lo, bx.lo) + bx.weight * (value(by.lo, bx.lo + 1) - value(by.lo, bx.lo));
-      const double above = value(by.lo + 1, bx.lo) +
-                           bx.weight * (value(by.lo + 1, bx.lo + 1) - value(by.lo + 1, bx.lo));
+          value(by.lo, bx.lo) + bx.weight * (value(by.lo, bx.hi) - value(by.lo, bx.lo));
+      const double above =
+          value(by.hi, bx.lo) + bx.weight * (value(by.hi, bx.hi) - value(by.hi, bx.lo));
       out[i * nx + j] = below + by.weight * (above - below);
     }
   }
