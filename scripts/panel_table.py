@@ -2,8 +2,8 @@
 """The final cure of panel runs over their interior, as a Markdown table.
 
 Usage: scripts/panel_table.py [--margin M] RUN.h5 ...
-  The interior is the scanned area less M (default 0.1 m) at each end of the passes and beyond
-  the first and the last pass: for the shipped panels x 0.3-1.1 m, y 0.2-0.4 m. Each row gives the
+  The interior is the scanned area less M (default 0.1 m) at each end of the passes and in from
+  the first and the last pass (the extent of /actuator/position_y): for the shipped panels x 0.3-1.1 m, y 0.2-0.4 m. Each row gives the
   interior's mean, RMS and maximum deviation from the set point, the same over the whole scanned
   area (/metrics), the process time and the energy. Works at output level full or final.
 """
@@ -24,14 +24,14 @@ def final_cure(f):
 
 
 def interior(f, margin):
+    """The final cure over the interior and the set point. The passes' extent across is that of
+    the lamp's recorded y (its turns run from one pass's y to the next)."""
     s = yaml.safe_load(f["input/scenario"][()].decode())
     a = s["actuator"]
-    path = a["path"]
-    passes = ([path["first"] + i * path["spacing"] for i in range(path["count"])]
-              if path["count"] > 0 else path["y"] or [s["target"]["width"] / 2])
+    lamp_y = f["actuator/position_y"][()]
     x, y = f["x"][()], f["y"][()]
     columns = (x >= a["x_start"] + margin) & (x <= a["x_end"] - margin)
-    rows = (y >= min(passes) + margin) & (y <= max(passes) - margin)
+    rows = (y >= lamp_y.min() + margin) & (y <= lamp_y.max() - margin)
     return final_cure(f)[np.ix_(rows, columns)], s["setpoint"]["cure"]
 
 
