@@ -3,9 +3,10 @@
 
 Usage: scripts/panel_table.py [--margin M] RUN.h5 ...
   The interior is the scanned area less M (default 0.1 m) at each end of the passes and in from
-  the first and the last pass (the extent of /actuator/position_y): for the shipped panels x 0.3-1.1 m, y 0.2-0.4 m. Each row gives the
-  interior's mean, RMS and maximum deviation from the set point, the same over the whole scanned
-  area (/metrics), the process time and the energy. Works at output level full or final.
+  the first and the last pass (the extent of /actuator/position_y): for the shipped panels
+  x 0.3-1.1 m, y 0.2-0.4 m. Each row gives the interior's mean, RMS and maximum deviation from
+  the set point, the same over the whole scanned area (/metrics), the process time and the
+  energy. Works at output level full or final.
 """
 import argparse
 
