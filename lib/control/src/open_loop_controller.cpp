@@ -14,7 +14,7 @@ OpenLoopController::OpenLoopController(const config::Scenario& scenario)
 ControlStep<OpenLoopState> OpenLoopController::Compute(
     const OpenLoopState&, const signals::Estimate&, const signals::ControlContext& context) const {
   ControlStep<OpenLoopState> step;
-  if (context.path.at_pass_end) {
+  if (context.at_pass_end) {
     step.input = {0.0, 0.0};
   } else if (schedule_.t.empty()) {
     step.input = {power_, velocity_};

@@ -357,8 +357,8 @@ OraclePlan PlanOracleSchedule(const config::Scenario& truth) {
   const plant::PathProgress one_pass;
   const PlayedScan scan =
       model.Play([&](std::int64_t k, double position, const signals::ActuatorInput& previous) {
-        signals::ControlContext context{static_cast<double>(k) * dt, position, previous};
-        context.path.at_pass_end = path.AtPassEnd(position, one_pass);
+        const signals::ControlContext context{static_cast<double>(k) * dt, position, previous,
+                                              path.AtPassEnd(position, one_pass)};
         return open_loop.Compute({}, {}, context).input;
       });
   plan.open_loop_deviation = scan.deviation;

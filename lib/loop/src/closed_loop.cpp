@@ -85,12 +85,8 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
     RequireFinite(estimate.monomer, "monomer estimate", t, blocks.plant);
     RequireFinite(estimate.absorption, "absorption estimate", t, blocks.plant);
 
-    const signals::ControlContext context{
-        t,
-        state.source_position_m,
-        applied,
-        {state.path.y_m, state.path.arc_m, state.path.pass, state.path.turning,
-         path.AtPassEnd(state.source_position_m, state.path)}};
+    const signals::ControlContext context{t, state.source_position_m, applied,
+                                          path.AtPassEnd(state.source_position_m, state.path)};
     const auto started = std::chrono::steady_clock::now();
     Controller::Step decision = blocks.controller.Compute(controller_memory, estimate, context);
     const double solve_time_s =

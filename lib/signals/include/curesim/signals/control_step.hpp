@@ -9,20 +9,12 @@
 
 namespace curesim::signals {
 
-// Where the source is on its raster path (plant/raster_path.hpp); on a strip, one pass.
-struct PathContext {
-  double source_position_y_m = 0.0;
-  double arc_length_m = 0.0;  // s travelled along the path
-  int pass = 0;
-  bool turning = false;      // between passes: the path, not the controller, sets the input
-  bool at_pass_end = false;  // at the end of the current pass (x_end on a strip)
-};
-
 struct ControlContext {
   double time_s = 0.0;
   double source_position_m = 0.0;  // x_a
   ActuatorInput previous_input;  // as applied over the interval that just ended (after the limits)
-  PathContext path = {};
+  // At the end of the current pass of the raster path (plant/raster_path.hpp; x_end on a strip).
+  bool at_pass_end = false;
 };
 
 struct SolveReport {
