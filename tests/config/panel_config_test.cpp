@@ -74,12 +74,14 @@ TEST(PanelConfig, ThePathIsGivenOneWayAndLiesOnThePanel) {
 }
 
 TEST(PanelConfig, APanelNeedsTheBlocksThatWorkOnIt) {
-  EXPECT_EQ(LoadErrors(kPanel + "estimator: {type: dekf}\n"),
-            "s.yaml:7:19: estimator.type: must be perfect on a panel with cells across "
-            "(target.cells_across = 20): the DEKF is not yet 2-D");
-  EXPECT_EQ(LoadErrors(kPanel + "controller: {type: mpc}\n"),
-            "s.yaml:7:20: controller.type: must be open_loop on a panel with cells across "
-            "(target.cells_across = 20): the other controllers are not yet 2-D");
+  EXPECT_EQ(LoadErrors(kPanel + "estimator: {type: dekf}\n"), "(no error)");
+  EXPECT_EQ(LoadErrors(kPanel + "controller: {type: mpc}\n"), "(no error)");
+  EXPECT_EQ(LoadErrors(kPanel + "controller: {type: rule_based}\n"),
+            "s.yaml:7:20: controller.type: must be open_loop or the tracking mpc on a panel with "
+            "cells across (target.cells_across = 20)");
+  EXPECT_EQ(LoadErrors(kPanel + "controller: {type: mpc, mpc: {formulation: paper}}\n"),
+            "s.yaml:7:44: controller.mpc.formulation: must be open_loop or the tracking mpc on a "
+            "panel with cells across (target.cells_across = 20)");
 }
 
 TEST(PanelConfig, TheFtcsBoundCountsConductionAcross) {

@@ -151,8 +151,7 @@ void CheckAbsorption(const TargetConfig& target, IssueList& issues) {
 }
 
 // The passes lie on the panel; given one way only. A path of several passes needs a panel with
-// cells across, and (for now) the open loop and the perfect estimator, the blocks that work on
-// every cell of it alike.
+// cells across. On a panel, the controller is the open loop or the tracking MPC.
 void CheckPath(const Scenario& s, IssueList& issues) {
   const PathConfig& p = s.actuator.path;
   if (p.count > 0 && !p.y.empty()) {
@@ -195,16 +194,14 @@ void CheckPath(const Scenario& s, IssueList& issues) {
                                     " passes but the panel has one cell across; set "
                                     "target.cells_across");
   }
-  if (across && s.estimator.type != EstimatorType::kPerfect) {
-    issues.Add("estimator.type",
-               "must be perfect on a panel with cells across (target.cells_across = " +
-                   std::to_string(s.target.cells_across) + "): the DEKF is not yet 2-D");
-  }
-  if (across && s.controller.type != ControllerType::kOpenLoop) {
-    issues.Add("controller.type",
-               "must be open_loop on a panel with cells across (target.cells_across = " +
-                   std::to_string(s.target.cells_across) +
-                   "): the other controllers are not yet 2-D");
+  if (across && s.controller.type != ControllerType::kOpenLoop &&
+      !(s.controller.type == ControllerType::kMpc &&
+        s.controller.mpc.formulation == MpcFormulation::kTracking)) {
+    issues.Add(s.controller.type == ControllerType::kMpc ? "controller.mpc.formulation"
+                                                         : "controller.type",
+               "must be open_loop or the tracking mpc on a panel with cells across "
+               "(target.cells_across = " +
+                   std::to_string(s.target.cells_across) + ")");
   }
 }
 

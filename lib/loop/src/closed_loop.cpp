@@ -78,15 +78,20 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
   for (std::int64_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * control_dt;
     const signals::Measurement frame{t, state.source_position_m, applied,
-                                     blocks.camera.Measure(state, noise)};
+                                     blocks.camera.Measure(state, noise), state.path.y_m};
     estimator_memory = k == 0 ? blocks.estimator.Initial({frame, state})
                               : blocks.estimator.Update(estimator_memory, {frame, state});
     const signals::Estimate& estimate = blocks.estimator.EstimateOf(estimator_memory);
     RequireFinite(estimate.monomer, "monomer estimate", t, blocks.plant);
     RequireFinite(estimate.absorption, "absorption estimate", t, blocks.plant);
 
-    const signals::ControlContext context{t, state.source_position_m, applied,
-                                          path.AtPassEnd(state.source_position_m, state.path)};
+    const signals::ControlContext context{t,
+                                          state.source_position_m,
+                                          applied,
+                                          path.AtPassEnd(state.source_position_m, state.path),
+                                          state.path.y_m,
+                                          state.path.pass,
+                                          state.path.turning};
     const auto started = std::chrono::steady_clock::now();
     Controller::Step decision = blocks.controller.Compute(controller_memory, estimate, context);
     const double solve_time_s =

@@ -15,6 +15,9 @@ struct ControlContext {
   ActuatorInput previous_input;  // as applied over the interval that just ended (after the limits)
   // At the end of the current pass of the raster path (plant/raster_path.hpp; x_end on a strip).
   bool at_pass_end = false;
+  double source_position_y_m = 0.0;  // y_a
+  int pass = 0;                      // the current pass, or the pass the current turn follows
+  bool turning = false;              // moving across between two passes
 };
 
 struct SolveReport {
