@@ -20,7 +20,8 @@ target:
   cells_across: 1               # number of cells along y; y_i at cell centres; 1: a strip (1-D)
   absorption: 1.0               # eta [-]: a number, a table {x: [m ...], eta: [- ...]} (the same
                                 #   on every row), or a map {x: [m ...], y: [m ...], eta: [[- ...],
-                                #   ...]} of one row over x per y, interpolated bilinearly
+                                #   ...]} of one row over x per y, interpolated bilinearly, or an
+                                #   image {image: eta.csv}: one CSV row per line from y = 0 up
 material:
   kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t), in (0, 100]
   quantum_yield: 0.6            # [-], phi_q, quantum yield of initiation, in (0, 1]

@@ -46,7 +46,7 @@ class Flattener {
     Add(key, Hex(values));
   }
   void ProfileField(const char* key, const char*, const config::Profile& profile,
-                    const config::Bounds&, const char*) {
+                    const config::Bounds&, const char*, const config::PanelExtent&) {
     Add(std::string(key) + ".x", Hex(profile.x));
     Add(std::string(key) + ".values", Hex(profile.values));
     Add(std::string(key) + ".y", Hex(profile.y));

@@ -66,6 +66,8 @@ class Diagnostics {
   int AddSource(std::string name);
   void Add(const Origin& at, std::string key_path, std::string message);
 
+  // The file the diagnostics are about (source 0).
+  const std::string& file() const { return sources_.front(); }
   bool empty() const { return entries_.empty(); }
   std::size_t size() const { return entries_.size(); }
 

@@ -116,7 +116,7 @@ class Writer {
   }
 
   void ProfileField(const char* key, const char* value_key, const Profile& profile, const Bounds&,
-                    const char*) {
+                    const char*, const PanelExtent&) {
     out_.Key(key);
     if (profile.x.empty() && profile.values.size() == 1) {
       out_.Scalar(YamlFloat(profile.values[0]));

@@ -8,8 +8,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <filesystem>
 #include <limits>
 
+#include "absorption_image.hpp"
 #include "curesim/common/text.hpp"
 
 namespace curesim::config {
@@ -75,6 +77,29 @@ std::string DescribeBounds(const Bounds& b) {
 
 // ---------------------------------------------------------------------------------------------
 // Single values
+
+std::optional<double> ParseNumberText(std::string_view text, const Bounds& bounds,
+                                      std::string& problem) {
+  double value = 0.0;
+  switch (ParseFloat(text, value)) {
+    case Parsed::kNotANumber:
+      problem = "expected a number, got '" + std::string(text) + "'";
+      return std::nullopt;
+    case Parsed::kNotFinite:
+      problem = "= " + std::string(text) + " must be a finite number";
+      return std::nullopt;
+    case Parsed::kOutOfRange:
+      problem = "= " + std::string(text) + " is outside the range of a double";
+      return std::nullopt;
+    case Parsed::kOk:
+      break;
+  }
+  if (!Within(value, bounds)) {
+    problem = "= " + std::string(text) + " must be " + DescribeBounds(bounds);
+    return std::nullopt;
+  }
+  return value;
+}
 
 std::optional<double> ReadNumber(const Node& node, const std::string& key_path,
                                  const Bounds& bounds, Diagnostics& diagnostics) {
@@ -195,7 +220,8 @@ void Reader::Vector(const char* key, std::vector<double>& value, const Bounds& b
 }
 
 void Reader::ProfileField(const char* key, const char* value_key, Profile& profile,
-                          const Bounds& bounds, const char* /*description*/) {
+                          const Bounds& bounds, const char* /*description*/,
+                          const PanelExtent& extent) {
   const Node* node = Take(key);
   if (node == nullptr) return;
   const std::string path = Path(key);
@@ -213,6 +239,28 @@ void Reader::ProfileField(const char* key, const char* value_key, Profile& profi
   }
   // Lengths and ordering are cross-field rules, checked by ValidateScenario.
   Reader table(*node, path, context_);
+  if (table.Has("image")) {
+    if (table.Has("x") || table.Has("y") || table.Has(value_key)) {
+      Report(node->origin, path, "gives both an image and points; give one of them");
+      return;
+    }
+    const Node& at = *table.Take("image");
+    table.Finish();
+    const std::optional<std::string> image =
+        ReadString(at, JoinPath(path, "image"), context_.diagnostics);
+    if (!image) return;
+    if (image->empty()) {
+      Report(at.origin, JoinPath(path, "image"), "is empty; expected a CSV file");
+      return;
+    }
+    const std::filesystem::path scenario_file = context_.diagnostics.file();
+    if (std::optional<Profile> map = ReadAbsorptionImage(
+            {*image, scenario_file.parent_path().string(), extent.length_m, extent.width_m},
+            at.origin, JoinPath(path, "image"), bounds, context_.diagnostics)) {
+      profile = std::move(*map);
+    }
+    return;
+  }
   Profile read;
   const bool x_ok = table.ReadVector("x", read.x, Any());
   const bool map = table.Has("y");

@@ -22,6 +22,12 @@ namespace curesim::config {
 std::optional<double> ReadNumber(const Node& node, const std::string& key_path,
                                  const Bounds& bounds, Diagnostics& diagnostics);
 
+// The number written as `text` (the scenario's YAML 1.2 core-schema float grammar) within
+// `bounds`; otherwise nothing, and `problem` says why ("expected a number, got 'x'", "= .inf must
+// be a finite number", "= -1 must be > 0").
+std::optional<double> ParseNumberText(std::string_view text, const Bounds& bounds,
+                                      std::string& problem);
+
 // A decimal integer in [min, max].
 std::optional<std::int64_t> ReadInteger(const Node& node, const std::string& key_path,
                                         std::int64_t min, std::int64_t max,
@@ -70,8 +76,9 @@ class Reader {
 
   void Vector(const char* key, std::vector<double>& value, const Bounds& bounds,
               const char* description);
+  // A number, a table, a map, or an image laid over `extent` (absorption_image.hpp).
   void ProfileField(const char* key, const char* value_key, Profile& profile, const Bounds& bounds,
-                    const char* description);
+                    const char* description, const PanelExtent& extent);
 
   template <class T>
   void Section(const char* key, T& section) {

@@ -46,6 +46,12 @@ struct Profile {
   std::vector<double> y = {};
 };
 
+// The panel's extent, which an absorption image (`target.absorption.image`) is laid over.
+struct PanelExtent {
+  double length_m = 0.0;
+  double width_m = 0.0;
+};
+
 struct TimeConfig {
   double t_end = 12.0;       // s, the run stops here at the latest
   double plant_dt = 0.01;    // s, plant integration step
@@ -78,8 +84,9 @@ struct TargetConfig {
     v.Integer("cells_across", cells_across, 1, 100000,
               "number of cells across, along y (y_i at cell centres); 1: a strip (1-D)");
     v.ProfileField("absorption", "eta", absorption, Positive(),
-                   "UV absorption: a number, a table {x, eta} (uniform across) or a map {x, y, "
-                   "eta: rows over x, one per y}");
+                   "UV absorption: a number, a table {x, eta} (uniform across), a map {x, y, "
+                   "eta: rows over x, one per y} or an image {image: FILE.csv}",
+                   PanelExtent{length, width});
   }
 };
 
