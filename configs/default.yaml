@@ -21,7 +21,8 @@ target:
   absorption: 1.0               # eta [-]: a number, a table {x: [m ...], eta: [- ...]} (the same
                                 #   on every row), or a map {x: [m ...], y: [m ...], eta: [[- ...],
                                 #   ...]} of one row over x per y, interpolated bilinearly, or an
-                                #   image {image: eta.csv}: one CSV row per line from y = 0 up
+                                #   image {image: eta.csv}: one CSV row per line from y = 0 up, or
+                                #   {image: eta.h5, dataset: /plant/absorption}, a (y, x) dataset
 material:
   kp_over_sqrt_kt: 0.186        # (m^3/(mol s))^0.5, k_p / sqrt(k_t), in (0, 100]
   quantum_yield: 0.6            # [-], phi_q, quantum yield of initiation, in (0, 1]

@@ -1,6 +1,8 @@
 // `target.absorption: {image: FILE.csv}`: a CSV image read into the map form, laid over the
 // panel with each pixel's value at its centre, and the messages for a bad image.
 #include <gtest/gtest.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
 
 #include <string>
 #include <vector>
@@ -19,6 +21,24 @@ namespace {
 std::string Panel(const std::string& image) {
   return "target: {length: 0.4, cells: 40, width: 0.2, cells_across: 20, absorption: {image: " +
          image + "}}\nactuator: {x_start: 0.1, x_end: 0.3}\n";
+}
+
+// An HDF5 file holding `values` of `shape` at `dataset`.
+void WriteHdf5(const std::filesystem::path& file, const std::string& dataset,
+               const std::vector<hsize_t>& shape, const std::vector<double>& values) {
+  const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t groups = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(groups, 1);
+  const hid_t space = H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr);
+  const hid_t d =
+      H5Dcreate2(f, dataset.c_str(), H5T_IEEE_F64LE, space, groups, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  EXPECT_GE(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Pclose(groups);
+  H5Fclose(f);
 }
 
 std::string Errors(const std::filesystem::path& scenario) {
@@ -107,6 +127,49 @@ TEST(AbsorptionImage, AProblemNamesTheFileLineAndKey) {
   testing::WriteFile(dir / "s.yaml", "target: {absorption: {image: eta.csv, x: [0, 1]}}\n");
   EXPECT_EQ(Errors(dir / "s.yaml"),
             yaml + ":1:22: target.absorption: gives both an image and points; give one of them");
+}
+
+TEST(AbsorptionImage, AnHdf5DatasetReadsAsTheSameMap) {
+  testing::TestDirectory dir("absorption-image-hdf5");
+  const std::vector<double> pixels{1.0, 0.5, 2.0, 1.25, 0.75, 1.0, 1.0, 0.3};
+  testing::WriteFile(dir / "eta.csv", "1.0, 0.5, 2, 1.25\n0.75, 1, 1, 0.3\n");
+  WriteHdf5(dir / "run.h5", "/plant/absorption", {2, 4}, pixels);
+  WriteHdf5(dir / "other.hdf5", "/maps/eta", {2, 4}, pixels);
+  testing::WriteFile(dir / "csv.yaml", Panel("eta.csv"));
+  testing::WriteFile(dir / "run.yaml", Panel("run.h5"));
+  const auto flat = [&](const std::string& name) {
+    return testing::Flatten(LoadScenarioFile((dir / name).string(), {}));
+  };
+  EXPECT_EQ(flat("run.yaml"), flat("csv.yaml"));  // the run file's true absorption by default
+  testing::WriteFile(dir / "other.yaml",
+                     "target: {length: 0.4, cells: 40, width: 0.2, cells_across: 20, "
+                     "absorption: {image: other.hdf5, dataset: /maps/eta}}\n"
+                     "actuator: {x_start: 0.1, x_end: 0.3}\n");
+  EXPECT_EQ(flat("other.yaml"), flat("csv.yaml"));
+}
+
+TEST(AbsorptionImage, AnHdf5ProblemNamesTheFileAndTheDataset) {
+  testing::TestDirectory dir("absorption-image-hdf5-errors");
+  WriteHdf5(dir / "eta.h5", "/plant/absorption", {3}, {1.0, 1.0, 1.0});
+  WriteHdf5(dir / "negative.h5", "/plant/absorption", {1, 2}, {1.0, -2.0});
+  testing::WriteFile(dir / "junk.h5", "not HDF5\n");
+  const std::string yaml = (dir / "s.yaml").string();
+  const auto with = [&](const std::string& image, const std::string& extra = "") {
+    testing::WriteFile(dir / "s.yaml", "target: {length: 0.4, absorption: {image: " + image +
+                                           extra + "}}\nactuator: {x_start: 0.1, x_end: 0.3}\n");
+    return Errors(dir / "s.yaml");
+  };
+  const std::string at = yaml + ":1:43: target.absorption.image: " + (dir / "").string();
+  EXPECT_EQ(with("eta.h5"), at + "eta.h5: dataset '/plant/absorption' is not two-dimensional "
+                                 "(rows over y, columns over x)");
+  EXPECT_EQ(with("eta.h5", ", dataset: /eta"),
+            at + "eta.h5: has no dataset '/eta' (target.absorption.dataset)");
+  EXPECT_EQ(with("negative.h5"), at + "negative.h5: pixel (0, 1) = -2 must be > 0");
+  EXPECT_EQ(with("junk.h5").rfind(at + "junk.h5: opening it as HDF5 failed", 0), 0u);
+  testing::WriteFile(dir / "eta.csv", "1, 2\n");
+  EXPECT_EQ(with("eta.csv", ", dataset: /eta"),
+            at + "eta.csv is not HDF5 (*.h5, *.hdf5); target.absorption.dataset names a "
+                 "dataset of an HDF5 image only");
 }
 
 }  // namespace

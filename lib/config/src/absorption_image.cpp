@@ -1,12 +1,17 @@
 // Reading an absorption image into a map (see the header).
 #include "absorption_image.hpp"
 
+#include <hdf5.h>
+
 #include <filesystem>
+#include <mutex>
 #include <string_view>
 #include <vector>
 
 #include "curesim/common/errors.hpp"
 #include "curesim/common/files.hpp"
+#include "curesim/common/hdf5_support.hpp"
+#include "curesim/common/text.hpp"
 #include "reader.hpp"
 
 namespace curesim::config {
@@ -80,6 +85,71 @@ std::optional<Pixels> ParseCsv(const std::string& text, const std::string& file,
   return pixels;
 }
 
+bool IsHdf5(const std::string& file) {
+  const std::string extension = std::filesystem::path(file).extension().string();
+  return extension == ".h5" || extension == ".hdf5";
+}
+
+// The two-dimensional numeric dataset `dataset` of the HDF5 file `file`, every value within
+// `bounds`; the first problem goes to `diagnostics` at `at`.
+std::optional<Pixels> ReadHdf5(const std::string& file, const std::string& dataset,
+                               const Origin& at, const std::string& key_path, const Bounds& bounds,
+                               Diagnostics& diagnostics) {
+  namespace h5 = common::hdf5;
+  const auto fail = [&](const std::string& message) {
+    diagnostics.Add(at, key_path, file + ": " + message);
+    return std::nullopt;
+  };
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(file, error)) return fail("cannot open file");
+  const std::lock_guard<std::mutex> lock(h5::Hdf5Mutex());
+  const h5::QuietHdf5Errors quiet;
+  Pixels pixels;
+  try {
+    const h5::Handle f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                       "opening it as HDF5");
+    if (H5Lexists(f.get(), dataset.c_str(), H5P_DEFAULT) <= 0) {
+      return fail("has no dataset '" + dataset + "' (target.absorption.dataset)");
+    }
+    const h5::Handle d(H5Dopen2(f.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose,
+                       "opening dataset '" + dataset + "'");
+    const h5::Handle type(H5Dget_type(d.get()), H5Tclose, "reading the type of '" + dataset + "'");
+    const H5T_class_t kind = H5Tget_class(type.get());
+    if (kind != H5T_FLOAT && kind != H5T_INTEGER) {
+      return fail("dataset '" + dataset + "' is not numeric");
+    }
+    const h5::Handle space(H5Dget_space(d.get()), H5Sclose,
+                           "reading the shape of '" + dataset + "'");
+    hsize_t shape[2] = {0, 0};
+    if (H5Sget_simple_extent_ndims(space.get()) != 2) {
+      return fail("dataset '" + dataset + "' is not two-dimensional (rows over y, columns over x)");
+    }
+    H5Sget_simple_extent_dims(space.get(), shape, nullptr);
+    if (shape[0] == 0 || shape[1] == 0 || shape[0] * shape[1] > kMaxImagePixels) {
+      return fail("dataset '" + dataset + "' is " + std::to_string(shape[0]) + " x " +
+                  std::to_string(shape[1]) + "; an image has 1 to " +
+                  std::to_string(kMaxImagePixels) + " pixels");
+    }
+    pixels.rows = shape[0];
+    pixels.columns = shape[1];
+    pixels.values.resize(shape[0] * shape[1]);
+    h5::Check(
+        H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, pixels.values.data()),
+        "reading dataset '" + dataset + "'");
+  } catch (const h5::Hdf5Failure& e) {
+    return fail(e.what());
+  }
+  for (std::size_t i = 0; i < pixels.values.size(); ++i) {
+    std::string problem;
+    const std::string text = common::ShortestText(pixels.values[i]);
+    if (!ParseNumberText(text, bounds, problem)) {
+      return fail("pixel (" + std::to_string(i / pixels.columns) + ", " +
+                  std::to_string(i % pixels.columns) + ") " + problem);
+    }
+  }
+  return pixels;
+}
+
 // The pixel centres of `count` equal cells over [0, extent].
 std::vector<double> PixelCentres(std::size_t count, double extent) {
   std::vector<double> centres(count);
@@ -98,14 +168,25 @@ std::optional<Profile> ReadAbsorptionImage(const AbsorptionImageSource& source, 
   const std::string file = given.is_absolute() || source.base_directory.empty()
                                ? source.path
                                : (std::filesystem::path(source.base_directory) / given).string();
-  std::string text;
-  try {
-    text = common::ReadInputFile(file, "absorption image", kMaxImageFileBytes);
-  } catch (const common::InputError& e) {
-    diagnostics.Add(at, key_path, file + ": " + e.diagnostics().front().message);
+  std::optional<Pixels> pixels;
+  if (IsHdf5(file)) {
+    pixels = ReadHdf5(file, source.dataset.empty() ? kDefaultImageDataset : source.dataset, at,
+                      key_path, bounds, diagnostics);
+  } else if (!source.dataset.empty()) {
+    diagnostics.Add(at, key_path,
+                    file + " is not HDF5 (*.h5, *.hdf5); target.absorption.dataset names a "
+                           "dataset of an HDF5 image only");
     return std::nullopt;
+  } else {
+    std::string text;
+    try {
+      text = common::ReadInputFile(file, "absorption image", kMaxImageFileBytes);
+    } catch (const common::InputError& e) {
+      diagnostics.Add(at, key_path, file + ": " + e.diagnostics().front().message);
+      return std::nullopt;
+    }
+    pixels = ParseCsv(text, file, key_path, bounds, diagnostics);
   }
-  const std::optional<Pixels> pixels = ParseCsv(text, file, key_path, bounds, diagnostics);
   if (!pixels) return std::nullopt;
   if (pixels->columns < 2) {
     diagnostics.Add(at, key_path,

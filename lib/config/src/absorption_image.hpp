@@ -1,5 +1,5 @@
 #pragma once
-// An absorption image: a CSV file of eta over the panel, read into the map
+// An absorption image: a CSV file or an HDF5 dataset of eta over the panel, read into the map
 // form of `target.absorption` (scenario.hpp), so that everything downstream (validation, the
 // plant's bilinear interpolation, the scenario written to the run file) treats it as a map.
 //
@@ -11,7 +11,9 @@
 // x (uniform across). At most kMaxImagePixels pixels, at least 2 columns.
 //
 // CSV: one row per line, numbers separated by commas (spaces around them allowed), each in the
-// scenario's number grammar; empty lines and lines starting with '#' are skipped.
+// scenario's number grammar; empty lines and lines starting with '#' are skipped. HDF5 (a file
+// named *.h5 or *.hdf5): a two-dimensional numeric dataset of shape (R, C), `dataset` naming it,
+// "/plant/absorption" by default, so that a run file's true absorption can be fed back.
 
 #include <cstddef>
 #include <optional>
@@ -23,11 +25,13 @@
 namespace curesim::config {
 
 inline constexpr std::size_t kMaxImagePixels = 250000;
+inline constexpr const char* kDefaultImageDataset = "/plant/absorption";
 
 // Where the image is and what it covers. `path` is as written in the scenario; a relative one is
 // taken from `base_directory` (the scenario file's directory).
 struct AbsorptionImageSource {
   std::string path;
+  std::string dataset;  // HDF5 only; empty: kDefaultImageDataset
   std::string base_directory;
   double length_m = 0.0;
   double width_m = 0.0;

@@ -245,18 +245,21 @@ void Reader::ProfileField(const char* key, const char* value_key, Profile& profi
       return;
     }
     const Node& at = *table.Take("image");
+    std::string dataset;
+    table.String("dataset", dataset, "");
     table.Finish();
     const std::optional<std::string> image =
         ReadString(at, JoinPath(path, "image"), context_.diagnostics);
     if (!image) return;
     if (image->empty()) {
-      Report(at.origin, JoinPath(path, "image"), "is empty; expected a CSV file");
+      Report(at.origin, JoinPath(path, "image"), "is empty; expected a CSV or HDF5 file");
       return;
     }
     const std::filesystem::path scenario_file = context_.diagnostics.file();
-    if (std::optional<Profile> map = ReadAbsorptionImage(
-            {*image, scenario_file.parent_path().string(), extent.length_m, extent.width_m},
-            at.origin, JoinPath(path, "image"), bounds, context_.diagnostics)) {
+    if (std::optional<Profile> map =
+            ReadAbsorptionImage({*image, dataset, scenario_file.parent_path().string(),
+                                 extent.length_m, extent.width_m},
+                                at.origin, JoinPath(path, "image"), bounds, context_.diagnostics)) {
       profile = std::move(*map);
     }
     return;

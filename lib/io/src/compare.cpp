@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "hdf5_lock.hpp"
+#include "curesim/common/hdf5_support.hpp"
 #include "run_file_items.hpp"
 
 namespace curesim::io {
@@ -384,7 +384,7 @@ std::optional<std::string> OutputLevel(const FileItems& items) {
 CompareReport CompareRunFiles(const std::string& golden_path, const std::string& result_path,
                               const CompareOptions& options) {
   // Both files stay open for the whole comparison, under the one HDF5 lock of the process.
-  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
+  const std::lock_guard<std::mutex> lock(common::hdf5::Hdf5Mutex());
   const RunFileReader golden_file(golden_path);
   const RunFileReader result_file(result_path);
   const FileItems& golden = golden_file.items();

@@ -1,6 +1,6 @@
 // Reading a run file for the comparison (run_file_items.hpp): the structure and the attributes
 // at once, the datasets' values block by block, under the process-wide HDF5 lock shared with the
-// writer (hdf5_lock.hpp).
+// writer (common/hdf5_support.hpp).
 //
 // HDF5 iteration callbacks are C: they only collect names and never throw; the work (and every
 // exception) happens after the iteration returns. Every identifier is owned by a Handle, so no
@@ -21,11 +21,17 @@
 #include <vector>
 
 #include "curesim/common/errors.hpp"
-#include "hdf5_lock.hpp"
-#include "hdf5_support.hpp"
+#include "curesim/common/hdf5_support.hpp"
 #include "run_file_items.hpp"
 
 namespace curesim::io::internal {
+
+using common::hdf5::Check;
+using common::hdf5::Handle;
+using common::hdf5::Hdf5Failure;
+using common::hdf5::QuietHdf5Errors;
+using common::hdf5::ThrowHdf5Failure;
+
 namespace {
 
 std::pair<ValueKind, std::string> DescribeType(hid_t type) {
@@ -61,11 +67,11 @@ std::pair<ValueKind, std::string> DescribeType(hid_t type) {
 
 std::pair<std::vector<std::uint64_t>, std::uint64_t> ShapeOf(hid_t space, const std::string& what) {
   const int rank = H5Sget_simple_extent_ndims(space);
-  if (rank < 0) internal::ThrowHdf5Failure("reading the rank of " + what);
+  if (rank < 0) ThrowHdf5Failure("reading the rank of " + what);
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   if (rank > 0) Check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), "shape of " + what);
   const hssize_t points = H5Sget_simple_extent_npoints(space);
-  if (points < 0) internal::ThrowHdf5Failure("size of " + what);
+  if (points < 0) ThrowHdf5Failure("size of " + what);
   return {std::vector<std::uint64_t>(dims.begin(), dims.end()), static_cast<std::uint64_t>(points)};
 }
 

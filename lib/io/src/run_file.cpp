@@ -1,12 +1,12 @@
 // The HDF5 output file of one run, written by walking the layout tables (run_file_layout.hpp):
 // the groups, datasets and attributes of the content's output level.
 // With read_run_file_items.cpp and run_file_info.cpp, a translation unit that includes hdf5.h;
-// all hold internal::Hdf5Mutex() (hdf5_lock.hpp) around their HDF5 calls. Every HDF5 call is
-// checked and turned into an exception naming the object; handles are RAII, so an exception closes
-// everything. HDF5 builds the file in memory; its bytes are then written to a temporary file,
-// synced and renamed, so every I/O error (a full disk) is a plain errno here, not a failure inside
-// HDF5. Object timestamps are off and the file format is pinned (1.8 object formats), so equal
-// content and provenance give byte-identical files.
+// all hold common::hdf5::Hdf5Mutex() (common/hdf5_support.hpp) around their HDF5 calls. Every HDF5
+// call is checked and turned into an exception naming the object; handles are RAII, so an exception
+// closes everything. HDF5 builds the file in memory; its bytes are then written to a temporary
+// file, synced and renamed, so every I/O error (a full disk) is a plain errno here, not a failure
+// inside HDF5. Object timestamps are off and the file format is pinned (1.8 object formats), so
+// equal content and provenance give byte-identical files.
 
 #include "curesim/io/run_file.hpp"
 
@@ -33,20 +33,19 @@
 #include <variant>
 #include <vector>
 
+#include "curesim/common/hdf5_support.hpp"
 #include "curesim/common/temporary_files.hpp"
 #include "curesim/io/run_file_layout.hpp"
-#include "hdf5_lock.hpp"
-#include "hdf5_support.hpp"
 
 namespace curesim::io {
 namespace {
 
 static_assert(sizeof(int) == 4, "/controller/status and /iterations are written as int32");
 
-using internal::Check;
-using internal::Handle;
-using internal::QuietHdf5Errors;
-using internal::ThrowHdf5Failure;
+using common::hdf5::Check;
+using common::hdf5::Handle;
+using common::hdf5::QuietHdf5Errors;
+using common::hdf5::ThrowHdf5Failure;
 
 // By default up to 16384 values (128 KiB of doubles) per chunk, at most 1024 cells wide, the rest
 // along time: large enough for deflate to work, small enough that one frame or one cell's history
@@ -438,7 +437,7 @@ void WriteRunFile(const std::string& path, const RunFileContent& content) {
   try {
     // One lock for every HDF5 call of the process, shared with the readers; the disk is written
     // after it is released.
-    const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
+    const std::lock_guard<std::mutex> lock(common::hdf5::Hdf5Mutex());
     const QuietHdf5Errors quiet;
     image = BuildImage(temporary, content);  // all handles are closed when this returns or throws
   } catch (const std::runtime_error& e) {

@@ -1,5 +1,5 @@
 // Reading back the status, resolved scenario and metrics of a run file (run_file_info.hpp). Calls
-// HDF5 under internal::Hdf5Mutex() like the writer and the comparison; errors are not printed.
+// HDF5 under common::hdf5::Hdf5Mutex() like the writer and the comparison; errors are not printed.
 #include "curesim/io/run_file_info.hpp"
 
 #include <hdf5.h>
@@ -10,8 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "hdf5_lock.hpp"
-#include "hdf5_support.hpp"
+#include "curesim/common/hdf5_support.hpp"
 
 namespace curesim::io {
 namespace {
@@ -63,8 +62,8 @@ std::optional<RunFileInfo> ReadRunFileInfo(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) return std::nullopt;
 
-  const std::lock_guard<std::mutex> lock(internal::Hdf5Mutex());
-  const internal::QuietHdf5Errors quiet;
+  const std::lock_guard<std::mutex> lock(common::hdf5::Hdf5Mutex());
+  const common::hdf5::QuietHdf5Errors quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0) return std::nullopt;
   const Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) return std::nullopt;

@@ -57,9 +57,9 @@ std::vector<Block> SplitIntoBlocks(const std::vector<std::uint64_t>& shape,
                                    const std::vector<std::uint64_t>& chunk,
                                    std::uint64_t max_values);
 
-// An open run file. Hold internal::Hdf5Mutex() (hdf5_lock.hpp) for its whole life: it keeps HDF5
-// objects open between calls. Every HDF5 object it opens is closed when a call returns or throws,
-// and the file when it is destroyed.
+// An open run file. Hold common::hdf5::Hdf5Mutex() (common/hdf5_support.hpp) for its whole life: it
+// keeps HDF5 objects open between calls. Every HDF5 object it opens is closed when a call returns
+// or throws, and the file when it is destroyed.
 class RunFileReader {
  public:
   // Opens `path` and reads its items. Throws common::InputError naming the file when it is

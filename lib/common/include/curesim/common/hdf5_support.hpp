@@ -1,14 +1,25 @@
 #pragma once
-// Internal helpers shared by the translation units of lib/src/io that call HDF5: errors turned into
-// exceptions naming the object, RAII handles, and HDF5's automatic error printing switched off for
-// a scope. Not a public header.
+// Helpers for the areas that call HDF5 (the run files in io, an absorption image in config), which
+// alone link it: the one process-wide lock around HDF5 calls, errors turned into exceptions naming
+// the object, RAII handles, and HDF5's automatic error printing switched off for a scope.
 #include <hdf5.h>
 
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
-namespace curesim::io::internal {
+namespace curesim::common::hdf5 {
+
+// The lock every HDF5 call is made under. The Debian HDF5 happens to be built thread-safe, but that
+// is not guaranteed by the package, and the high-level dimension-scale calls (H5DSattach_scale,
+// H5DSiterate_scales) are several library calls each, not atomic even in a thread-safe build. So a
+// whole file write or read holds it. An inline function's static local is one object in the whole
+// program, whichever file calls it.
+inline std::mutex& Hdf5Mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
 
 // An HDF5 call failed; the message names the object and HDF5's own reason.
 class Hdf5Failure : public std::runtime_error {
@@ -91,4 +102,4 @@ class QuietHdf5Errors {
   void* data_ = nullptr;
 };
 
-}  // namespace curesim::io::internal
+}  // namespace curesim::common::hdf5
