@@ -131,3 +131,5 @@ output:
                                 # history over x, the per-step histories and the metrics;
                                 # metrics: metrics, input and provenance only (README, "Output file")
   frames: float64               # element type of the stored camera frames: float64 or float32
+  frame_interval: 1             # k: the (time, [y,] x) histories keep every k-th control step and
+                                #   the last, on their own time axis /frame_time when k > 1

@@ -7,10 +7,13 @@ The layout is read from the generated tables of docs/interfaces.md (between the 
 markers), which `curesim layout` prints from the one description the writer walks
 (lib/io/src/run_file_layout.cpp) and which a ctest test keeps current. The file's output level
 is its root attribute `output_level` (`full` for a file without one), and it is a panel's when it
-holds /y. Verifies with h5py that the file holds exactly the datasets of the table at that level
-(with the items marked "panels only" for a panel's), each with its shape (a dimension "[y,] x"
-being (y, x) on a panel and (x) on a strip), type and `units`, that /time, /x (and /y) are
-dimension scales attached to every other dataset (time first),
+holds /y; its (time, [y,] x) histories are subsampled (`output.frame_interval` > 1) when it holds
+/frame_time. Verifies with h5py that the file holds exactly the datasets of the table at that
+level (with the items marked "panels only" for a panel's, "`frame_interval` > 1 only" for a
+subsampled one), each with its shape (a dimension "[y,] x" being (y, x) on a panel and (x) on a
+strip; the time of a (time, [y,] x) history being frame_time when subsampled), type and `units`,
+that /time, /x (and /y, /frame_time) are dimension scales attached to every other dataset (time
+first),
 and that the attributes of the table at that level are there with their types; then that xarray
 (engine h5netcdf) opens every group of the level with the dimensions named as in the table.
 Prints one line per problem and exits 1 if there is any, 2 if the file cannot be read at all, 0
@@ -31,7 +34,8 @@ END_MARKER = "<!-- end of run-file layout -->"
 
 
 def load_layout(doc=DOC):
-    """The generated tables of `doc`: {path: (dims, units, dtypes, levels, panel_only)} of the
+    """The generated tables of `doc`: {path: (dims, units, dtypes, levels, panel_only,
+    subsampled_only)} of the
     datasets and [(object, name, dtype, levels)] of the attributes, name "NAME" standing for any;
     dims a tuple in which "[y,] x" stands for x with an optional y before it, dtypes a tuple
     (`float64` or `float32` for the camera frames), levels a set of output levels."""
@@ -50,7 +54,7 @@ def load_layout(doc=DOC):
             dtypes = tuple(re.findall(r"`([^`]+)`", raw[2]))
             levels, _, note = levels.partition(";")
             datasets[path] = (dims, units, dtypes, set(levels.replace(" ", "").split(",")),
-                              note.strip() == "panels only")
+                              "panels only" in note, "frame_interval" in note)
         elif len(cells) == 4:
             obj, name = cells[0].split("@")
             attributes.append((obj, name, cells[1], set(cells[2].replace(" ", "").split(","))))
@@ -61,23 +65,28 @@ ALL_DATASETS, ALL_ATTRIBUTES = load_layout()
 DTYPES = {"float64": np.float64, "float32": np.float32, "int32": np.int32, "int64": np.int64}
 
 
-def panel_dims(dims, panel):
-    """The dimensions of a file of a panel (`panel`) or a strip: "[y] x" as ("y", "x") or ("x")."""
+def file_dims(dims, panel, subsampled):
+    """The dimensions of a file of a panel (`panel`) or a strip: "[y] x" as ("y", "x") or ("x"),
+    and the time of a (time, [y] x) history as frame_time when `subsampled`."""
     out = []
     for name in dims:
         if name == "[y] x":
             out += ["y", "x"] if panel else ["x"]
+        elif name == "time" and subsampled and "[y] x" in dims:
+            out.append("frame_time")
         else:
             out.append(name)
     return tuple(out)
 
 
-def layout_at(level, panel=False):
+def layout_at(level, panel=False, subsampled=False):
     """The tables' datasets {path: (dims, units, dtypes)} and attributes written at `level`, in
-    a panel's file (`panel`) or a strip's."""
-    datasets = {path: (panel_dims(dims, panel), units, dtypes)
-                for path, (dims, units, dtypes, levels, panel_only) in ALL_DATASETS.items()
-                if level in levels and (panel or not panel_only)}
+    a panel's file (`panel`) or a strip's, with the histories subsampled (`subsampled`) or not."""
+    datasets = {path: (file_dims(dims, panel, subsampled), units, dtypes)
+                for path, (dims, units, dtypes, levels, panel_only, subsampled_only)
+                in ALL_DATASETS.items()
+                if level in levels and (panel or not panel_only)
+                and (subsampled or not subsampled_only)}
     attributes = [(obj, name, dtype) for obj, name, dtype, levels in ALL_ATTRIBUTES
                   if level in levels]
     return datasets, attributes
@@ -150,7 +159,7 @@ def output_level(f):
 
 
 def check_h5py(f, level, problems):
-    layout, attributes = layout_at(level, "y" in f)
+    layout, attributes = layout_at(level, "y" in f, "frame_time" in f)
     if not layout and not attributes:
         problems.append(f"/: output_level {level!r} is none of the tables' levels")
         return
@@ -177,8 +186,8 @@ def check_h5py(f, level, problems):
         check_attribute(f, obj, name, dtype, problems)
 
 
-def check_xarray(path, level, panel, problems):
-    layout, _ = layout_at(level, panel)
+def check_xarray(path, level, panel, subsampled, problems):
+    layout, _ = layout_at(level, panel, subsampled)
     for group in xarray_groups(layout):
         try:
             with xr.open_dataset(path, group=group, engine="h5netcdf") as ds:
@@ -202,6 +211,7 @@ def main(argv):
         with h5py.File(path, "r") as f:
             level = output_level(f)
             panel = "y" in f
+            subsampled = "frame_time" in f
             check_h5py(f, level, problems)
             summary = {name: f[name].shape for name in ("/time", "/x") if name in f}
     except OSError as e:
@@ -210,13 +220,13 @@ def main(argv):
     except Exception as e:  # noqa: BLE001 -- a malformed file must not end in a traceback
         print(f"check_layout: {path}: cannot check: {type(e).__name__}: {e}", file=sys.stderr)
         return 1
-    check_xarray(path, level, panel, problems)
+    check_xarray(path, level, panel, subsampled, problems)
     for problem in problems:
         print(f"check_layout: {path}: {problem}", file=sys.stderr)
     if problems:
         print(f"check_layout: {path}: {len(problems)} problem(s)", file=sys.stderr)
         return 1
-    layout, _ = layout_at(level, panel)
+    layout, _ = layout_at(level, panel, subsampled)
     k = summary.get("/time", ("-",))[0]
     n = summary.get("/x", ("-",))[0]
     groups = xarray_groups(layout)

@@ -27,8 +27,11 @@ constexpr std::size_t kSteps = 4;
 constexpr std::size_t kCells = 3;
 constexpr std::size_t kRows = 2;  // of a panel
 
-// A strip's history, or a panel's of kRows rows of kCells.
-loop::RunHistory MakeHistory(bool panel) {
+constexpr std::size_t kFrames = 2;  // of a history that keeps every third record and the last
+
+// A strip's history, or a panel's of kRows rows of kCells; `subsampled`: the (time, x) arrays keep
+// records 0 and 3 (output.frame_interval = 3).
+loop::RunHistory MakeHistory(bool panel, bool subsampled) {
   loop::RunHistory h;
   h.x = Eigen::VectorXd::LinSpaced(kCells, 0.05, 0.25);
   if (panel) h.y = Eigen::VectorXd::LinSpaced(kRows, 0.1, 0.3);
@@ -41,7 +44,11 @@ loop::RunHistory MakeHistory(bool panel) {
   for (std::vector<double>* frames :
        {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
         &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
-    frames->assign(kSteps * cells, 0.5);
+    frames->assign((subsampled ? kFrames : kSteps) * cells, 0.5);
+  }
+  if (subsampled) {
+    h.frame_interval = 3;
+    h.frame_time = {0.0, 0.15};
   }
   h.solver_status.assign(kSteps, 0);
   h.solver_iterations.assign(kSteps, 2);
@@ -50,10 +57,13 @@ loop::RunHistory MakeHistory(bool panel) {
 
 const std::map<std::string, double> kMetrics{{"cure_mean", 0.5}, {"energy", 9.0}};
 
-std::vector<hsize_t> Extents(Dims dims, bool panel) {
+std::vector<hsize_t> Extents(Dims dims, FileForm form) {
   std::vector<hsize_t> out;
-  for (std::string_view name : DimNames(dims, panel)) {
-    out.push_back(name == "time" ? kSteps : name == "y" ? kRows : kCells);
+  for (std::string_view name : DimNames(dims, form)) {
+    out.push_back(name == "time"         ? kSteps
+                  : name == "frame_time" ? kFrames
+                  : name == "y"          ? kRows
+                                         : kCells);
   }
   return out;
 }
@@ -89,12 +99,13 @@ struct Format {
   config::OutputLevel level;
   config::FramePrecision frames;
   bool panel = false;
+  bool subsampled = false;
 };
 
 std::string FormatName(const ::testing::TestParamInfo<Format>& info) {
   return std::string(ToString(info.param.level)) +
          (info.param.frames == config::FramePrecision::kFloat32 ? "Float32Frames" : "") +
-         (info.param.panel ? "Panel" : "");
+         (info.param.panel ? "Panel" : "") + (info.param.subsampled ? "Subsampled" : "");
 }
 
 // The current test's name as one file name (a parameterised test's holds a '/').
@@ -112,9 +123,9 @@ class RunFileLayout : public ::testing::TestWithParam<Format> {
                                        GetParam().frames});
   }
   config::OutputLevel level() const { return GetParam().level; }
-  bool panel() const { return GetParam().panel; }
+  FileForm form() const { return {GetParam().panel, GetParam().subsampled}; }
 
-  const loop::RunHistory history_ = MakeHistory(GetParam().panel);
+  const loop::RunHistory history_ = MakeHistory(GetParam().panel, GetParam().subsampled);
   const Provenance provenance_;
   const testing::TestDirectory directory_{"layout-" + TestName()};
   const std::string path_ = (directory_.path() / "run.h5").string();
@@ -122,20 +133,23 @@ class RunFileLayout : public ::testing::TestWithParam<Format> {
 
 INSTANTIATE_TEST_SUITE_P(
     Levels, RunFileLayout,
-    ::testing::Values(Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64},
-                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64},
-                      Format{config::OutputLevel::kMetrics, config::FramePrecision::kFloat64},
-                      Format{config::OutputLevel::kFull, config::FramePrecision::kFloat32},
-                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat32},
-                      Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64, true},
-                      Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64, true}),
+    ::testing::Values(
+        Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64},
+        Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64},
+        Format{config::OutputLevel::kMetrics, config::FramePrecision::kFloat64},
+        Format{config::OutputLevel::kFull, config::FramePrecision::kFloat32},
+        Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat32},
+        Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64, true},
+        Format{config::OutputLevel::kFinal, config::FramePrecision::kFloat64, true},
+        Format{config::OutputLevel::kFull, config::FramePrecision::kFloat64, false, true},
+        Format{config::OutputLevel::kFull, config::FramePrecision::kFloat32, true, true}),
     FormatName);
 
 TEST_P(RunFileLayout, TheFileHoldsExactlyTheDatasetsOfItsLevel) {
   const H5Reader file(path_);
   std::vector<std::string> table_paths;
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (DatasetWritten(d, level(), panel())) table_paths.emplace_back(d.path);
+    if (DatasetWritten(d, level(), form())) table_paths.emplace_back(d.path);
   }
   std::sort(table_paths.begin(), table_paths.end());
   EXPECT_EQ(file.ListDatasets(), table_paths);
@@ -145,14 +159,14 @@ TEST_P(RunFileLayout, TheFileHoldsExactlyTheDatasetsOfItsLevel) {
 TEST_P(RunFileLayout, EveryDatasetHasTheTablesDimsTypeUnitsAndScales) {
   const H5Reader file(path_);
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (!DatasetWritten(d, level(), panel())) continue;
+    if (!DatasetWritten(d, level(), form())) continue;
     const std::string path(d.path);
     SCOPED_TRACE(path);
     ASSERT_TRUE(file.Exists(path));
-    EXPECT_EQ(ShapeOf(file, path), Extents(d.dims, panel()));
+    EXPECT_EQ(ShapeOf(file, path), Extents(d.dims, form()));
     ExpectType(file.DatasetType(path), StoredType(d, GetParam().frames));
     EXPECT_EQ(file.ReadStringAttribute(path, "units"), d.units);
-    const std::vector<std::string_view> names = DimNames(d.dims, panel());
+    const std::vector<std::string_view> names = DimNames(d.dims, form());
     if (names.size() == 1 && path == std::string("/").append(names[0])) {
       EXPECT_TRUE(file.IsScale(path));
       EXPECT_EQ(file.ScaleName(path), names[0]);
@@ -200,7 +214,7 @@ TEST_P(RunFileLayout, GroupsAndAttributesAreTheTablesAtItsLevel) {
 }
 
 TEST(RunFileLayoutTable, ValuesHaveTheDeclaredElementType) {
-  const loop::RunHistory history = MakeHistory(false);
+  const loop::RunHistory history = MakeHistory(false, false);
   const std::string scenario = "name: layout\n";
   const Provenance provenance;
   const RunFileContent content{history, kMetrics, scenario, provenance};
@@ -232,7 +246,7 @@ TEST(RunFileLayoutTable, EveryLevelWritesEveryAttributeAndTheInputAndFinalTheLas
   std::map<config::OutputLevel, std::set<std::string>> items;
   for (const config::OutputLevel level : kOutputLevels) {
     for (const DatasetLayout& d : RunFileDatasets()) {
-      if (DatasetWritten(d, level, false)) items[level].emplace(d.path);
+      if (DatasetWritten(d, level, {})) items[level].emplace(d.path);
     }
     for (const AttributeLayout& a : RunFileAttributes()) {
       const std::string path = std::string(a.object) + "@" + std::string(a.name);

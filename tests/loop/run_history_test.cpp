@@ -155,5 +155,43 @@ TEST(HistoryRecorder, BelowTheFullLevelKeepsTheLastRecordAloneWithTheSameMetrics
   }
 }
 
+TEST(HistoryRecorder, AFrameIntervalKeepsEveryKthRecordAndTheLastWithTheSameMetrics) {
+  config::Scenario full = SlowScan();
+  full.estimator.type = config::EstimatorType::kDekf;
+  const runner::ScenarioRun every = runner::RunScenario(full);
+  const std::size_t n = every.history.cells();
+  const std::size_t k = every.history.steps();  // 21: t = 0 .. 1 s
+  for (const int interval : {3, 4, 20, 25}) {
+    config::Scenario s = full;
+    s.output.frame_interval = interval;
+    const runner::ScenarioRun sub = runner::RunScenario(s);
+    const RunHistory& h = sub.history;
+    // The steps kept: 0, k, 2k, ... and the last, once.
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < k; i += static_cast<std::size_t>(interval)) kept.push_back(i);
+    if (kept.back() != k - 1) kept.push_back(k - 1);
+    ASSERT_TRUE(h.frames_subsampled());
+    ASSERT_EQ(h.frame_records(), kept.size()) << interval;
+    ASSERT_EQ(h.frame_time.size(), kept.size());
+    for (std::size_t r = 0; r < kept.size(); ++r) {
+      EXPECT_EQ(h.frame_time[r], every.history.time[kept[r]]);
+      const auto record = [&](const std::vector<double>& frames, std::size_t i) {
+        return std::vector<double>(frames.begin() + static_cast<std::ptrdiff_t>(i * n),
+                                   frames.begin() + static_cast<std::ptrdiff_t>((i + 1) * n));
+      };
+      EXPECT_EQ(record(h.plant_cure, r), record(every.history.plant_cure, kept[r]));
+      EXPECT_EQ(record(h.estimate_absorption_std, r),
+                record(every.history.estimate_absorption_std, kept[r]));
+    }
+    EXPECT_EQ(h.plant_cure.size(), kept.size() * n);
+    EXPECT_EQ(h.time, every.history.time);
+    const auto a = every.metrics.Named(), b = sub.metrics.Named();
+    for (const auto& [name, value] : a) {
+      if (name.starts_with("solve_time")) continue;  // wall clock
+      EXPECT_EQ(b.at(name), value) << name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace curesim::loop

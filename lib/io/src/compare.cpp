@@ -98,19 +98,21 @@ using internal::Block;
 using internal::ObjectKind;
 using internal::RunFileReader;
 
-// The golden file's /time, /x and (a panel's) /y, read one value at a time where a report needs
-// one.
+// The golden file's /time, /x, (a panel's) /y and (subsampled histories') /frame_time, read one
+// value at a time where a report needs one.
 struct Coordinates {
   const RunFileReader& golden;
   std::uint64_t time_count = 0;  // 0 when the file has no 1-D numeric /time
   std::uint64_t x_count = 0;
   std::uint64_t y_count = 0;
+  std::uint64_t frame_time_count = 0;
 
   std::optional<double> At(const std::string& scale, std::uint64_t index) const {
-    const std::uint64_t count = scale == "/time" ? time_count
-                                : scale == "/x"  ? x_count
-                                : scale == "/y"  ? y_count
-                                                 : 0;
+    const std::uint64_t count = scale == "/time"         ? time_count
+                                : scale == "/x"          ? x_count
+                                : scale == "/y"          ? y_count
+                                : scale == "/frame_time" ? frame_time_count
+                                                         : 0;
     if (index >= count) return std::nullopt;
     std::vector<double> value;
     golden.ReadBlock(scale, Block{index, 1, {index}, {1}}, value);
@@ -148,7 +150,9 @@ ValueLocation Locate(const StoredItem& golden, std::uint64_t flat, double g, dou
       if (golden.shape[d] == k && k != n) scale = "/time";
       if (golden.shape[d] == n && k != n) scale = "/x";
     }
-    if (scale == "/time") location.time_s = coordinates.At(scale, location.index[d]);
+    if (scale == "/time" || scale == "/frame_time") {
+      location.time_s = coordinates.At(scale, location.index[d]);
+    }
     if (scale == "/x") location.x_m = coordinates.At(scale, location.index[d]);
     if (scale == "/y") location.y_m = coordinates.At(scale, location.index[d]);
   }
@@ -397,7 +401,7 @@ CompareReport CompareRunFiles(const std::string& golden_path, const std::string&
   report.result_level = OutputLevel(result);
   report.defaults = options.defaults;
   const Coordinates coordinates{golden_file, LengthOf(golden, "/time"), LengthOf(golden, "/x"),
-                                LengthOf(golden, "/y")};
+                                LengthOf(golden, "/y"), LengthOf(golden, "/frame_time")};
   std::vector<std::string> used;
   for (const ItemKey& key : UnionOfKeys(golden, result)) {
     report.items.push_back(CompareItem(key, golden_file, result_file, options, coordinates, used));

@@ -245,23 +245,30 @@ class RunFileWriter {
   Handle file_;  // declared last: destroyed first, but every other object is closed by then
 };
 
+FileForm Form(const loop::RunHistory& h) { return {h.panel(), h.frames_subsampled()}; }
+
 // The extents of `dims` in this history: K control steps along time, N_x cells along x, N_y rows
 // along y (a panel).
 std::vector<hsize_t> Extents(Dims dims, const loop::RunHistory& h) {
   std::vector<hsize_t> extents;
-  for (std::string_view name : DimNames(dims, h.panel())) {
-    extents.push_back(name == "time" ? h.steps()
-                      : name == "y"  ? h.rows()
-                                     : static_cast<std::size_t>(h.x.size()));
+  for (std::string_view name : DimNames(dims, Form(h))) {
+    extents.push_back(name == "time"         ? h.steps()
+                      : name == "frame_time" ? h.frame_records()
+                      : name == "y"          ? h.rows()
+                                             : static_cast<std::size_t>(h.x.size()));
   }
   return extents;
 }
 
-// "K x N", "K", "N", "K x N_y x N_x": the extents as the layout names them.
-std::string ExtentNames(Dims dims, bool panel) {
+// "K x N", "K", "N", "K x N_y x N_x", "K_f x N": the extents as the layout names them.
+std::string ExtentNames(Dims dims, FileForm form) {
   std::string out;
-  for (std::string_view name : DimNames(dims, panel)) {
-    const char* extent = name == "time" ? "K" : name == "y" ? "N_y" : panel ? "N_x" : "N";
+  for (std::string_view name : DimNames(dims, form)) {
+    const char* extent = name == "time"         ? "K"
+                         : name == "frame_time" ? "K_f"
+                         : name == "y"          ? "N_y"
+                         : form.panel           ? "N_x"
+                                                : "N";
     out += (out.empty() ? "" : " x ") + std::string(extent);
   }
   return out;
@@ -282,15 +289,15 @@ std::size_t ValueCount(const DatasetValues& values) {
 // Every numeric dataset of the layout written at the content's level has K, N or K x N values in
 // this history.
 void CheckHistory(const RunFileContent& content) {
-  const bool panel = content.history.panel();
+  const FileForm form = Form(content.history);
   for (const DatasetLayout& d : RunFileDatasets()) {
-    if (d.dims == Dims::kScalar || !DatasetWritten(d, content.level, panel)) continue;
+    if (d.dims == Dims::kScalar || !DatasetWritten(d, content.level, form)) continue;
     std::size_t expected = 1;
     for (hsize_t extent : Extents(d.dims, content.history)) expected *= extent;
     const std::size_t actual = ValueCount(d.values(content));
     if (actual != expected) {
       throw std::runtime_error(std::string(d.path) + " has " + std::to_string(actual) +
-                               " values, expected " + ExtentNames(d.dims, panel) + " = " +
+                               " values, expected " + ExtentNames(d.dims, form) + " = " +
                                std::to_string(expected));
     }
   }
@@ -346,7 +353,7 @@ void WriteDataset(RunFileWriter& w, const DatasetLayout& d, const RunFileContent
     }
   };
   Handle dataset = write();
-  const std::vector<std::string_view> names = DimNames(d.dims, content.history.panel());
+  const std::vector<std::string_view> names = DimNames(d.dims, Form(content.history));
   if (names.size() == 1 && d.path.substr(1) == names[0]) {  // /x is the scale of x
     Check(H5DSset_scale(dataset.get(), std::string(names[0]).c_str()),
           "making " + path + " a dimension scale");
@@ -376,7 +383,7 @@ std::vector<char> BuildImage(const std::string& file_name, const RunFileContent&
       WriteAttributes(w, created ? created->get() : w.file(), group, content);
       for (const DatasetLayout& d : RunFileDatasets()) {
         if (ParentGroup(d.path) == group.path &&
-            DatasetWritten(d, content.level, content.history.panel())) {
+            DatasetWritten(d, content.level, Form(content.history))) {
           WriteDataset(w, d, content, scales);
         }
       }

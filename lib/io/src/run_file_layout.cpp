@@ -46,6 +46,11 @@ constexpr DatasetLayout kDatasets[] = {
      [](Content c) -> DatasetValues { return Doubles(c.history.y); }, false, true},
     {"/time", Dims::kTime, ElementType::kFloat64, "s", kAtFullFinal, "control-step times",
      [](Content c) -> DatasetValues { return std::span(c.history.time); }},
+    {"/frame_time", Dims::kFrameTime, ElementType::kFloat64, "s", kAtFull,
+     "times of the records the (time, [y,] x) histories keep when `output.frame_interval` k > 1: "
+     "every k-th control step and the last (their time axis then)",
+     [](Content c) -> DatasetValues { return std::span(c.history.frame_time); }, false, false,
+     true},
     {"/plant/cure", Dims::kTimeX, ElementType::kFloat64, "1", kAtFull, "true cure conversion alpha",
      [](Content c) -> DatasetValues { return std::span(c.history.plant_cure); }},
     {"/plant/temperature", Dims::kTimeX, ElementType::kFloat64, "K", kAtFull, "true temperature",
@@ -234,12 +239,12 @@ bool GroupWrittenAt(const GroupLayout& group, config::OutputLevel level) {
   return false;
 }
 
-std::vector<std::string_view> DimNames(Dims dims, bool panel) {
+std::vector<std::string_view> DimNames(Dims dims, FileForm form) {
   switch (dims) {
     case Dims::kScalar:
       return {};
     case Dims::kX:
-      if (panel) return {"y", "x"};
+      if (form.panel) return {"y", "x"};
       return {"x"};
     case Dims::kXAxis:
       return {"x"};
@@ -247,15 +252,20 @@ std::vector<std::string_view> DimNames(Dims dims, bool panel) {
       return {"y"};
     case Dims::kTime:
       return {"time"};
-    case Dims::kTimeX:
-      if (panel) return {"time", "y", "x"};
-      return {"time", "x"};
+    case Dims::kFrameTime:
+      return {"frame_time"};
+    case Dims::kTimeX: {
+      const std::string_view time = form.frames_subsampled ? "frame_time" : "time";
+      if (form.panel) return {time, "y", "x"};
+      return {time, "x"};
+    }
   }
   return {};
 }
 
-bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, bool panel) {
-  return WrittenAt(d.levels, level) && (panel || !d.panel_only);
+bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, FileForm form) {
+  return WrittenAt(d.levels, level) && (form.panel || !d.panel_only) &&
+         (form.frames_subsampled || !d.subsampled_only);
 }
 
 std::string_view ToString(ElementType type) {
@@ -284,7 +294,9 @@ std::string FormatRunFileLayoutMarkdown() {
   for (const DatasetLayout& d : kDatasets) {
     out += "| " + Code(d.path) + " | " + DimsText(d.dims) + " | " + TypeText(d) + " | " +
            (d.units.empty() ? "" : Code(d.units)) + " | " + LevelsText(d.levels) +
-           (d.panel_only ? "; panels only" : "") + " | " + std::string(d.content) + " |\n";
+           (d.panel_only ? "; panels only" : "") +
+           (d.subsampled_only ? "; `frame_interval` > 1 only" : "") + " | " +
+           std::string(d.content) + " |\n";
   }
   out += "\n| attribute | dtype | levels | content |\n|---|---|---|---|\n";
   for (const AttributeLayout& a : kAttributes) {

@@ -7,14 +7,16 @@
 namespace curesim::loop {
 namespace {
 
-// Appends a record, or with `every` false replaces the one record held.
+// Appends a record, or with `every` false replaces the one record held; with `drop_last` the
+// last record held is removed first.
 template <typename Vector>
-void Record(std::vector<double>& out, const Vector& v, bool every) {
-  if (every) {
-    out.insert(out.end(), v.data(), v.data() + v.size());
-  } else {
+void Record(std::vector<double>& out, const Vector& v, bool every, bool drop_last) {
+  if (!every) {
     out.assign(v.data(), v.data() + v.size());
+    return;
   }
+  if (drop_last) out.resize(out.size() - static_cast<std::size_t>(v.size()));
+  out.insert(out.end(), v.data(), v.data() + v.size());
 }
 
 }  // namespace
@@ -25,8 +27,13 @@ HistoryRecorder::HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, 
   h.x = std::move(x);
   h.y = std::move(y);
   h.absorption = std::move(absorption);
-  h.every_frame = frames == FrameRecords::kEvery;
-  const std::size_t frame_values = (h.every_frame ? records : 1) * h.cells();
+  h.every_frame = !frames.last_only;
+  h.frame_interval = std::max(1, frames.interval);
+  const auto interval = static_cast<std::size_t>(h.frame_interval);
+  const std::size_t frame_count =
+      !h.every_frame ? 1 : (interval > 1 ? (records + interval - 1) / interval + 1 : records);
+  const std::size_t frame_values = frame_count * h.cells();
+  if (h.frames_subsampled()) h.frame_time.reserve(frame_count);
   for (std::vector<double>* frames :
        {&h.plant_cure, &h.plant_temperature, &h.sensor_temperature, &h.estimate_cure,
         &h.estimate_absorption, &h.estimate_cure_std, &h.estimate_absorption_std}) {
@@ -56,13 +63,20 @@ void HistoryRecorder::OnStep(const StepRecord& r) {
   h.velocity.push_back(r.input.velocity_mps);
   h.power.push_back(r.input.power_w);
   const bool every = h.every_frame;
-  Record(h.plant_cure, r.cure, every);
-  Record(h.plant_temperature, r.plant.temperature, every);
-  Record(h.sensor_temperature, r.measurement.temperature, every);
-  Record(h.estimate_cure, Eigen::VectorXd((1.0 - r.estimate.monomer.array()).matrix()), every);
-  Record(h.estimate_absorption, r.estimate.absorption, every);
-  Record(h.estimate_cure_std, r.estimate.monomer_std, every);
-  Record(h.estimate_absorption_std, r.estimate.absorption_std, every);
+  const bool drop = last_is_provisional_;
+  if (h.frames_subsampled()) {
+    if (drop) h.frame_time.pop_back();
+    h.frame_time.push_back(r.time_s);
+    last_is_provisional_ = (h.steps() - 1) % static_cast<std::size_t>(h.frame_interval) != 0;
+  }
+  Record(h.plant_cure, r.cure, every, drop);
+  Record(h.plant_temperature, r.plant.temperature, every, drop);
+  Record(h.sensor_temperature, r.measurement.temperature, every, drop);
+  Record(h.estimate_cure, Eigen::VectorXd((1.0 - r.estimate.monomer.array()).matrix()), every,
+         drop);
+  Record(h.estimate_absorption, r.estimate.absorption, every, drop);
+  Record(h.estimate_cure_std, r.estimate.monomer_std, every, drop);
+  Record(h.estimate_absorption_std, r.estimate.absorption_std, every, drop);
   for (const double t : r.plant.temperature) {
     h.peak_plant_temperature = std::max(h.peak_plant_temperature, t);
   }

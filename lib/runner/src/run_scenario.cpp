@@ -76,9 +76,8 @@ ScenarioRun RunScenario(const config::Scenario& scenario, const std::atomic<bool
   // Room for every record of a run that lasts t_end: the history never reallocates. The (time, x)
   // records only as far as the output level writes them (the metrics need the last alone).
   const auto records = static_cast<std::size_t>(config::LastControlStep(scenario) + 1);
-  const loop::FrameRecords frames = scenario.output.level == config::OutputLevel::kFull
-                                        ? loop::FrameRecords::kEvery
-                                        : loop::FrameRecords::kLastOnly;
+  const loop::FrameRecords frames{scenario.output.level != config::OutputLevel::kFull,
+                                  scenario.output.frame_interval};
   loop::HistoryRecorder recorder(plant.cell_centres(), plant.absorption(), records, frames,
                                  plant.row_centres());
   const loop::RunOutcome outcome =

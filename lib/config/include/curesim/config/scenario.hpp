@@ -468,6 +468,7 @@ struct OutputConfig {
   std::string path;  // empty: results/<name>.h5
   OutputLevel level = OutputLevel::kFull;
   FramePrecision frames = FramePrecision::kFloat64;
+  int frame_interval = 1;  // the (time, x) fields keep every k-th control step and the last
 
   template <class V>
   void Visit(V& v) {
@@ -481,6 +482,9 @@ struct OutputConfig {
     v.Choice("frames", frames,
              {{"float64", FramePrecision::kFloat64}, {"float32", FramePrecision::kFloat32}},
              "element type of the stored camera frames");
+    v.Integer("frame_interval", frame_interval, 1, 1000000,
+              "record the (time, [y,] x) fields every k-th control step and the last (full "
+              "level), on their own time axis /frame_time when k > 1");
   }
 };
 

@@ -18,6 +18,10 @@
 // centres): every field over x is then over (y, x), a history (time, y, x), and the items marked
 // `panel_only` (the source's y, the path's arc length) are written. A strip's file has neither.
 //
+// With `output.frame_interval` k > 1 the (time, x) histories keep every k-th control step and the
+// last: their first dimension is then frame_time, whose scale /frame_time holds those steps'
+// times (written only then, `subsampled_only`).
+//
 // Each item says at which output levels (config::OutputLevel, `output.level`) it is written, and
 // a file holds exactly the items of its level (recorded in the root attribute `output_level`):
 // a group is created when one of its items is written. `final` keeps the last record of each
@@ -38,7 +42,8 @@ namespace curesim::io {
 struct RunFileContent;  // run_file.hpp
 
 // kX: over the cells, (x) on a strip and (y, x) on a panel; kXAxis, kY: the axes themselves.
-enum class Dims { kScalar, kX, kXAxis, kY, kTime, kTimeX };
+// kFrameTime: the axis /frame_time itself.
+enum class Dims { kScalar, kX, kXAxis, kY, kTime, kFrameTime, kTimeX };
 enum class ElementType { kFloat64, kFloat32, kInt32, kInt64, kString };
 
 // The output levels an item is written at, one bit per config::OutputLevel.
@@ -55,9 +60,17 @@ bool WrittenAt(LevelSet levels, config::OutputLevel level);
 // "full", "final", "metrics": as `output.level` and the root attribute `output_level` name them.
 std::string_view ToString(config::OutputLevel level);
 
+// What shapes a file's datasets besides its level: a panel with cells across, and (time, x)
+// histories on their own time axis.
+struct FileForm {
+  bool panel = false;
+  bool frames_subsampled = false;
+};
+
 // "time", "x": the names of the dimensions, which are also the names of their scales (/time, /x).
-// On a panel (`panel`), x stands for (y, x).
-std::vector<std::string_view> DimNames(Dims dims, bool panel = false);
+// On a panel, x stands for (y, x); with the frames subsampled, the time of a (time, x) history is
+// frame_time.
+std::vector<std::string_view> DimNames(Dims dims, FileForm form = {});
 
 // "float64", "float32", "int32", "int64", "string": as `curesim compare` names them.
 std::string_view ToString(ElementType type);
@@ -79,12 +92,13 @@ struct DatasetLayout {
   LevelSet levels;
   std::string_view content;
   DatasetValues (*values)(const RunFileContent& content);
-  bool camera_frames = false;  // stored as `output.frames` says (float64 or float32)
-  bool panel_only = false;     // written for a panel with cells across only
+  bool camera_frames = false;    // stored as `output.frames` says (float64 or float32)
+  bool panel_only = false;       // written for a panel with cells across only
+  bool subsampled_only = false;  // written when the (time, x) histories are subsampled only
 };
 
-// Whether `d` is in a file of `level` for a run on a panel (`panel`) or a strip.
-bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, bool panel);
+// Whether `d` is in a file of `level` and `form`.
+bool DatasetWritten(const DatasetLayout& d, config::OutputLevel level, FileForm form);
 
 // The element type of `d` in a file written with `frames`.
 ElementType StoredType(const DatasetLayout& d, config::FramePrecision frames);

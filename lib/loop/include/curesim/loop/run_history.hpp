@@ -40,9 +40,10 @@ class RunObserver {
 };
 
 // Row-major K x N histories (time first), as written to the file; on a panel with cells across,
-// each record's N = N_y N_x values row by row (plant/grid.hpp). When `every_frame` is false, the
-// (time, x) arrays hold the last record alone (N values), for an output level that writes no
-// (time, x) history.
+// each record's N = N_y N_x values row by row (plant/grid.hpp). The (time, x) arrays hold every
+// record; or, with `frame_interval` k > 1, the records 0, k, 2k, ... and the last, at the times
+// `frame_time`; or, when `every_frame` is false, the last record alone (N values), for an output
+// level that writes no (time, x) history.
 struct RunHistory {
   Eigen::VectorXd x;           // cell centres along x [m]
   Eigen::VectorXd y;           // row centres along y [m]; empty or one for a strip
@@ -62,15 +63,20 @@ struct RunHistory {
   // records themselves are not (-inf before the first record).
   double peak_plant_temperature = -std::numeric_limits<double>::infinity();
   bool every_frame = true;
+  int frame_interval = 1;          // k: the (time, x) arrays keep every k-th record and the last
+  std::vector<double> frame_time;  // the times of the records they keep, when k > 1
 
   std::size_t steps() const { return time.size(); }
   std::size_t rows() const { return y.size() > 1 ? static_cast<std::size_t>(y.size()) : 1; }
   std::size_t cells() const { return static_cast<std::size_t>(x.size()) * rows(); }
   // A panel with cells across: its fields are written over (y, x).
   bool panel() const { return y.size() > 1; }
-  // The records a (time, x) array holds: steps(), or the last one alone.
+  // The (time, x) arrays keep every k-th record (k > 1) and the last, on their own time axis.
+  bool frames_subsampled() const { return every_frame && frame_interval > 1; }
+  // The records a (time, x) array holds: steps(), every k-th and the last, or the last alone.
   std::size_t frame_records() const {
-    return every_frame ? steps() : std::min<std::size_t>(1, steps());
+    if (!every_frame) return std::min<std::size_t>(1, steps());
+    return frames_subsampled() ? frame_time.size() : steps();
   }
   // The last record of a (time, x) array (N values), or an empty span when it has not
   // frame_records() x N values.
@@ -81,19 +87,24 @@ struct RunHistory {
   }
 };
 
-// Which records of the (time, x) arrays a recorder keeps.
-enum class FrameRecords { kEvery, kLastOnly };
+// Which records of the (time, x) arrays a recorder keeps: every `interval`-th and the last, or
+// the last alone.
+struct FrameRecords {
+  bool last_only = false;
+  int interval = 1;
+};
 
 class HistoryRecorder : public RunObserver {
  public:
   // `records`: the records to make room for up front (config::LastControlStep + 1 for a run that
   // may last t_end), so that appending never reallocates, and a run's largest arrays are
   // allocated once; more records still fit, by reallocation.
-  // With FrameRecords::kLastOnly the (time, x) arrays keep the last record alone (the (time)
-  // series keep every record): what the final and metrics output levels need, in N values
-  // instead of K x N per array. `y`: the rows' centres of a panel with cells across.
+  // With `frames.last_only` the (time, x) arrays keep the last record alone (the (time) series
+  // keep every record): what the final and metrics output levels need, in N values instead of
+  // K x N per array; with `frames.interval` k > 1 they keep records 0, k, 2k, ... and the last
+  // (`output.frame_interval`). `y`: the rows' centres of a panel with cells across.
   HistoryRecorder(Eigen::VectorXd x, Eigen::VectorXd absorption, std::size_t records = 0,
-                  FrameRecords frames = FrameRecords::kEvery, Eigen::VectorXd y = {});
+                  FrameRecords frames = {}, Eigen::VectorXd y = {});
   void OnStep(const StepRecord& record) override;
   const RunHistory& history() const { return history_; }
   // The history, moved out: a run's largest data, never copied.
@@ -101,6 +112,9 @@ class HistoryRecorder : public RunObserver {
 
  private:
   RunHistory history_;
+  // The last record kept is there only because it is the last so far (not a multiple of k): the
+  // next record replaces it.
+  bool last_is_provisional_ = false;
 };
 
 }  // namespace curesim::loop
