@@ -61,6 +61,8 @@ actuator:
                                 #   power is down to this
 setpoint:
   cure: 0.6                     # [-], target cure conversion alpha, in [0, 0.99]
+  margin: 0.0                   # m, the cure metrics are over the scanned area this far in from
+                                #   its edges (x_start, x_end; a panel's first and last pass)
 sensor:
   noise_std: 0.1                # K, IR camera noise std per cell and frame, in [0, 100]
 estimator:

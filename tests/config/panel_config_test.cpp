@@ -84,6 +84,17 @@ TEST(PanelConfig, APanelNeedsTheBlocksThatWorkOnIt) {
             "panel with cells across (target.cells_across = 20)");
 }
 
+TEST(PanelConfig, TheMetricsMarginLeavesPartOfTheScan) {
+  // The scan 0.1-0.3 m, passes 0.05-0.15 m: a margin must leave cells along and across.
+  EXPECT_EQ(LoadErrors(kPanel + "setpoint: {margin: 0.049}\n"), "(no error)");
+  EXPECT_EQ(LoadErrors(kPanel + "setpoint: {margin: 0.06}\n"),
+            "s.yaml:7:20: setpoint.margin = 0.06 leaves no row between the first and last pass: "
+            "must be <= their distance / 2 = 0.05000000000000001");
+  EXPECT_EQ(LoadErrors(kPanel + "setpoint: {margin: 0.1}\n"),
+            "s.yaml:7:20: setpoint.margin = 0.1 leaves nothing of the scan: must be < "
+            "(actuator.x_end - actuator.x_start) / 2");
+}
+
 TEST(PanelConfig, TheFtcsBoundCountsConductionAcross) {
   // dx = dy = 0.01 m: the bound on lambda halves against the strip's 2.98e5 W/(m K), to
   // (rho_c / dt - h) / (4 / dx^2) = 1.49e5; at 1.6e5 plant_dt must be <= 0.00931 s.

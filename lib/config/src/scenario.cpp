@@ -188,6 +188,20 @@ void CheckPath(const Scenario& s, IssueList& issues) {
   if (p.count > 1 && p.spacing == 0.0) {
     issues.Add("actuator.path.spacing", "= 0 puts every pass on the same line; must be != 0");
   }
+  const double margin = s.setpoint.margin;
+  const double spread = *std::max_element(passes.begin(), passes.end()) -
+                        *std::min_element(passes.begin(), passes.end());
+  const double scan_length = s.actuator.x_end - s.actuator.x_start;
+  if (margin > 0.0 && 2.0 * margin >= scan_length) {  // an empty scan is actuator.x_start's
+    issues.Add("setpoint.margin", "= " + common::ShortestText(margin) +
+                                      " leaves nothing of the scan: must be < (actuator.x_end - "
+                                      "actuator.x_start) / 2");
+  } else if (passes.size() > 1 && 2.0 * margin > spread) {
+    issues.Add("setpoint.margin", "= " + common::ShortestText(margin) +
+                                      " leaves no row between the first and last pass: must be "
+                                      "<= their distance / 2 = " +
+                                      common::ShortestText(0.5 * spread));
+  }
   const bool across = s.target.cells_across > 1;
   if (!across && passes.size() > 1) {
     issues.Add("actuator.path", "has " + std::to_string(passes.size()) +

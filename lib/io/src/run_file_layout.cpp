@@ -158,7 +158,8 @@ constexpr AttributeLayout kAttributes[] = {
      [](Content c) -> AttributeValue { return ToString(c.level); }},
     {"/metrics", kEachMetric, ElementType::kFloat64, kAtEveryLevel,
      "`cure_mean`, `cure_rms_deviation`, `cure_max_deviation` (final cure over the cells in "
-     "[x_start, x_end]), `process_time`, `energy` (integral of power, J), `peak_temperature`, "
+     "[x_start, x_end], on a panel between the first and last pass, each `setpoint.margin` in), "
+     "`process_time`, `energy` (integral of power, J), `peak_temperature`, "
      "`solve_time_median`, `solve_time_max`, `estimate_cure_rms_error`, "
      "`estimate_absorption_rms_error`, `estimate_absorption_max_relative_error`, "
      "`estimate_thermal_gain_error` (final G estimate / true G - 1)",

@@ -26,15 +26,18 @@ std::map<std::string, double> RunMetrics::Named() const {
 
 namespace {
 
-// Whether cell j lies in the scanned area: x in [x_start, x_end], and on a panel y between the
-// first and the last pass's.
+// Whether cell j lies in the scanned area, `setpoint.margin` in from its edges: x in
+// [x_start + margin, x_end - margin], and on a panel y between the first and the last pass's, as
+// far in.
 class ScannedArea {
  public:
   ScannedArea(const RunHistory& h, const config::Scenario& s)
-      : history_(h), x_start_(s.actuator.x_start), x_end_(s.actuator.x_end) {
+      : history_(h),
+        x_start_(s.actuator.x_start + s.setpoint.margin),
+        x_end_(s.actuator.x_end - s.setpoint.margin) {
     const std::vector<double> passes = config::PassPositions(s);
-    y_lo_ = *std::min_element(passes.begin(), passes.end());
-    y_hi_ = *std::max_element(passes.begin(), passes.end());
+    y_lo_ = *std::min_element(passes.begin(), passes.end()) + s.setpoint.margin;
+    y_hi_ = *std::max_element(passes.begin(), passes.end()) - s.setpoint.margin;
   }
   double X(std::size_t j) const {
     return history_.x[static_cast<Eigen::Index>(j % static_cast<std::size_t>(history_.x.size()))];

@@ -205,11 +205,15 @@ struct ActuatorConfig {
 };
 
 struct SetpointConfig {
-  double cure = 0.6;  // target conversion alpha
+  double cure = 0.6;    // target conversion alpha
+  double margin = 0.0;  // m, the cure metrics leave out this much of the scanned area's edges
 
   template <class V>
   void Visit(V& v) {
     v.Number("cure", cure, Closed(0.0, 0.99), "target cure conversion alpha");
+    v.Number("margin", margin, NonNegative(),
+             "m: the cure metrics are over the scanned area this far in from its edges (x_start, "
+             "x_end, and on a panel the first and last pass)");
   }
 };
 
