@@ -333,6 +333,18 @@ void CheckDekfGrid(const Scenario& s, IssueList& issues) {
                    common::ShortestText(s.target.length / s.target.cells) +
                    "), which must divide target.cells = " + std::to_string(s.target.cells));
   }
+  const int across = DekfCellGroupAcross(s);
+  if (s.target.cells_across % across != 0 ||
+      (s.target.cells_across > 1 && s.target.cells_across / across < 2)) {
+    issues.Add("estimator.dekf.cell_size",
+               "= " + common::ShortestText(s.estimator.dekf.cell_size) + " groups " +
+                   std::to_string(across) +
+                   " plant cells across per filter cell (dy = target.width / target.cells_across "
+                   "= " +
+                   common::ShortestText(s.target.width / s.target.cells_across) +
+                   "), which must divide target.cells_across = " +
+                   std::to_string(s.target.cells_across) + " and leave at least 2 rows");
+  }
 }
 
 }  // namespace
@@ -380,6 +392,12 @@ RunCost EstimateRunCost(const Scenario& s) {
 int DekfCellGroup(const Scenario& s) {
   const double dx = s.target.length / s.target.cells;
   return std::max(1, static_cast<int>(std::lround(s.estimator.dekf.cell_size / dx)));
+}
+
+int DekfCellGroupAcross(const Scenario& s) {
+  if (s.target.cells_across <= 1) return 1;
+  const double dy = s.target.width / s.target.cells_across;
+  return std::max(1, static_cast<int>(std::lround(s.estimator.dekf.cell_size / dy)));
 }
 
 std::vector<ConfigIssue> ValidateScenario(const Scenario& scenario) {

@@ -10,6 +10,7 @@
 namespace curesim::estimation {
 DekfCellModel::DekfCellModel(const config::Scenario& s)
     : x_(plant::CellCentres(s.target.length, s.target.cells)),
+      y_(plant::RowCentres(s.target)),
       distance_m_(s.source.distance),
       photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
       kappa_(plant::KineticFactor(s.material)),
@@ -20,6 +21,11 @@ DekfCellModel::DekfCellModel(const config::Scenario& s)
                           ? s.material.conductivity * s.target.cells * s.target.cells /
                                 (s.material.heat_capacity * s.target.length * s.target.length)
                           : 0.0),
+      diffusion_rate_across_(s.estimator.dekf.conduction && s.target.cells_across > 1
+                                 ? s.material.conductivity * s.target.cells_across *
+                                       s.target.cells_across /
+                                       (s.material.heat_capacity * s.target.width * s.target.width)
+                                 : 0.0),
       ambient_k_(s.material.ambient_temperature),
       peak_unit_flux_(s.source.power_max /
                       (std::numbers::pi * s.source.distance * s.source.distance) / photon_energy_) {
@@ -29,16 +35,45 @@ Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double position_m, double power_w)
   return plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
 }
 
+Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w) const {
+  return plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
+}
+
+void DekfCellModel::ConductionChange(const Eigen::VectorXd& field, double delta,
+                                     double delta_across, Eigen::VectorXd& change) const {
+  if (!is_panel()) {
+    for (Eigen::Index j = 0; j < field.size(); ++j) {
+      change[j] = delta * plant::MirrorLaplacian(field, j);
+    }
+    return;
+  }
+  // The plant's stencil and association (curing_plant.cpp), with mirror cells on every edge.
+  const Eigen::Index nx = columns(), ny = rows();
+  for (Eigen::Index i = 0; i < ny; ++i) {
+    const Eigen::Index row = i * nx;
+    const Eigen::Index below = i > 0 ? row - nx : row;
+    const Eigen::Index above = i + 1 < ny ? row + nx : row;
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      const Eigen::Index c = row + j;
+      const double left = field[j > 0 ? c - 1 : c];
+      const double right = field[j + 1 < nx ? c + 1 : c];
+      change[c] = delta * (left - 2.0 * field[c] + right) +
+                  delta_across * (field[below + j] - 2.0 * field[c] + field[above + j]);
+    }
+  }
+}
+
 Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s,
                                                     int substeps) const {
   const Eigen::Index n = t.size();
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);  // summed change over the substeps
   const double delta = diffusion_rate_ * substep_s;
-  if (delta == 0.0 || n == 0) return u;
+  const double delta_across = diffusion_rate_across_ * substep_s;
+  if ((delta == 0.0 && delta_across == 0.0) || n == 0) return u;
   Eigen::VectorXd field = t;
   Eigen::VectorXd change(n);
   for (int s = 0; s < substeps; ++s) {
-    for (Eigen::Index j = 0; j < n; ++j) change[j] = delta * plant::MirrorLaplacian(field, j);
+    ConductionChange(field, delta, delta_across, change);
     field += change;
     u += change;
   }

@@ -77,10 +77,18 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   in.substeps = static_cast<int>(config::SubstepsPerPeriod(dt, model_step_s));
   in.substep_s = dt / in.substeps;
   const double x_prev = state.source_position_m;
+  const double y_prev = state.source_position_y_m;
   in.unit_flux.resize(in.substeps, n);
   for (int s = 0; s < in.substeps; ++s) {
-    const double position = x_prev + (s + 0.5) / in.substeps * (frame.source_position_m - x_prev);
-    in.unit_flux.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+    const double fraction = (s + 0.5) / in.substeps;
+    const double position = x_prev + fraction * (frame.source_position_m - x_prev);
+    if (model.is_panel()) {
+      const double position_y = y_prev + fraction * (frame.source_position_y_m - y_prev);
+      in.unit_flux.row(s) =
+          model.UnitPhotonFlux(position, position_y, frame.last_input.power_w).transpose();
+    } else {
+      in.unit_flux.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+    }
   }
   in.process_noise.setZero();
   in.process_noise(kMonomer, kMonomer) = c.monomer_noise_std * c.monomer_noise_std * dt;
@@ -227,29 +235,64 @@ void CorrectPanel(const std::vector<PanelEvidence>& evidence, const config::Dekf
   }
 }
 
+// The cells the source has passed after the frame that finds it at (x_a, y_a), coming from
+// `x_previous` (the header's rule; `first`: the first frame). Monotone on a panel; on a strip the
+// cells with centre <= x_a, which the strip's source, only ever moving forward, never leaves.
+void MarkPassed(const DekfCellModel& model, double x_previous, double x_a, double y_a, bool first,
+                std::vector<bool>& passed) {
+  const Eigen::VectorXd& x = model.cell_centres();
+  const Eigen::Index nx = model.columns();
+  passed.resize(static_cast<std::size_t>(nx * model.rows()), false);
+  if (!model.is_panel()) {
+    for (Eigen::Index j = 0; j < nx; ++j) passed[j] = x[j] <= x_a;
+    return;
+  }
+  const double direction = first ? 1.0 : (x_a > x_previous ? 1.0 : (x_a < x_previous ? -1.0 : 0.0));
+  if (direction == 0.0) return;  // at rest or turning: nothing newly behind the source
+  const Eigen::VectorXd& y = model.row_centres();
+  const double reach = model.source_distance();
+  for (Eigen::Index i = 0; i < model.rows(); ++i) {
+    if (!(std::abs(y[i] - y_a) <= reach)) continue;
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      if (direction * (x_a - x[j]) >= 0.0) passed[i * nx + j] = true;
+    }
+  }
+}
+
 // Step 6, the controller's view: m, eta and their standard deviations (total, eta's share
-// included). The eta estimates of the cells the source has passed (centre at or behind it) are
-// fused across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
+// included). The eta estimates of the cells the source has passed (`state.passed`) are fused
+// across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
 // prior that neighbours are alike is not extrapolated into cells the camera has not yet seen
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
 // coupling term.
-void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double variation_weight) {
+void FillEstimate(DekfState& state, const DekfCellModel& model, double variation_weight) {
+  const Eigen::VectorXd& cell_centres = model.cell_centres();
   const Eigen::Matrix2d& p_panel = state.panel_covariance;
-  const Eigen::Index n = cell_centres.size();
   const std::vector<DekfCell>& cells = state.cells;
-  const Eigen::Index passed = std::distance(
-      cell_centres.begin(),
-      std::upper_bound(cell_centres.begin(), cell_centres.end(), state.source_position_m));
+  const auto n = static_cast<Eigen::Index>(cells.size());
   FusedAbsorption fused{Eigen::VectorXd(n), Eigen::VectorXd(n)};
   for (Eigen::Index j = 0; j < n; ++j) {
     fused.absorption[j] = cells[j].absorption;
     fused.variance[j] = cells[j].absorption_variance;
   }
-  if (passed > 0) {
-    const FusedAbsorption head = FuseAbsorption(fused.absorption.head(passed),
-                                                fused.variance.head(passed), variation_weight);
-    fused.absorption.head(passed) = head.absorption;
-    fused.variance.head(passed) = head.variance;
+  if (model.is_panel()) {
+    GridFusion grid = FuseAbsorptionOnGrid(fused.absorption, fused.variance,
+                                           {model.columns(), model.rows(), state.passed},
+                                           variation_weight, {}, &state.fusion);
+    fused = std::move(grid.fused);
+    state.fusion = std::move(grid.iterate);
+    state.fusion_status = grid.status;
+    state.fusion_iterations = grid.iterations;
+  } else {
+    const Eigen::Index passed = std::distance(
+        cell_centres.begin(),
+        std::upper_bound(cell_centres.begin(), cell_centres.end(), state.source_position_m));
+    if (passed > 0) {
+      const FusedAbsorption head = FuseAbsorption(fused.absorption.head(passed),
+                                                  fused.variance.head(passed), variation_weight);
+      fused.absorption.head(passed) = head.absorption;
+      fused.variance.head(passed) = head.variance;
+    }
   }
   signals::Estimate& e = state.estimate;
   e.monomer.resize(n);
@@ -273,12 +316,27 @@ void FillEstimate(DekfState& state, const Eigen::VectorXd& cell_centres, double 
 // The scenario as the filter sees it: its own cells, each a group of the plant's.
 config::Scenario FilterGrid(const config::Scenario& scenario) {
   const int group = config::DekfCellGroup(scenario);
-  if (scenario.target.cells % group != 0) {
+  const int across = config::DekfCellGroupAcross(scenario);
+  if (scenario.target.cells % group != 0 || scenario.target.cells_across % across != 0 ||
+      (scenario.target.cells_across > 1 && scenario.target.cells_across / across < 2)) {
     throw std::logic_error("dekf: estimator.dekf.cell_size does not divide the plant's cells");
   }
   config::Scenario filter = scenario;
   filter.target.cells = scenario.target.cells / group;
+  filter.target.cells_across = scenario.target.cells_across / across;
   return filter;
+}
+
+// Linear interpolation of the samples `values` at `from` (sorted) to the points `to`.
+Eigen::VectorXd Resample(const Eigen::VectorXd& from, const Eigen::VectorXd& values,
+                         const Eigen::VectorXd& to) {
+  const std::vector<double> x(from.begin(), from.end());
+  const std::vector<double> v(values.begin(), values.end());
+  Eigen::VectorXd out(to.size());
+  for (Eigen::Index i = 0; i < to.size(); ++i) {
+    out[i] = plant::InterpolatePiecewiseLinear(x, v, to[i]);
+  }
+  return out;
 }
 
 }  // namespace
@@ -287,32 +345,54 @@ DekfEstimator::DekfEstimator(const config::Scenario& scenario)
     : model_(FilterGrid(scenario)),
       config_(scenario.estimator.dekf),
       model_step_s_(scenario.time.plant_dt),
-      cells_(static_cast<int>(model_.cell_centres().size())),
-      group_(config::DekfCellGroup(scenario)),
-      plant_centres_(plant::CellCentres(scenario.target.length, scenario.target.cells)) {}
+      cells_(static_cast<int>(model_.columns() * model_.rows())),
+      group_x_(config::DekfCellGroup(scenario)),
+      group_y_(config::DekfCellGroupAcross(scenario)),
+      group_(group_x_ * group_y_),
+      plant_centres_(plant::CellCentres(scenario.target.length, scenario.target.cells)),
+      plant_rows_(plant::RowCentres(scenario.target)) {}
 
 Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const {
   if (pixels.size() != static_cast<Eigen::Index>(cells_) * group_) {
     throw std::logic_error("dekf: frame size differs from the number of cells");
   }
   if (group_ == 1) return pixels;
-  return pixels.reshaped(group_, cells_).colwise().mean().transpose();
+  if (!model_.is_panel()) {
+    return pixels.reshaped(group_, cells_).colwise().mean().transpose();
+  }
+  // A block of group_y_ rows by group_x_ cells per filter cell.
+  const Eigen::Index nx = model_.columns(), ny = model_.rows();
+  const Eigen::Index plant_nx = nx * group_x_;
+  Eigen::VectorXd filter = Eigen::VectorXd::Zero(cells_);
+  for (Eigen::Index i = 0; i < ny * group_y_; ++i) {
+    for (Eigen::Index j = 0; j < plant_nx; ++j) {
+      filter[(i / group_y_) * nx + j / group_x_] += pixels[i * plant_nx + j];
+    }
+  }
+  return filter / group_;
 }
 
 Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const {
   if (group_ == 1) return filter;
   const Eigen::VectorXd& centres = model_.cell_centres();
-  const std::vector<double> x(centres.begin(), centres.end());
-  const std::vector<double> values(filter.begin(), filter.end());
-  Eigen::VectorXd plant(plant_centres_.size());
-  for (Eigen::Index i = 0; i < plant.size(); ++i) {
-    plant[i] = plant::InterpolatePiecewiseLinear(x, values, plant_centres_[i]);
+  if (plant_rows_.size() == 1) return Resample(centres, filter, plant_centres_);
+  // Bilinear: along x within each filter row, then across for each plant column.
+  const Eigen::Index nx = model_.columns(), ny = model_.rows();
+  const Eigen::Index plant_nx = plant_centres_.size(), plant_ny = plant_rows_.size();
+  Eigen::MatrixXd along(ny, plant_nx);
+  for (Eigen::Index i = 0; i < ny; ++i) {
+    along.row(i) = Resample(centres, filter.segment(i * nx, nx), plant_centres_).transpose();
+  }
+  Eigen::VectorXd plant(plant_nx * plant_ny);
+  for (Eigen::Index j = 0; j < plant_nx; ++j) {
+    const Eigen::VectorXd column = Resample(model_.row_centres(), along.col(j), plant_rows_);
+    for (Eigen::Index i = 0; i < plant_ny; ++i) plant[i * plant_nx + j] = column[i];
   }
   return plant;
 }
 
 void DekfEstimator::PublishEstimate(DekfState& state) const {
-  FillEstimate(state, model_.cell_centres(), config_.absorption_variation_weight);
+  FillEstimate(state, model_, config_.absorption_variation_weight);
   signals::Estimate& e = state.estimate;
   e.monomer = ToPlantCells(e.monomer);
   e.absorption = ToPlantCells(e.absorption);
@@ -341,6 +421,9 @@ DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const 
   }
   state.frame_time_s = first_frame.time_s;
   state.source_position_m = first_frame.source_position_m;
+  state.source_position_y_m = first_frame.source_position_y_m;
+  MarkPassed(model_, first_frame.source_position_m, first_frame.source_position_m,
+             first_frame.source_position_y_m, true, state.passed);
   state.panel[kThermalGain] = model_.thermal_gain();
   const double gain_std = config_.thermal_gain_initial_std * model_.thermal_gain();
   state.panel_covariance(kThermalGain, kThermalGain) = gain_std * gain_std;
@@ -374,6 +457,11 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   if (panel) CorrectPanel(evidence, config_, post);
   post.frame_time_s = frame.time_s;
   post.source_position_m = frame.source_position_m;
+  post.source_position_y_m = frame.source_position_y_m;
+  post.passed = prior.passed;
+  MarkPassed(model_, prior.source_position_m, frame.source_position_m, frame.source_position_y_m,
+             false, post.passed);
+  post.fusion = prior.fusion;
   PublishEstimate(post);
   return post;
 }
@@ -389,8 +477,8 @@ bool DekfCell::AllFinite() const {
 }
 
 bool DekfState::AllFinite() const {
-  return std::isfinite(frame_time_s) && std::isfinite(source_position_m) && panel.allFinite() &&
-         panel_covariance.allFinite() &&
+  return std::isfinite(frame_time_s) && std::isfinite(source_position_m) &&
+         std::isfinite(source_position_y_m) && panel.allFinite() && panel_covariance.allFinite() &&
          std::all_of(cells.begin(), cells.end(), [](const DekfCell& c) { return c.AllFinite(); });
 }
 

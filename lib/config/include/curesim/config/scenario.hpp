@@ -583,5 +583,8 @@ inline constexpr double kMaxPlantCellSteps = 1.0e12;
 // How many plant cells make one DEKF cell: round(estimator.dekf.cell_size / dx), at least 1
 // (ValidateScenario requires it to divide target.cells when the estimator is the DEKF).
 int DekfCellGroup(const Scenario& scenario);
+// The same across on a panel: round(estimator.dekf.cell_size / dy), at least 1 (it must divide
+// target.cells_across); 1 on a strip.
+int DekfCellGroupAcross(const Scenario& scenario);
 
 }  // namespace curesim::config

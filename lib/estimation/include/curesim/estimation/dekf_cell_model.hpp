@@ -18,7 +18,10 @@
 // l = h_loss h / rho_c. Conduction is a known input: u = delta
 // (T_(j-1) + T_(j+1) - 2 T_j) of the temperature *estimates* at the interval's start, sub-stepped
 // over the interval like the plant's FTCS and taken as its mean per substep (delta = lambda h /
-// (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction` is off). Taking the
+// (rho_c dx^2), mirror cells at the insulated ends; u = 0 when `conduction` is off). On a panel
+// (rows of cells across, row by row as the plant's fields) g_s is the 2-D kernel at the source's
+// (x_a, y_a), and u is the plant's 5-point stencil, delta L_x T + delta_y L_y T with delta_y =
+// lambda h / (rho_c dy^2), mirror cells on every edge. Taking the
 // Laplacian of the estimates, not of the state, means the errors the cells share (all of a zone's
 // estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
 // The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
@@ -77,8 +80,11 @@ class DekfCellModel {
   // The model's thermal gain G = dH M_init / rho_c [K].
   double thermal_gain() const { return heating_k_; }
 
-  // Unit-absorption photon flux g at every cell for a source at `position_m` of `power_w`.
+  // Unit-absorption photon flux g at every cell of a strip for a source at `position_m` of
+  // `power_w` (the strip's row lies under the source's path).
   Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;
+  // The same at every cell of a panel, row by row, for a source at (`x_m`, `y_m`).
+  Eigen::VectorXd UnitPhotonFlux(double x_m, double y_m, double power_w) const;
 
   // u of every cell, per substep of `substep_s`, over an interval of `substeps` substeps that
   // starts at the temperatures `t` (zero without conduction): the plant's FTCS conduction term
@@ -87,24 +93,38 @@ class DekfCellModel {
   // stability limit, delta = lambda h / (rho_c dx^2) <= 1/2; the FTCS term of `t` held over the
   // whole interval would be an explicit step of S h, unstable once S delta > 1/2 (1 mm cells at
   // the default steps: S delta = 0.67; the estimates' checkerboard mode then grows ~1.65x per
-  // frame, docs/estimator.md section 2.1).
+  // frame, docs/estimator.md section 2.1). On a panel the term is the 5-point stencil across the
+  // rows too, as the plant's.
   Eigen::VectorXd ConductionPerSubstep(const Eigen::VectorXd& t, double substep_s,
                                        int substeps = 1) const;
 
   // Irradiance at `power_w`, unit eta, as a fraction of the full-power peak phi_max / (pi d0^2).
   double PeakFraction(double unit_flux) const { return unit_flux / peak_unit_flux_; }
 
+  // The centres of the cells along x (one row's) and of the rows across (one entry on a strip).
   const Eigen::VectorXd& cell_centres() const { return x_; }
+  const Eigen::VectorXd& row_centres() const { return y_; }
+  Eigen::Index columns() const { return x_.size(); }
+  Eigen::Index rows() const { return y_.size(); }
+  bool is_panel() const { return y_.size() > 1; }
+  // The source's height d0 [m].
+  double source_distance() const { return distance_m_; }
 
  private:
+  // One FTCS substep of conduction alone, delta L T (plus delta_y L_y T on a panel), into `change`.
+  void ConductionChange(const Eigen::VectorXd& field, double delta, double delta_across,
+                        Eigen::VectorXd& change) const;
+
   Eigen::VectorXd x_;
+  Eigen::VectorXd y_;
   double distance_m_;
   double photon_energy_;  // J/mol
   double kappa_;
-  double bleach_rate_;     // a
-  double heating_k_;       // c_h
-  double loss_rate_;       // h_loss / rho_c [1/s]
-  double diffusion_rate_;  // lambda / (rho_c dx^2) [1/s], 0 without conduction
+  double bleach_rate_;            // a
+  double heating_k_;              // c_h
+  double loss_rate_;              // h_loss / rho_c [1/s]
+  double diffusion_rate_;         // lambda / (rho_c dx^2) [1/s], 0 without conduction
+  double diffusion_rate_across_;  // lambda / (rho_c dy^2) [1/s] on a panel, else 0
   double ambient_k_;
   double peak_unit_flux_;  // phi_max / (pi d0^2) / E_ph
 };

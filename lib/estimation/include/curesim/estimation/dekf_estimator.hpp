@@ -49,18 +49,27 @@
 //
 // `Estimate` is the filters' view for the controller: the eta of the cells the source has passed is
 // fused across neighbours (absorption_fusion.hpp), and m follows along psi_m; the filters
-// themselves keep their own per-cell estimates.
+// themselves keep their own per-cell estimates. On a strip the cells passed are those with
+// centre x_j <= x_a. On a panel a cell is passed once the source, on a pass within reach across
+// (|y_i - y_a| <= d0, the source's height: the cell's irradiance at least a quarter of the
+// row's under the source), has been at or beyond the cell's x in the direction it moves (at the
+// first frame, the first pass's, +x); once passed it stays passed. With one row under the
+// source's one forward pass the two rules are the same. The panel's fusion is total variation on
+// the 4-neighbour grid graph among the passed cells (FuseAbsorptionOnGrid), started from the
+// previous frame's iterate.
 //
-// The filter runs on its own cells: the plant's in groups of round(cell_size / dx) (1 at the
-// default 1 cm grid), each measured by its pixels' mean (noise variance r / group); `Estimate` is
-// interpolated linearly to the plant's cells. Below ~1 cm the cells' eta is barely identifiable
-// from their own pixels, conduction spreading a cell's heat over several within a frame
-// (docs/estimator.md section 2.1).
+// The filter runs on its own cells: the plant's in groups of round(cell_size / dx) along x (and
+// round(cell_size / dy) across on a panel; 1 at the default 1 cm grid), each measured by its
+// pixels' mean (noise variance r / group); `Estimate` is interpolated linearly (bilinearly on a
+// panel) to the plant's cells. Below ~1 cm the cells' eta is barely identifiable from their own
+// pixels, conduction spreading a cell's heat over several within a frame (docs/estimator.md
+// section 2.1).
 
 #include <Eigen/Dense>
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
+#include "curesim/estimation/absorption_fusion.hpp"
 #include "curesim/estimation/dekf_cell_model.hpp"
 #include "curesim/signals/estimate.hpp"
 #include "curesim/signals/measurement.hpp"
@@ -88,8 +97,14 @@ struct DekfState {
   std::vector<DekfCell> cells;                                 // at the filter's cells
   double frame_time_s = 0.0;                                   // t_k of the last frame
   double source_position_m = 0.0;                              // x_a(t_k)
+  double source_position_y_m = 0.0;                            // y_a(t_k)
   Eigen::Vector2d panel = Eigen::Vector2d::Zero();             // theta = (G [K], c [-])
   Eigen::Matrix2d panel_covariance = Eigen::Matrix2d::Zero();  // P_theta; 0 where known
+  std::vector<bool> passed;  // per filter cell: the source has passed it (the fusion's cells)
+  // On a panel: the fusion's last iterate, where the next frame's starts, and how it ended.
+  GridFusionIterate fusion;
+  GridFusionStatus fusion_status = GridFusionStatus::kExact;
+  int fusion_iterations = 0;
 
   bool AllFinite() const;
 };
@@ -121,8 +136,11 @@ class DekfEstimator {
   config::DekfConfig config_;
   double model_step_s_;  // substep of the reduced model (the scenario's plant step)
   int cells_;            // the filter's
-  int group_;            // plant cells per filter cell
+  int group_x_;          // plant cells per filter cell along x
+  int group_y_;          // and across (1 on a strip)
+  int group_;            // plant cells per filter cell, group_x_ group_y_
   Eigen::VectorXd plant_centres_;
+  Eigen::VectorXd plant_rows_;  // the plant's row centres
 };
 
 }  // namespace curesim::estimation
