@@ -35,10 +35,13 @@
 // rho W (W = diag(w)), an iteration is
 //
 //   u <- argmin f(u) + rho/2 |u - v + z|_W^2     (a 1-D problem per row: the exact DP)
-//   v <- argmin g(v) + rho/2 |u - v + z|_W^2     (one per column)
-//   z <- z + u - v,
+//   r <- alpha u + (1 - alpha) v                  (over-relaxation, alpha = 1.6)
+//   v <- argmin g(v) + rho/2 |r - v + z|_W^2     (one per column)
+//   z <- z + r - v,
 //
-// each a 1-D fused lasso of weights w_j (1/2 + rho) and data (y_j / 2 + rho c_j) / (1/2 + rho).
+// each a 1-D fused lasso of weights w_j (1/2 + rho) and data (y_j / 2 + rho c_j) / (1/2 + rho)
+// (rho = 4, alpha = 1.6: on the shipped panels 8-11 iterations per frame from the previous
+// frame's iterate, at most 62; on the uneven one 16 at alpha = 1, 19-29 at rho = 1, 2, 8, 16).
 // It stops when max_j |u_j - v_j| and max_j |v_j - v_j(previous iteration)| are both at most
 // `tolerance` (in ln eta), or after `max_iterations`, and returns (u + v) / 2. It can start from a
 // previous call's iterate (v, z), which on a camera's next frame is nearly the answer.
@@ -80,7 +83,8 @@ struct FusionGrid {
 struct GridFusionOptions {
   double tolerance = 1.0e-4;  // on the residuals, in ln eta
   int max_iterations = 200;
-  double penalty = 4.0;  // rho
+  double penalty = 4.0;     // rho
+  double relaxation = 1.6;  // alpha, in (0, 2); 1: plain ADMM
 };
 
 // ADMM's iterate (v, z) per cell, NaN where the cell was not fused; what a later call starts from.
