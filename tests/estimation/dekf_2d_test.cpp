@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curesim/config/scenario.hpp"
@@ -39,6 +40,22 @@ config::Scenario SmallPanel() {
   s.estimator.type = config::EstimatorType::kDekf;
   config::ModelFromTruth(s);
   return s;
+}
+
+// eta 0.7 over x 0.13-0.19, y 0.1-0.17 m and 1.3 over x 0.24-0.29, y 0.13-0.21 m, 1 elsewhere,
+// with 2 cm ramps outside their edges.
+config::Profile PatchyAbsorption() {
+  const std::vector<double> xs{0.0, 0.11, 0.13, 0.19, 0.21, 0.22, 0.24, 0.29, 0.31, 0.4};
+  const std::vector<double> ys{0.0, 0.08, 0.1, 0.11, 0.13, 0.17, 0.19, 0.21, 0.23, 0.3};
+  std::vector<double> map;
+  for (const double y : ys) {
+    for (const double x : xs) {
+      const bool low = x >= 0.13 && x <= 0.19 && y >= 0.1 && y <= 0.17;
+      const bool high = x >= 0.24 && x <= 0.29 && y >= 0.13 && y <= 0.21;
+      map.push_back(low ? 0.7 : (high ? 1.3 : 1.0));
+    }
+  }
+  return {xs, map, ys};
 }
 
 TEST(DekfCellModel2d, JacobiansAgreeWithCentralDifferencesUnderASourceOffTheRow) {
@@ -146,19 +163,7 @@ TEST(DekfCellModel2d, ConductionInputIsThePlantsFivePointFtcs) {
 // noise (seed 1: 7.1 %).
 TEST(Dekf2dPanel, EstimatesAPatchyAbsorptionWithinTenPercent) {
   config::Scenario s = SmallPanel();
-  // eta 0.7 over x 0.13-0.19, y 0.1-0.17 m and 1.3 over x 0.24-0.29, y 0.13-0.21 m, 1 elsewhere,
-  // with 2 cm ramps outside their edges.
-  const std::vector<double> xs{0.0, 0.11, 0.13, 0.19, 0.21, 0.22, 0.24, 0.29, 0.31, 0.4};
-  const std::vector<double> ys{0.0, 0.08, 0.1, 0.11, 0.13, 0.17, 0.19, 0.21, 0.23, 0.3};
-  std::vector<double> map;
-  for (const double y : ys) {
-    for (const double x : xs) {
-      const bool low = x >= 0.13 && x <= 0.19 && y >= 0.1 && y <= 0.17;
-      const bool high = x >= 0.24 && x <= 0.29 && y >= 0.13 && y <= 0.21;
-      map.push_back(low ? 0.7 : (high ? 1.3 : 1.0));
-    }
-  }
-  s.target.absorption = {xs, map, ys};
+  s.target.absorption = PatchyAbsorption();
   ASSERT_TRUE(config::ValidateScenario(s).empty());
   for (const int seed : {1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -197,6 +202,70 @@ TEST(Dekf2dPanel, EstimatesAPatchyAbsorptionWithinTenPercent) {
     EXPECT_LE(worst, 0.10);
     EXPECT_LE(run.metrics.estimate_cure_rms_error, 0.02);
   }
+}
+
+// On a plant grid of 5 mm cells the filter keeps 1 cm cells, blocks of 2 x 2 plant cells: each is
+// initialised from its block's mean pixel, and a cell size that does not divide the rows is
+// refused.
+TEST(Dekf2dPanel, GroupsPlantCellsInBlocksAlongAndAcross) {
+  config::Scenario s = SmallPanel();
+  s.target.cells = 80;
+  s.target.cells_across = 60;
+  EXPECT_EQ(config::DekfCellGroup(s), 2);
+  EXPECT_EQ(config::DekfCellGroupAcross(s), 2);
+  ASSERT_TRUE(config::ValidateScenario(s).empty());
+  const DekfEstimator dekf(s);
+  ASSERT_EQ(dekf.model().columns(), 40);
+  ASSERT_EQ(dekf.model().rows(), 30);
+  signals::Measurement frame;
+  frame.source_position_m = s.actuator.x_start;
+  frame.source_position_y_m = 0.05;
+  frame.temperature.resize(80 * 60);
+  for (Eigen::Index c = 0; c < frame.temperature.size(); ++c) {
+    frame.temperature[c] = 298.0 + 0.01 * (c % 80) + 0.1 * (c / 80);
+  }
+  const DekfState state = dekf.Initial(frame);
+  ASSERT_EQ(state.cells.size(), 40u * 30u);
+  ASSERT_EQ(state.estimate.absorption.size(), 80 * 60);
+  const double r = std::pow(s.estimator.dekf.measurement_noise_std, 2) / 4.0;
+  const double v = std::pow(s.estimator.dekf.initial_temperature_spread, 2) + r / 1200.0;
+  const double mean = frame.temperature.mean();
+  for (const auto& [i, j] : std::vector<std::pair<int, int>>{{0, 0}, {7, 13}, {29, 39}}) {
+    const double block = 298.0 + 0.01 * (2 * j + 0.5) + 0.1 * (2 * i + 0.5);
+    EXPECT_NEAR(state.cells[i * 40 + j].state[kTemperature], (block * v + mean * r) / (v + r), 1e-9)
+        << i << ", " << j;
+  }
+  // The cells passed at the first frame: within d0 = 0.05 m of the first pass, behind x_start.
+  EXPECT_TRUE(state.passed[0 * 40 + 4]);    // x 0.045, y 0.005
+  EXPECT_FALSE(state.passed[0 * 40 + 5]);   // x 0.055
+  EXPECT_TRUE(state.passed[9 * 40 + 0]);    // y 0.095
+  EXPECT_FALSE(state.passed[10 * 40 + 0]);  // y 0.105
+  s.estimator.dekf.cell_size = 0.04;        // 8 plant cells: divides 80, not 60
+  const std::vector<config::ConfigIssue> issues = config::ValidateScenario(s);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key_path, "estimator.dekf.cell_size");
+}
+
+// The same patchy panel on 5 mm plant cells, the filter on 1 cm blocks: the estimate
+// interpolated back to the plant's cells is within 10 % on the interior.
+TEST(Dekf2dPanel, EstimatesThePatchyPanelFromBlocksOfFinerCells) {
+  config::Scenario s = SmallPanel();
+  s.target.cells = 80;
+  s.target.cells_across = 60;
+  s.target.absorption = PatchyAbsorption();
+  const runner::ScenarioRun run = runner::RunScenario(s);
+  ASSERT_EQ(run.outcome.reason, loop::EndReason::kReachedEnd);
+  const loop::RunHistory& h = run.history;
+  const std::span<const double> eta = h.LastFrame(h.estimate_absorption);
+  double worst = 0.0;
+  for (std::size_t c = 0; c < h.cells(); ++c) {
+    const double x = h.x[static_cast<Eigen::Index>(c % h.x.size())];
+    const double y = h.y[static_cast<Eigen::Index>(c / h.x.size())];
+    if (x < 0.1 || x > 0.3 || y < 0.1 || y > 0.2) continue;
+    worst = std::max(worst, std::abs(eta[c] / h.absorption[static_cast<Eigen::Index>(c)] - 1.0));
+  }
+  std::printf("[ dekf 2d ] 5 mm plant cells: eta relative error max %.4f\n", worst);
+  EXPECT_LE(worst, 0.10);
 }
 
 }  // namespace
