@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <stdexcept>
 
 #include "curesim/estimation/absorption_fusion.hpp"
@@ -266,7 +265,6 @@ void MarkPassed(const DekfCellModel& model, double x_previous, double x_a, doubl
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
 // coupling term.
 void FillEstimate(DekfState& state, const DekfCellModel& model, double variation_weight) {
-  const Eigen::VectorXd& cell_centres = model.cell_centres();
   const Eigen::Matrix2d& p_panel = state.panel_covariance;
   const std::vector<DekfCell>& cells = state.cells;
   const auto n = static_cast<Eigen::Index>(cells.size());
@@ -284,9 +282,9 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
     state.fusion_status = grid.status;
     state.fusion_iterations = grid.iterations;
   } else {
-    const Eigen::Index passed = std::distance(
-        cell_centres.begin(),
-        std::upper_bound(cell_centres.begin(), cell_centres.end(), state.source_position_m));
+    // On a strip the cells passed are a head: those with centre <= x_a.
+    const auto passed =
+        static_cast<Eigen::Index>(std::count(state.passed.begin(), state.passed.end(), true));
     if (passed > 0) {
       const FusedAbsorption head = FuseAbsorption(fused.absorption.head(passed),
                                                   fused.variance.head(passed), variation_weight);
