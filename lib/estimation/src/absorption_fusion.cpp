@@ -297,23 +297,28 @@ GridFusion FuseAbsorptionOnGrid(const Eigen::VectorXd& local, const Eigen::Vecto
   Eigen::VectorXd target(n), v_previous(n), relaxed(n);
   out.status = GridFusionStatus::kIterationLimit;
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
-    for (Eigen::Index j = 0; j < n; ++j)
+    // u: the rows' half, given v and z.
+    for (Eigen::Index j = 0; j < n; ++j) {
       target[j] = (0.5 * y[j] + rho * (v[j] - z[j])) / (0.5 + rho);
+    }
     SolveChains(rows, in_row, grid.member, target, weight, lambda, buffers, u);
+    // v: the columns' half, given the relaxed u and z.
     v_previous = v;
-    for (Eigen::Index j = 0; j < n; ++j) relaxed[j] = alpha * u[j] + (1.0 - alpha) * v[j];
-    for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      relaxed[j] = alpha * u[j] + (1.0 - alpha) * v[j];
       target[j] = (0.5 * y[j] + rho * (relaxed[j] + z[j])) / (0.5 + rho);
+    }
     SolveChains(columns, in_column, grid.member, target, weight, lambda, buffers, v);
-    double primal = 0.0, dual = 0.0;
+    // z, and the residuals: u - v, and v's change.
+    double primal = 0.0, change = 0.0;
     for (Eigen::Index j = 0; j < n; ++j) {
       if (!grid.member[j]) continue;
       z[j] += relaxed[j] - v[j];
       primal = std::max(primal, std::abs(u[j] - v[j]));
-      dual = std::max(dual, std::abs(v[j] - v_previous[j]));
+      change = std::max(change, std::abs(v[j] - v_previous[j]));
     }
     out.iterations = iteration;
-    out.residual = std::max(primal, dual);
+    out.residual = std::max(primal, change);
     if (out.residual <= options.tolerance) {
       out.status = GridFusionStatus::kConverged;
       break;
