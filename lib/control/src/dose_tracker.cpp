@@ -8,6 +8,7 @@ namespace curesim::control {
 
 DoseTracker::DoseTracker(const config::Scenario& s)
     : x_(plant::CellCentres(s.target.length, s.target.cells)),
+      y_(plant::RowCentres(s.target)),
       distance_(s.source.distance),
       photon_energy_(plant::PhotonEnergyPerMole(s.source.wavelength)),
       control_dt_(s.time.control_dt),
@@ -23,6 +24,22 @@ void DoseTracker::Add(Eigen::VectorXd& dose, const signals::ActuatorInput& appli
     dose.array() += absorption.array() *
                     plant::LambertianIrradiance(x_, mid, applied.power_w, distance_).array() *
                     (h / photon_energy_);
+  }
+}
+
+void DoseTracker::AddAlong(Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
+                           double x_from, double y_from, double x_to, double y_to,
+                           const Eigen::VectorXd& absorption) const {
+  if (!(applied.power_w > 0.0)) return;
+  const double h = control_dt_ / substeps_;
+  for (int i = 0; i < substeps_; ++i) {
+    const double f = (i + 0.5) / substeps_;
+    const double mid_x = x_from + f * (x_to - x_from);
+    const double mid_y = y_from + f * (y_to - y_from);
+    dose.array() +=
+        absorption.array() *
+        plant::LambertianIrradiance(x_, y_, mid_x, mid_y, applied.power_w, distance_).array() *
+        (h / photon_energy_);
   }
 }
 

@@ -18,6 +18,13 @@ namespace {
 constexpr double kMonomerFloor = 1e-9;
 constexpr double kCorrectionMax = 3.0;
 constexpr double kPowerOffFraction = 1e-3;  // below this fraction of phi_max the lamp is off
+// On a panel, cells whose triangle's peak factor (d0 / c)^2 on the current pass is below this are
+// outside the footprint: |dy| > 2 d0, beyond the pass's half-way line to a neighbour 0.1 m away.
+constexpr double kPanelPeakCutoff = 0.2;
+// A panel's plan (every remaining pass, ~250 variables at first) is refitted every this many
+// control steps, besides at each pass's start and end; in between it is read back from the last
+// fit. A constant, not a key: a new key would change every run file's recorded scenario.
+constexpr int kPanelRefitSteps = 5;
 
 ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
   ScanPlanSettings p;
@@ -37,6 +44,18 @@ ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
 double HalfWidth(const config::Scenario& s) {
   const double w = s.controller.mpc.half_width;
   return w > 0.0 ? w : AreaMatchedHalfWidth(s.source.distance);
+}
+
+RasterPlanSettings RasterSettings(const config::Scenario& s, double amplitude_max) {
+  RasterPlanSettings r;
+  r.scan = PlanSettings(s, amplitude_max);
+  r.pass_y = config::PassPositions(s);
+  const double dx = s.target.length / s.target.cells;
+  const double dy = s.target.width / s.target.cells_across;
+  const double spacing = s.controller.mpc.plan.node_spacing;
+  r.column_stride = std::max(1, static_cast<int>(std::lround(spacing / dx)));
+  r.row_stride = std::max(1, static_cast<int>(std::lround(spacing / dy)));
+  return r;
 }
 
 signals::SolveReport::Status ReportStatus(QpStatus status) {
@@ -83,6 +102,8 @@ signals::SolveReport Report(const QpSolution& solution) {
 
 MpcController::MpcController(const config::Scenario& s)
     : config_(s.controller.mpc),
+      panel_(s.target.cells_across > 1),
+      num_cells_(static_cast<Eigen::Index>(s.target.cells) * s.target.cells_across),
       prediction_horizon_(s.controller.horizon.prediction),
       control_horizon_(s.controller.horizon.control),
       x_(plant::CellCentres(s.target.length, s.target.cells)),
@@ -110,18 +131,54 @@ MpcController::MpcController(const config::Scenario& s)
   solver_options_.max_iterations = config_.solver.max_iterations;
   solver_options_.step_relative_tolerance = config_.solver.tolerance;
   solver_options_.cost_relative_tolerance = 1e-2 * config_.solver.tolerance;
+  if (!panel_) return;
+  y_ = plant::RowCentres(s.target);
+  pass_y_ = config::PassPositions(s);
+  y_first_ = *std::min_element(pass_y_.begin(), pass_y_.end());
+  y_last_ = *std::max_element(pass_y_.begin(), pass_y_.end());
+  raster_.emplace(x_, y_, RasterSettings(s, amplitude_max_));
+  const Eigen::Index nx = x_.size();
+  for (int q = 0; q < static_cast<int>(pass_y_.size()); ++q) {
+    Eigen::VectorXd xi(num_cells_);
+    Eigen::VectorXd dy(num_cells_);
+    for (Eigen::Index j = 0; j < num_cells_; ++j) {
+      xi(j) = raster_->Local(q, x_(j % nx));
+      dy(j) = y_(j / nx) - pass_y_[static_cast<std::size_t>(q)];
+    }
+    pass_models_.emplace_back(TriangularSource::AcrossThePass(std::move(xi), dy, distance_,
+                                                              HalfWidth(s), kPanelPeakCutoff),
+                              kappa_, s.time.control_dt);
+  }
+}
+
+const ReducedCureModel& MpcController::ModelOf(const MpcPreparation& prep) const {
+  return panel_ ? pass_models_[static_cast<std::size_t>(prep.pass)] : model_;
 }
 
 MpcState MpcController::Initial() const {
   MpcState state;
-  state.dose = Eigen::VectorXd::Zero(x_.size());
+  state.dose = Eigen::VectorXd::Zero(num_cells_);
+  if (panel_) {
+    state.x_m = x_start_;
+    state.y_m = pass_y_.front();
+  }
   return state;
 }
 
 MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Estimate& estimate,
                                       const signals::ControlContext& context) const {
-  const Eigen::Index n = x_.size();
+  const Eigen::Index n = num_cells_;
   MpcPreparation prep;
+  if (panel_) {
+    prep.previous_input = context.previous_input;
+    prep.previous_amplitude =
+        AmplitudeFromPower(context.previous_input.power_w, distance_, photon_energy_);
+    prep.monomer = estimate.monomer.cwiseMax(kMonomerFloor).cwiseMin(1.0);
+    prep.absorption = estimate.absorption.cwiseMax(0.0);
+    prep.dose = state.dose.size() == n ? state.dose : Eigen::VectorXd::Zero(n);
+    PreparePanel(state, context, prep);
+    return prep;
+  }
   prep.position_m = std::clamp(context.source_position_m, x_start_, x_end_);
   prep.previous_input = context.previous_input;
   prep.previous_amplitude =
@@ -141,6 +198,65 @@ MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Esti
                            prep.previous_amplitude);
   prep.walk = planner_.Walk(prep.plan, prep.previous_amplitude, prediction_horizon_);
   return prep;
+}
+
+void MpcController::PreparePanel(const MpcState& state, const signals::ControlContext& context,
+                                 MpcPreparation& prep) const {
+  const Eigen::Index n = num_cells_;
+  dose_tracker_.AddAlong(prep.dose, context.previous_input, state.x_m, state.y_m,
+                         context.source_position_m, context.source_position_y_m, prep.absorption);
+  const int last_pass = static_cast<int>(pass_y_.size()) - 1;
+  prep.pass = std::clamp(context.pass, 0, last_pass);
+  prep.turning = context.turning;
+  prep.source_x_m = context.source_position_m;
+  prep.source_y_m = context.source_position_y_m;
+  prep.position_m =
+      std::clamp(raster_->Local(prep.pass, context.source_position_m), x_start_, x_end_);
+  prep.at_end = prep.position_m >= x_end_ - planner_.NearEnd();
+  prep.raster_packed = state.plan;
+  prep.correction = state.correction;
+  if (prep.turning) return;
+
+  prep.need.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    prep.need(j) = std::max(0.0, std::log(target_monomer_ / prep.monomer(j)) / kappa_);
+  }
+  const bool have_plan =
+      state.plan.size() ==
+          static_cast<Eigen::Index>(raster_->num_grid_segments() + 2) * raster_->passes() &&
+      state.correction.size() == n;
+  const bool refit = !have_plan || state.pass != prep.pass || (prep.at_end && !state.at_end) ||
+                     state.steps_since_fit + 1 >= kPanelRefitSteps;
+  if (refit) {
+    RasterPlan fit = raster_->Fit(prep.pass, prep.position_m, prep.need, prep.absorption, prep.dose,
+                                  state.plan, prep.previous_amplitude);
+    prep.refitted = true;
+    prep.plan = std::move(fit.current);
+    prep.raster_packed = std::move(fit.packed);
+    // c_j on the fitted cells, carried to every cell from the nearest one.
+    const std::vector<Eigen::Index>& cells = raster_->fit_cells();
+    Eigen::VectorXd fitted(static_cast<Eigen::Index>(cells.size()));
+    for (std::size_t r = 0; r < cells.size(); ++r) {
+      const double need = prep.need(cells[r]);
+      const double delivered = fit.fit_delivered(static_cast<Eigen::Index>(r));
+      double c = 1.0;
+      if (delivered > 1e-12) {
+        c = std::clamp(1.0 + config_.need_correction * (need / delivered - 1.0), 0.0,
+                       kCorrectionMax);
+      } else if (need > 0.0) {
+        c = 1.0 + config_.need_correction * (kCorrectionMax - 1.0);
+      }
+      fitted(static_cast<Eigen::Index>(r)) = c;
+    }
+    prep.correction.resize(n);
+    const std::vector<Eigen::Index>& nearest = raster_->nearest_fit();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      prep.correction(j) = fitted(nearest[static_cast<std::size_t>(j)]);
+    }
+  } else {
+    prep.plan = raster_->Current(prep.pass, prep.position_m, state.plan);
+  }
+  prep.walk = planner_.Walk(prep.plan, prep.previous_amplitude, prediction_horizon_);
 }
 
 signals::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double amplitude,
@@ -170,7 +286,7 @@ signals::ActuatorInput MpcController::PlannedInput(const MpcPreparation& prep) c
 
 MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& estimate,
                                const signals::ControlContext& context) const {
-  const Eigen::Index n = x_.size();
+  const Eigen::Index n = num_cells_;
   const bool usable = estimate.monomer.size() == n && estimate.absorption.size() == n &&
                       estimate.monomer.allFinite() && estimate.absorption.allFinite();
   if (!usable) {
@@ -178,12 +294,28 @@ MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& e
     MpcStep step;
     step.state = state;
     step.input = context.previous_input;
-    if (context.source_position_m >= x_end_ - planner_.NearEnd()) step.input = {0.0, 0.0};
+    const bool at_end =
+        panel_ ? context.at_pass_end : context.source_position_m >= x_end_ - planner_.NearEnd();
+    if (at_end) step.input = {0.0, 0.0};
+    if (panel_) {
+      step.state.x_m = context.source_position_m;
+      step.state.y_m = context.source_position_y_m;
+    }
     step.report.status = signals::SolveReport::kInvalidEstimate;
     step.report.fallback = true;
     return step;
   }
   MpcPreparation prep = Prepare(state, estimate, context);
+  if (prep.turning) {
+    // The path sets the input in a turn; keep the dose record and the plan.
+    MpcStep step;
+    step.state = state;
+    step.state.dose = std::move(prep.dose);
+    step.state.x_m = context.source_position_m;
+    step.state.y_m = context.source_position_y_m;
+    step.input = {0.0, 0.0};
+    return step;
+  }
   return config_.formulation == config::MpcFormulation::kPaper
              ? ComputePaper(state, std::move(prep))
              : ComputeTracking(state, std::move(prep));
@@ -212,7 +344,7 @@ Eigen::VectorXd MpcController::PlanIncrements(const MpcPreparation& prep) const 
 
 CondensedPrediction MpcController::Predict(const MpcPreparation& prep, const Eigen::VectorXd& gain,
                                            const SourceInput& linearised_about) const {
-  const LinearCureModel linear = model_.Linearise(prep.monomer, gain, linearised_about);
+  const LinearCureModel linear = ModelOf(prep).Linearise(prep.monomer, gain, linearised_about);
   return Condense(linear, prep.monomer, SourceInput(prep.previous_amplitude, prep.position_m),
                   prediction_horizon_, control_horizon_);
 }
@@ -228,6 +360,7 @@ CondensedPrediction MpcController::PredictAboutThePlan(const MpcPreparation& pre
 }
 
 Eigen::VectorXd MpcController::NeedCorrection(const MpcPreparation& prep) const {
+  if (panel_) return prep.correction;
   const Eigen::Index n = x_.size();
   Eigen::VectorXd correction = Eigen::VectorXd::Ones(n);
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -259,7 +392,7 @@ MpcQpSpec MpcController::CommonSpec() const {
 MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
                                       const CondensedPrediction& prediction,
                                       const Eigen::VectorXd& z_plan) const {
-  const Eigen::Index n = x_.size();
+  const Eigen::Index n = num_cells_;
   const int hp = prediction_horizon_;
   const Eigen::VectorXd& monomer = prep.monomer;
   const Eigen::MatrixXd along_plan = prediction.Predict(z_plan);
@@ -271,6 +404,20 @@ MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
         monomer.array() + correction.array() * (along_plan.col(i) - monomer).array();
   }
   spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
+  if (panel_) {
+    // The footprint's cells in the scanned area; "behind" in the pass's local coordinate.
+    const Eigen::Index nx = x_.size();
+    const Eigen::VectorXd& xi = ModelOf(prep).source().cell_centres();
+    for (const Eigen::Index j : prediction.rows) {
+      const double x = x_(j % nx);
+      const double y = y_(j / nx);
+      if (x < x_start_ || x > x_end_ || y < y_first_ - 1e-9 || y > y_last_ + 1e-9) continue;
+      double q = config_.state_weight;
+      if (xi(j) < prep.position_m && correction(j) > 1.0) q *= config_.under_cure_weight;
+      spec.state_weight.row(j).setConstant(q);
+    }
+    return spec;
+  }
   for (const Eigen::Index j : prediction.rows) {
     if (x_(j) < x_start_ || x_(j) > x_end_) continue;  // outside the scan range: no say
     double q = config_.state_weight;
@@ -312,6 +459,24 @@ MpcStep MpcController::TrackingStep(const MpcState& state, MpcPreparation prep,
   // The plan as the next step will find it: the part of the dwells this step delivers is spent.
   const double delivered_now =
       AmplitudeFromPower(step.input.power_w, distance_, photon_energy_) * control_dt_;
+  if (panel_) {
+    const Eigen::Index stride = raster_->num_grid_segments() + 2;
+    const Eigen::Index o = stride * prep.pass;
+    if (prep.at_end) {
+      prep.raster_packed(o + stride - 1) = std::max(0.0, prep.plan.end_dwell - delivered_now);
+    } else {
+      prep.raster_packed(o) = prep.walk.start_dwell_left(0);
+    }
+    step.state.plan = std::move(prep.raster_packed);
+    step.state.correction = std::move(prep.correction);
+    step.state.dose = std::move(prep.dose);
+    step.state.pass = prep.pass;
+    step.state.at_end = prep.at_end;
+    step.state.steps_since_fit = prep.refitted ? 0 : state.steps_since_fit + 1;
+    step.state.x_m = prep.source_x_m;
+    step.state.y_m = prep.source_y_m;
+    return step;
+  }
   if (prep.at_end) {
     prep.plan.packed(prep.plan.packed.size() - 1) =
         std::max(0.0, prep.plan.end_dwell - delivered_now);

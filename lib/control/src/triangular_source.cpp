@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "curesim/common/text.hpp"
 
@@ -41,7 +42,60 @@ TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, double half_w
   }
 }
 
+TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, Eigen::VectorXd peak_factors,
+                                   Eigen::VectorXd half_widths_m)
+    : cell_centres_(std::move(cell_centres_m)),
+      half_width_(half_widths_m.size() > 0 ? half_widths_m.maxCoeff() : 1.0),
+      peak_(std::move(peak_factors)),
+      widths_(std::move(half_widths_m)) {
+  if (peak_.size() != cell_centres_.size() || widths_.size() != cell_centres_.size()) {
+    throw std::invalid_argument("TriangularSource: " + std::to_string(cell_centres_.size()) +
+                                " cells but " + std::to_string(peak_.size()) +
+                                " peak factors and " + std::to_string(widths_.size()) +
+                                " half widths");
+  }
+  if (!cell_centres_.allFinite() || !peak_.allFinite() || (peak_.array() < 0.0).any()) {
+    throw std::invalid_argument(
+        "TriangularSource: cell centres and peak factors must be finite, the factors >= 0");
+  }
+  if (!widths_.allFinite() || (widths_.array() <= 0.0).any()) {
+    throw std::invalid_argument("TriangularSource: every half width must be finite and > 0");
+  }
+}
+
+TriangularSource TriangularSource::AcrossThePass(Eigen::VectorXd cell_centres_m,
+                                                 const Eigen::VectorXd& lateral_offsets_m,
+                                                 double distance_m, double half_width_m,
+                                                 double peak_cutoff) {
+  const Eigen::Index n = cell_centres_m.size();
+  if (lateral_offsets_m.size() != n) {
+    throw std::invalid_argument("TriangularSource::AcrossThePass: " + std::to_string(n) +
+                                " cells but " + std::to_string(lateral_offsets_m.size()) +
+                                " lateral offsets");
+  }
+  if (!(distance_m > 0.0) || !(half_width_m > 0.0)) {
+    throw std::invalid_argument(
+        "TriangularSource::AcrossThePass: distance and half width must be > 0");
+  }
+  Eigen::VectorXd peak(n);
+  Eigen::VectorXd widths(n);
+  const double d0 = distance_m;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double dy = lateral_offsets_m(j);
+    const double c = std::sqrt(dy * dy + d0 * d0);
+    const double a = (d0 / c) * (d0 / c);
+    peak(j) = a < peak_cutoff ? 0.0 : a;
+    widths(j) = half_width_m * (c / d0);
+  }
+  return TriangularSource(std::move(cell_centres_m), std::move(peak), std::move(widths));
+}
+
 Eigen::VectorXd TriangularSource::Shape(double position_m) const {
+  if (per_cell()) {
+    return (peak_.array() *
+            (1.0 - (cell_centres_.array() - position_m).abs() / widths_.array()).max(0.0))
+        .matrix();
+  }
   return (1.0 - (cell_centres_.array() - position_m).abs() / half_width_).max(0.0).matrix();
 }
 
@@ -63,6 +117,17 @@ Eigen::MatrixXd TriangularSource::Jacobian(const Eigen::VectorXd& gain,
                                 std::to_string(num_cells()));
   }
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(num_cells(), 2);
+  if (per_cell()) {
+    for (Eigen::Index j = 0; j < num_cells(); ++j) {
+      const double offset = cell_centres_(j) - input(kPosition);
+      const double w = widths_(j);
+      if (!(peak_(j) > 0.0) || std::abs(offset) >= w) continue;
+      const double sign = offset > 0.0 ? 1.0 : (offset < 0.0 ? -1.0 : 0.0);
+      jacobian(j, kAmplitude) = gain(j) * peak_(j) * (1.0 - std::abs(offset) / w);
+      jacobian(j, kPosition) = gain(j) * peak_(j) * (input(kAmplitude) / w) * sign;
+    }
+    return jacobian;
+  }
   const double slope = input(kAmplitude) / half_width_;
   for (Eigen::Index j = 0; j < num_cells(); ++j) {
     const double offset = cell_centres_(j) - input(kPosition);
@@ -76,6 +141,14 @@ Eigen::MatrixXd TriangularSource::Jacobian(const Eigen::VectorXd& gain,
 
 std::vector<Eigen::Index> TriangularSource::Footprint(double position_m) const {
   std::vector<Eigen::Index> cells;
+  if (per_cell()) {
+    for (Eigen::Index j = 0; j < num_cells(); ++j) {
+      if (peak_(j) > 0.0 && std::abs(cell_centres_(j) - position_m) < widths_(j)) {
+        cells.push_back(j);
+      }
+    }
+    return cells;
+  }
   for (Eigen::Index j = 0; j < num_cells(); ++j) {
     if (std::abs(cell_centres_(j) - position_m) < half_width_) cells.push_back(j);
   }

@@ -3,6 +3,9 @@
 // inputs it applied and the estimated absorption: the bleaching state the estimate does not carry.
 // Over the interval that just ended, at `substeps` mid points of the source's travel:
 //   D_j += eta_j I(x_j; x_a(t_mid), phi) h / E_ph,   h = control_dt / substeps.
+// On a panel the interval is the straight move from the source's previous point (x, y) to its
+// current one (a control step of the raster path moves along a pass or across in a turn, never
+// both), and I is the 2-D irradiance over the cells (x_j, y_i), row by row.
 
 #include <Eigen/Dense>
 
@@ -19,9 +22,13 @@ class DoseTracker {
   // Adds the interval that ended with the source at `position_now` after `applied` was held.
   void Add(Eigen::VectorXd& dose, const signals::ActuatorInput& applied, double position_now,
            const Eigen::VectorXd& absorption) const;
+  // The panel's interval, from (x_from, y_from) to (x_to, y_to); fields over (y, x).
+  void AddAlong(Eigen::VectorXd& dose, const signals::ActuatorInput& applied, double x_from,
+                double y_from, double x_to, double y_to, const Eigen::VectorXd& absorption) const;
 
  private:
   Eigen::VectorXd x_;
+  Eigen::VectorXd y_;
   double distance_;
   double photon_energy_;
   double control_dt_;

@@ -34,8 +34,19 @@
 // Q = q on the footprint, R on the increments themselves, linearised about U(k-1), no bleaching in
 // the model, no plan and no guards except power off at x_end; fallback: the previous input held.
 // It does not regulate (docs/mpc.md section 10).
+//
+// On a panel scanned on a raster path (docs/mpc.md section 12) the same steps run on the current
+// pass in its local coordinate xi (xi = x forward, x_start + x_end - x back), the velocity being
+// the speed along the path: the source model is the pass's per-cell triangle
+// (TriangularSource::AcrossThePass), the plan is raster_plan.hpp's plan of every remaining pass,
+// refitted at each pass's start and end and every few steps between (read
+// back from the last fit otherwise, with c_j held at the fitted cell nearest to each cell), Q
+// covers the footprint's cells in the scanned area, and in a turn the path sets the input (the
+// controller only keeps its dose record).
 
 #include <Eigen/Dense>
+#include <optional>
+#include <vector>
 
 #include "curesim/config/scenario.hpp"
 #include "curesim/control/condensed_prediction.hpp"
@@ -43,6 +54,7 @@
 #include "curesim/control/dose_tracker.hpp"
 #include "curesim/control/mpc_qp.hpp"
 #include "curesim/control/qp_solver.hpp"
+#include "curesim/control/raster_plan.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
 #include "curesim/control/scan_plan.hpp"
 #include "curesim/signals/estimate.hpp"
@@ -55,6 +67,13 @@ struct MpcState {
                                // absorption estimate [einstein/m^2]
   Eigen::VectorXd plan;        // the last whole-scan plan (warm start of the next fit)
   Eigen::VectorXd warm_start;  // shifted previous QP solution, empty at first
+  // A panel's only:
+  Eigen::VectorXd correction;  // c_j of the last fit, every cell
+  int pass = -1;               // the pass of the last step (-1: none yet)
+  int steps_since_fit = 0;     // control steps since the plan was last fitted
+  bool at_end = false;         // the last step was at its pass's end
+  double x_m = 0.0;            // the source's point at the last step, for the dose
+  double y_m = 0.0;
 };
 using MpcStep = ControlStep<MpcState>;
 
@@ -70,6 +89,14 @@ struct MpcPreparation {
   Eigen::VectorXd need;                   // N_j (tracking only)
   ScanPlan plan;                          // (tracking only)
   PlannedInputs walk;                     // H_p steps of the plan (tracking only)
+  // A panel's only (position_m is then the pass-local xi):
+  int pass = 0;
+  double source_x_m = 0.0;  // the source's point on the panel
+  double source_y_m = 0.0;
+  bool turning = false;           // the path sets the input; no plan, no QP
+  bool refitted = false;          // the plan was fitted at this step
+  Eigen::VectorXd raster_packed;  // every pass's plan (RasterPlan::packed)
+  Eigen::VectorXd correction;     // c_j, every cell
 };
 
 class MpcController {
@@ -88,12 +115,20 @@ class MpcController {
   signals::ActuatorInput PlannedInput(const MpcPreparation& prep) const;
 
   const ScanPlanner& planner() const { return planner_; }
+  bool on_panel() const { return panel_; }
+  // The panel's planner (on_panel() only).
+  const RasterScanPlanner& raster_planner() const { return *raster_; }
   const ReducedCureModel& model() const { return model_; }
   double amplitude_max() const { return amplitude_max_; }
 
  private:
   MpcStep ComputeTracking(const MpcState& state, MpcPreparation prep) const;
   MpcStep ComputePaper(const MpcState& state, MpcPreparation prep) const;
+  // Prepare on a panel: the dose along the path, the need, the raster plan and its walk.
+  void PreparePanel(const MpcState& state, const signals::ControlContext& context,
+                    MpcPreparation& prep) const;
+  // The reduced model the prediction uses: the strip's, or the current pass's.
+  const ReducedCureModel& ModelOf(const MpcPreparation& prep) const;
   // The condensed prediction from U(k-1) of the reduced model with `gain`, linearised about
   // `linearised_about` (both formulations).
   CondensedPrediction Predict(const MpcPreparation& prep, const Eigen::VectorXd& gain,
@@ -116,6 +151,8 @@ class MpcController {
   signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
 
   config::MpcConfig config_;
+  bool panel_;
+  Eigen::Index num_cells_;  // nx ny
   int prediction_horizon_;
   int control_horizon_;
   Eigen::VectorXd x_;
@@ -136,6 +173,13 @@ class MpcController {
   ReducedCureModel model_;
   ScanPlanner planner_;
   QpSolverOptions solver_options_;
+  // A panel's only:
+  Eigen::VectorXd y_;  // row centres
+  std::vector<double> pass_y_;
+  double y_first_ = 0.0;  // the scanned area across: [y_first_, y_last_]
+  double y_last_ = 0.0;
+  std::vector<ReducedCureModel> pass_models_;  // per pass, over every cell
+  std::optional<RasterScanPlanner> raster_;
 };
 
 }  // namespace curesim::control

@@ -19,6 +19,16 @@
 // with s_j = x_j - x_a. At the kinks the triangle has no derivative; the conventions are:
 // at s_j = 0 the mean of the one-sided derivatives (0), and at |s_j| = w the cell is outside
 // (derivative 0). The footprint of the source is the open support |x_j - x_a| < w.
+//
+// On a panel (docs/mpc.md section 12) the source moves along a pass at y_p and each cell has its
+// own triangle: the root kernel K(dx, dy) = d0^2 / (dx^2 + dy^2 + d0^2) of a cell at lateral offset
+// dy = y_j - y_p is, along x, a Lorentzian of peak (d0 / c)^2 and x-integral pi d0^2 / c, with
+// c = sqrt(dy^2 + d0^2). The triangle with that peak and that integral has half width pi c, so
+//   u_j(U) = g_j u_m a_j tri_j(x_j - x_a),   tri_j(s) = max(0, 1 - |s| / w_j),
+//   a_j = (d0 / c_j)^2,   w_j = w c_j / d0                    (w = pi d0: w_j = pi c_j),
+// with x the pass-local coordinate. Cells whose peak factor is below a cut-off get a_j = 0: they
+// are outside the footprint. On the pass's own row (dy = 0) a_j = 1 and w_j = w, the strip's
+// triangle; a source built without per-cell factors is the strip's, arithmetic unchanged.
 
 #include <Eigen/Dense>
 #include <vector>
@@ -43,6 +53,16 @@ class TriangularSource {
  public:
   // Throws std::invalid_argument unless `half_width_m` > 0 and the centres are finite.
   TriangularSource(Eigen::VectorXd cell_centres_m, double half_width_m);
+  // Per-cell peak factors a_j >= 0 and half widths w_j > 0 (the panel's triangles above).
+  // Throws std::invalid_argument unless the sizes agree and every w_j is finite and > 0.
+  TriangularSource(Eigen::VectorXd cell_centres_m, Eigen::VectorXd peak_factors,
+                   Eigen::VectorXd half_widths_m);
+  // The panel's triangles for cells at pass-local x `cell_centres_m` and lateral offsets
+  // `lateral_offsets_m` from the pass, source height d0, row half width w; peak factors below
+  // `peak_cutoff` are set to 0 (the cell leaves the footprint).
+  static TriangularSource AcrossThePass(Eigen::VectorXd cell_centres_m,
+                                        const Eigen::VectorXd& lateral_offsets_m, double distance_m,
+                                        double half_width_m, double peak_cutoff);
 
   // tri(x_j - x_a) for every cell.
   Eigen::VectorXd Shape(double position_m) const;
@@ -50,16 +70,22 @@ class TriangularSource {
   Eigen::VectorXd Evaluate(const Eigen::VectorXd& gain, const SourceInput& input) const;
   // The N x 2 Jacobian [du/du_m, du/dx_a] at U (conventions at the kinks above).
   Eigen::MatrixXd Jacobian(const Eigen::VectorXd& gain, const SourceInput& input) const;
-  // Indices of the cells with |x_j - x_a| < w, ascending.
+  // Indices of the cells with |x_j - x_a| < w (w_j, and a_j > 0, per cell), ascending.
   std::vector<Eigen::Index> Footprint(double position_m) const;
 
   const Eigen::VectorXd& cell_centres() const { return cell_centres_; }
   double half_width() const { return half_width_; }
   Eigen::Index num_cells() const { return cell_centres_.size(); }
+  // True with per-cell peak factors and half widths.
+  bool per_cell() const { return peak_.size() > 0; }
+  const Eigen::VectorXd& peak_factors() const { return peak_; }   // empty unless per_cell()
+  const Eigen::VectorXd& half_widths() const { return widths_; }  // empty unless per_cell()
 
  private:
   Eigen::VectorXd cell_centres_;
   double half_width_;
+  Eigen::VectorXd peak_;    // a_j (per_cell() only)
+  Eigen::VectorXd widths_;  // w_j (per_cell() only)
 };
 
 }  // namespace curesim::control
