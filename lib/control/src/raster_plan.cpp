@@ -303,6 +303,9 @@ RasterPlan RasterScanPlanner::Fit(int pass, double xi, const Eigen::VectorXd& ne
         warm(b.end_var) = std::max(0.0, PreviousAt(previous, b.pass, n_grid + 1) - b.end_minimum);
       }
     }
+    // Cold: every variable starts free (one solve, then the few that leave at zero), rather than
+    // Lawson-Hanson's growth from v = 0, one variable and one factorisation at a time.
+    if (warm.size() == 0) warm = Eigen::VectorXd::Ones(layout.num_vars);
     const NonNegativeQpSolution solution = SolveNonNegativeQp(h, f, warm);
 
     plan = RasterPlan{};
