@@ -39,10 +39,10 @@
 // pass in its local coordinate xi (xi = x forward, x_start + x_end - x back), the velocity being
 // the speed along the path: the source model is the pass's per-cell triangle
 // (TriangularSource::AcrossThePass), the plan is raster_plan.hpp's plan of every remaining pass,
-// refitted at each pass's start and end and every few steps between (read
-// back from the last fit otherwise, with c_j held at the fitted cell nearest to each cell), Q
-// covers the footprint's cells in the scanned area, and in a turn the path sets the input (the
-// controller only keeps its dose record).
+// refitted at each pass's start and end and every few steps between (read back from the last fit
+// otherwise, with c_j held at the fitted cell nearest to each cell), Q covers the footprint's
+// cells in the scanned area, and in a turn the path sets the input (the controller only keeps its
+// dose record).
 
 #include <Eigen/Dense>
 #include <optional>

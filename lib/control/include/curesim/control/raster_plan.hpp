@@ -16,12 +16,12 @@
 // exposure of cell j is linear in them:
 //   P_j = sqrt(eta_j) sum_q [ beta K_q(xi_j - x_start) w_0q + sum_s beta rho_qs Kint_qs(xi_j)
 //                             + beta K_q(xi_j - x_end) w_Eq ],
-//   Kint_qs(xi) = integral_{b_s}^{b_s+1} K_q dy = (d0^2 / c) [atan((b_s+1 - xi)/c) - atan((b_s -
-//   xi)/c)],
+//   Kint_qs(xi) = integral_{b_s}^{b_s+1} K_q dy
+//               = (d0^2 / c) [atan((b_s+1 - xi) / c) - atan((b_s - xi) / c)],
 // with xi_j the cell's local coordinate on pass q and c its c on pass q. The bleaching factors
 // beta = exp(-a D) are evaluated at the dose the cell has reached, in time order, along the
-// previous plan, with the dose of a segment eta u rho integral K_q^2 (analytic, below) and u =
-// min(u_max, rho v_max), as on a strip.
+// previous plan, with the dose of a segment eta u rho integral K_q^2 (SquareIntegral) and
+// u = min(u_max, rho v_max), as on a strip.
 //
 // Fit: non-negative least squares on the fitted cells, x in [x_start, x_end] and y between the
 // first and the last pass, every `column_stride`-th column and `row_stride`-th row, against their

@@ -74,7 +74,7 @@ class TriangularSource {
   std::vector<Eigen::Index> Footprint(double position_m) const;
 
   const Eigen::VectorXd& cell_centres() const { return cell_centres_; }
-  double half_width() const { return half_width_; }
+  double half_width() const { return half_width_; }  // w; with per-cell widths the largest w_j
   Eigen::Index num_cells() const { return cell_centres_.size(); }
   // True with per-cell peak factors and half widths.
   bool per_cell() const { return peak_.size() > 0; }
