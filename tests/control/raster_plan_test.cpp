@@ -323,7 +323,8 @@ TEST(MpcPanel, ClosedLoopOnASmallPanelCuresTheInterior) {
   // 0.4 x 0.3 m at 1 cm, three passes at y = 0.05, 0.15, 0.25 m over x 0.05-0.35 m, the truth as
   // the estimate. The run ends at the last pass's end with the lamp off; over the interior (5 cm in
   // from the scan's ends and from the outer passes: x 0.1-0.3, y 0.1-0.2 m) the final cure is
-  // within 0.01 RMS and 0.03 of the set point; the controller's dose equals the plant's to 1e-9.
+  // within 0.01 RMS and 0.02 of the set point (measured 0.0069, 0.0119); the controller's dose
+  // equals the plant's to 1e-9.
   const config::Scenario s = SmallPanel();
   const MpcController controller(s);
   ASSERT_TRUE(controller.on_panel());
@@ -382,7 +383,7 @@ TEST(MpcPanel, ClosedLoopOnASmallPanelCuresTheInterior) {
   }
   ASSERT_EQ(count, 200);
   EXPECT_LE(std::sqrt(sum2 / count), 0.01);
-  EXPECT_LE(worst, 0.03);
+  EXPECT_LE(worst, 0.02);
 }
 
 }  // namespace
