@@ -2,8 +2,9 @@
 # x 0.4-0.6 m, y 0.15-0.35 m) and a high-absorption one (eta 1.4 over x 0.8-1.0 m, y 0.25-0.45 m),
 # 1.0 elsewhere, each keeping its value over its whole stated rectangle, with 0.02 m bilinear ramps
 # just outside its edges; each patch lies across two passes (y = 0.2 and 0.3 m; 0.3 and 0.4 m).
-# The same open-loop scan as panel-2d.yaml, tuned for the nominal panel: what a line runs today
-# without feedback (docs/panels.md).
+# The DEKF and the MPC of panel-2d.yaml; the open-loop baseline (`--set controller.type=open_loop`)
+# is the same scan as there, tuned for the nominal panel: what a line runs without feedback
+# (docs/panels.md).
 name: panel-2d-uneven
 seed: 1
 time:
@@ -34,11 +35,15 @@ actuator:
     count: 5
 setpoint:
   cure: 0.6
+  margin: 0.1          # m: the metrics are over the interior
 estimator:
-  type: perfect
+  type: dekf
 controller:
-  type: open_loop
-  velocity: 0.2        # m/s
+  type: mpc
+  mpc:
+    plan:
+      smoothing: 0.01  # the plan's fit on a panel (docs/panels.md)
+  velocity: 0.2        # m/s, the open-loop baseline's scan
   power: 56.44         # W: tuned on the nominal panel (panel-2d.yaml)
 output:
   path: results/panel-2d-uneven.h5

@@ -1,10 +1,11 @@
 # A panel, not a strip: 1.4 x 0.6 m at 1 cm cells (140 x 60), uniform absorption, cure set point
 # 0.6, scanned on a raster of five passes along x (y = 0.1 ... 0.5 m, 0.1 m apart), the even ones
 # forward and the odd ones back, joined by turns across with the lamp off (README, "Panels").
-# The open-loop scan at full speed with the power tuned so that the interior (0.1 m in from the
-# scan's ends and from the first and last pass: x 0.3-1.1 m, y 0.2-0.4 m) ends with a mean cure
-# at the set point (docs/panels.md). The estimator and the controller that act on a panel's
-# camera frames come later: a panel takes the open loop and the perfect estimator for now.
+# The DEKF estimates the panel from the IR camera's 2-D frames and the MPC sets power and speed
+# along the path, so that the interior (`setpoint.margin` 0.1 m in from the scan's ends and from
+# the first and last pass: x 0.3-1.1 m, y 0.2-0.4 m) ends at the set point (docs/panels.md).
+# The open-loop baseline is the scan below at full speed with the power tuned so that the
+# interior's mean cure is the set point: `--set controller.type=open_loop`.
 name: panel-2d
 seed: 1
 time:
@@ -22,11 +23,15 @@ actuator:
     count: 5
 setpoint:
   cure: 0.6
+  margin: 0.1          # m: the metrics are over the interior
 estimator:
-  type: perfect
+  type: dekf
 controller:
-  type: open_loop
-  velocity: 0.2        # m/s
+  type: mpc
+  mpc:
+    plan:
+      smoothing: 0.01  # the plan's fit on a panel (docs/panels.md)
+  velocity: 0.2        # m/s, the open-loop baseline's scan
   power: 56.44         # W: interior mean cure 0.6000 on this panel (docs/panels.md)
 output:
   path: results/panel-2d.h5

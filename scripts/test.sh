@@ -3,7 +3,8 @@
 # tests into build-tests/ (Release, dependencies linked statically: CURESIM_STATIC_DEPS, the
 # default) and runs the whole suite with ctest; then builds the debug-sanitize configuration
 # (ASan + UBSan, no recovery, shared libraries) into build-sanitize/ and runs the suite again
-# there, but for the script tests of shell paths and the fuzzers (already sanitized). So both
+# there, but for the script tests of shell paths, the fuzzers (already sanitized) and the whole
+# shipped-panel runs (PanelScenario.*: their code runs there on small panels). So both
 # link modes are tested. Exits non-zero on any failure.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -36,4 +37,4 @@ cmake --build "$root/build-sanitize" -j "$(nproc)"
 expect_shared "$root/build-sanitize/app/curesim" 3
 cd "$root/build-sanitize"
 ctest --output-on-failure -j "$(nproc)" --timeout 900 \
-  -E '^(Fuzz|SweepScripts|RunFile\.KillNine)'
+  -E '^(Fuzz|SweepScripts|RunFile\.KillNine|PanelScenario)'
