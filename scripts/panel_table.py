@@ -5,8 +5,9 @@ Usage: scripts/panel_table.py [--margin M] RUN.h5 ...
   The interior is the scanned area less M (default 0.1 m) at each end of the passes and in from
   the first and the last pass (the extent of /actuator/position_y): for the shipped panels
   x 0.3-1.1 m, y 0.2-0.4 m. Each row gives the interior's mean, RMS and maximum deviation from
-  the set point, the same over the whole scanned area (/metrics), the process time and the
-  energy. Works at output level full or final.
+  the set point, the run's own /metrics deviations (over the scanned area less the scenario's
+  setpoint.margin: the same cells when that is M), the process time and the energy. Works at
+  output level full or final.
 """
 import argparse
 
@@ -41,8 +42,8 @@ def main():
     parser.add_argument("--margin", type=float, default=0.1, help="m in from the scanned area")
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
-    print("| run | interior mean | interior RMS dev | interior max dev | scanned RMS dev | "
-          "scanned max dev | process time [s] | energy [J] |")
+    print("| run | interior mean | interior RMS dev | interior max dev | /metrics RMS dev | "
+          "/metrics max dev | process time [s] | energy [J] |")
     print("|---|---|---|---|---|---|---|---|")
     for run in args.runs:
         with h5py.File(run, "r") as f:
