@@ -17,6 +17,7 @@
 #include "curesim/plant/actuator_limits.hpp"
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/grid.hpp"
+#include "support/panel_scenario.hpp"
 
 namespace curesim::control {
 namespace {
@@ -303,16 +304,7 @@ TEST(RasterPlan, OnePassIsTheStripPlan) {
 // The closed loop on a small panel.
 
 config::Scenario SmallPanel() {
-  config::Scenario s;
-  s.target.length = 0.4;
-  s.target.cells = 40;
-  s.target.width = 0.3;
-  s.target.cells_across = 30;
-  s.actuator.x_start = 0.05;
-  s.actuator.x_end = 0.35;
-  s.actuator.path.first = 0.05;
-  s.actuator.path.spacing = 0.1;
-  s.actuator.path.count = 3;
+  config::Scenario s = testing::PanelScenario(testing::kThreePassPanel);
   s.setpoint.cure = 0.6;
   s.time.t_end = 30.0;
   s.controller.type = config::ControllerType::kMpc;

@@ -16,6 +16,7 @@
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/runner/run_scenario.hpp"
+#include "support/panel_scenario.hpp"
 
 namespace curesim::estimation {
 namespace {
@@ -23,16 +24,7 @@ namespace {
 // 0.4 x 0.3 m of 1 cm cells, three passes 0.1 m apart along x 0.05-0.35 m, at the shipped
 // panels' speed and power (docs/panels.md).
 config::Scenario SmallPanel() {
-  config::Scenario s;
-  s.target.length = 0.4;
-  s.target.cells = 40;
-  s.target.width = 0.3;
-  s.target.cells_across = 30;
-  s.actuator.x_start = 0.05;
-  s.actuator.x_end = 0.35;
-  s.actuator.path.first = 0.05;
-  s.actuator.path.spacing = 0.1;
-  s.actuator.path.count = 3;
+  config::Scenario s = testing::PanelScenario(testing::kThreePassPanel);
   s.time.t_end = 20.0;
   s.controller.type = config::ControllerType::kOpenLoop;
   s.controller.velocity = 0.2;

@@ -10,22 +10,14 @@
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/raster_path.hpp"
+#include "support/panel_scenario.hpp"
 
 namespace curesim::plant {
 namespace {
 
 // A 0.4 x 0.2 m panel of 40 x 20 cells, scanned in three passes over 0.1-0.3 m.
 config::Scenario SmallPanel() {
-  config::Scenario s;
-  s.target.length = 0.4;
-  s.target.cells = 40;
-  s.target.width = 0.2;
-  s.target.cells_across = 20;
-  s.actuator.x_start = 0.1;
-  s.actuator.x_end = 0.3;
-  s.actuator.path.first = 0.05;
-  s.actuator.path.spacing = 0.05;
-  s.actuator.path.count = 3;
+  config::Scenario s = testing::PanelScenario({0.4, 40, 0.2, 20, 0.1, 0.3, 0.05, 0.05, 3});
   s.target.absorption = {{0.0, 0.4}, {0.8, 1.2, 1.0, 1.4}, {0.0, 0.2}};  // a 2 x 2 map
   return s;
 }
