@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <stdexcept>
 
 #include "curesim/estimation/absorption_fusion.hpp"
@@ -259,20 +258,17 @@ void MarkPassed(const DekfCellModel& model, double x_previous, double x_a, doubl
   }
 }
 
+// The panel fusion's stopping tolerance in the filter: 1e-3 in ln eta (0.1 % of eta), far inside
+// the 10 % the estimate is held to, and a fifth of a panel run's time less than at the solver's
+// default 1e-4 (docs/estimator.md section 9).
+constexpr GridFusionOptions kPanelFusion{1.0e-3};
+
 // Step 6, the controller's view: m, eta and their standard deviations (total, eta's share
 // included). The eta estimates of the cells the source has passed (`state.passed`) are fused
 // across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
 // prior that neighbours are alike is not extrapolated into cells the camera has not yet seen
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
 // coupling term.
-// The least number of filter cells worth a thread of their own (a strip's 140 run on one).
-constexpr Eigen::Index kCellsPerThread = 1024;
-
-// The panel fusion's stopping tolerance in the filter: 1e-3 in ln eta (0.1 % of eta), far inside
-// the 10 % the estimate is held to, and a fifth of a panel run's time less than at the solver's
-// default 1e-4 (docs/estimator.md section 9).
-constexpr GridFusionOptions kPanelFusion{1.0e-3};
-
 void FillEstimate(DekfState& state, const DekfCellModel& model, double variation_weight) {
   const Eigen::Matrix2d& p_panel = state.panel_covariance;
   const std::vector<DekfCell>& cells = state.cells;
@@ -456,22 +452,10 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
   post.cells.resize(cells_);
-  const auto update_cells = [&](Eigen::Index begin, Eigen::Index end) {
-    for (Eigen::Index j = begin; j < end; ++j) {
-      const PanelEvidence e = UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
-                                         prior.panel[kThermalGain], panel, post.cells[j]);
-      if (panel) evidence[j] = e;
-    }
-  };
-  // Given theta the cells are independent and each writes its own entries: a large panel's
-  // filters run in two halves on two threads, with the same result bit for bit.
-  if (cells_ >= kCellsPerThread * 2) {
-    const Eigen::Index half = cells_ / 2;
-    std::future<void> second = std::async(std::launch::async, update_cells, half, cells_);
-    update_cells(0, half);
-    second.get();
-  } else {
-    update_cells(0, cells_);
+  for (Eigen::Index j = 0; j < cells_; ++j) {
+    const PanelEvidence e = UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
+                                       prior.panel[kThermalGain], panel, post.cells[j]);
+    if (panel) evidence[j] = e;
   }
   if (panel) CorrectPanel(evidence, config_, post);
   post.frame_time_s = frame.time_s;
