@@ -1,14 +1,15 @@
 # The panel of panel-2d.yaml with uneven absorption: a low-absorption patch (eta 0.6 over
 # x 0.4-0.6 m, y 0.15-0.35 m) and a high-absorption one (eta 1.4 over x 0.8-1.0 m, y 0.25-0.45 m),
 # 1.0 elsewhere, each keeping its value over its whole stated rectangle, with 0.02 m bilinear ramps
-# just outside its edges; each patch lies across two passes (y = 0.2 and 0.3 m; 0.3 and 0.4 m).
+# just outside its edges; each patch lies across three passes (y = 0.18, 0.26 and 0.34 m; 0.26,
+# 0.34 and 0.42 m).
 # The DEKF and the MPC of panel-2d.yaml; the open-loop baseline (`--set controller.type=open_loop`)
 # is the same scan as there, tuned for the nominal panel: what a line runs without feedback
 # (docs/panels.md).
 name: panel-2d-uneven
 seed: 1
 time:
-  t_end: 40            # s
+  t_end: 60            # s
 target:
   length: 1.4          # m
   cells: 140
@@ -31,8 +32,8 @@ target:
 actuator:
   path:
     first: 0.1         # m
-    spacing: 0.1       # m
-    count: 5
+    spacing: 0.08      # m
+    count: 6
 setpoint:
   cure: 0.6
   margin: 0.1          # m: the metrics are over the interior
@@ -44,7 +45,7 @@ controller:
     plan:
       smoothing: 0.01  # the plan's fit on a panel (docs/panels.md)
   velocity: 0.2        # m/s, the open-loop baseline's scan
-  power: 56.44         # W: tuned on the nominal panel (panel-2d.yaml)
+  power: 37.24         # W: tuned on the nominal panel (panel-2d.yaml)
 output:
   path: results/panel-2d-uneven.h5
   level: final

@@ -64,7 +64,7 @@ void ExpectEveryPassScannedWithoutFallback(const std::string& name, const Scenar
 }
 
 TEST(PanelScenario, UniformPanelEndsOnTargetOverTheInterior) {
-  // Measured (seed 1): RMS 0.0067, max 0.0162; eta max relative error 0.017.
+  // Measured (seed 1): RMS 0.0040, max 0.0120; eta max relative error 0.0004.
   const ScenarioRun& run = ClosedLoop("panel-2d");
   ExpectEveryPassScannedWithoutFallback("panel-2d", run);
   std::printf("panel-2d: RMS %.4f max %.4f, eta max rel. %.4f\n", run.metrics.cure_rms_deviation,
@@ -77,7 +77,7 @@ TEST(PanelScenario, UniformPanelEndsOnTargetOverTheInterior) {
 }
 
 TEST(PanelScenario, UnevenPanelEndsOnTargetOverTheInterior) {
-  // Measured (seed 1): RMS 0.0134, max 0.0592.
+  // Measured (seed 1): RMS 0.0122, max 0.0427.
   const ScenarioRun& run = ClosedLoop("panel-2d-uneven");
   ExpectEveryPassScannedWithoutFallback("panel-2d-uneven", run);
   std::printf("panel-2d-uneven: RMS %.4f max %.4f\n", run.metrics.cure_rms_deviation,
@@ -87,32 +87,29 @@ TEST(PanelScenario, UnevenPanelEndsOnTargetOverTheInterior) {
   EXPECT_NEAR(run.metrics.cure_mean, 0.6, 0.005);
 }
 
-TEST(PanelScenario, UnevenPanelsEtaEstimateIsWithinTenPercentAlmostEverywhere) {
-  // The target is every interior cell within 10 %. Measured (seed 1): 99.9 % of them; the worst,
-  // 12.4 % off, lies on a patch's corner, whose 2 cm ramps total variation rounds off
-  // (docs/estimator.md section 9).
+TEST(PanelScenario, UnevenPanelsEtaEstimateIsWithinTenPercentOverTheInterior) {
+  // Measured (seed 1): every interior cell, the worst 9.2 % off on the low patch's ramp. Seeds 2
+  // and 3 have one such cell at 10.4 % and 15.6 % (docs/panels.md section 5).
   const ScenarioRun& run = ClosedLoop("panel-2d-uneven");
   const double share = ShareOfEtaWithin("panel-2d-uneven", run, 0.10);
   std::printf("panel-2d-uneven: eta within 10 %% on %.4f of the interior, worst %.4f\n", share,
               run.metrics.estimate_absorption_max_relative_error);
-  EXPECT_GE(share, 0.995);
-  EXPECT_LE(run.metrics.estimate_absorption_max_relative_error, 0.15);
+  EXPECT_EQ(share, 1.0);
+  EXPECT_LE(run.metrics.estimate_absorption_max_relative_error, 0.10);
 }
 
 TEST(PanelScenario, TheOpenLoopRasterIsSeveralTimesWorse) {
-  // The target is 4x in RMS on the uneven panel. Measured: 0.0521 / 0.0134 = 3.9x, the raster's
-  // limit for this path (docs/panels.md section 6); the uniform panel: 0.0189 / 0.0067 = 2.8x.
+  // At least 4x in RMS on the uneven panel. Measured: 0.0519 / 0.0122 = 4.3x (seeds 2, 3: 4.2x);
+  // the uniform panel: 0.0184 / 0.0040 = 4.6x.
   for (const char* name : {"panel-2d", "panel-2d-uneven"}) {
     const ScenarioRun open = OpenLoop(name);
     const ScenarioRun& closed = ClosedLoop(name);
     std::printf("%s: open loop RMS %.4f max %.4f; closed loop RMS %.4f max %.4f\n", name,
                 open.metrics.cure_rms_deviation, open.metrics.cure_max_deviation,
                 closed.metrics.cure_rms_deviation, closed.metrics.cure_max_deviation);
-    EXPECT_GT(open.metrics.cure_max_deviation, 1.8 * closed.metrics.cure_max_deviation) << name;
-    EXPECT_GT(open.metrics.cure_rms_deviation, 2.5 * closed.metrics.cure_rms_deviation) << name;
+    EXPECT_GT(open.metrics.cure_max_deviation, 2.0 * closed.metrics.cure_max_deviation) << name;
+    EXPECT_GT(open.metrics.cure_rms_deviation, 4.0 * closed.metrics.cure_rms_deviation) << name;
   }
-  EXPECT_GT(OpenLoop("panel-2d-uneven").metrics.cure_rms_deviation,
-            3.7 * ClosedLoop("panel-2d-uneven").metrics.cure_rms_deviation);
 }
 
 }  // namespace
