@@ -1,4 +1,4 @@
-// The shipped panels' outcomes (docs/panels.md section 6): the DEKF from the camera's 2-D frames
+// The shipped panels' outcomes (docs/panels.md section 5): the DEKF from the camera's 2-D frames
 // and the MPC along the raster path, over the interior the scenarios' `setpoint.margin` leaves
 // (0.1 m in from the scan's ends and the first and last pass: x 0.3-1.1 m, y 0.2-0.4 m), against
 // the targets the panels are held to and the open-loop raster tuned for the nominal panel.
