@@ -21,19 +21,17 @@ except ImportError:
     system_python.reexec_if_not_system()
     raise
 
+from panel_table import interior_rows_columns
+
 
 def final(f, name):
     return f[name.replace("/", "/final_")][()] if name.replace("/", "/final_") in f else f[name][-1]
 
 
 def interior_mask(f, margin):
-    s = yaml.safe_load(f["input/scenario"][()].decode())
-    a = s["actuator"]
-    lamp_y = f["actuator/position_y"][()]
-    x, y = f["x"][()], f["y"][()]
-    columns = (x >= a["x_start"] + margin) & (x <= a["x_end"] - margin)
-    rows = (y >= lamp_y.min() + margin) & (y <= lamp_y.max() - margin)
-    return np.outer(rows, columns), x, y
+    """The interior of scripts/panel_table.py as a (y, x) mask, with /x and /y."""
+    rows, columns, _ = interior_rows_columns(f, margin)
+    return np.outer(rows, columns), f["x"][()], f["y"][()]
 
 
 def main():

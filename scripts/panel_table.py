@@ -25,15 +25,21 @@ def final_cure(f):
     return f["plant/final_cure"][()] if "plant/final_cure" in f else f["plant/cure"][-1]
 
 
-def interior(f, margin):
-    """The final cure over the interior and the set point. The passes' extent across is that of
-    the lamp's recorded y (its turns run from one pass's y to the next)."""
+def interior_rows_columns(f, margin):
+    """The interior's rows and columns (boolean over /y and /x) and the scenario. The passes'
+    extent across is that of the lamp's recorded y (its turns run from one pass's y to the next)."""
     s = yaml.safe_load(f["input/scenario"][()].decode())
     a = s["actuator"]
     lamp_y = f["actuator/position_y"][()]
     x, y = f["x"][()], f["y"][()]
     columns = (x >= a["x_start"] + margin) & (x <= a["x_end"] - margin)
     rows = (y >= lamp_y.min() + margin) & (y <= lamp_y.max() - margin)
+    return rows, columns, s
+
+
+def interior(f, margin):
+    """The final cure over the interior and the set point."""
+    rows, columns, s = interior_rows_columns(f, margin)
     return final_cure(f)[np.ix_(rows, columns)], s["setpoint"]["cure"]
 
 
