@@ -17,8 +17,6 @@ namespace {
 
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
 
-double Kernel(double s, double d0) { return d0 * d0 / (s * s + d0 * d0); }
-
 // integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)).
 double SquareIntegral(double s, double d0) {
   return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
@@ -215,7 +213,10 @@ Eigen::VectorXd ScanPlanner::Breaks(const FitLayout& layout) const {
 }
 
 // P_j of the header note, column by column: each variable's effective exposure of each fitted
-// cell, with the bleaching factors along the previous plan's dose.
+// cell, with the bleaching factors along the previous plan's dose. The variables are taken in
+// time order (start dwell, segments, end dwell), each over all fitted cells at once, so that the
+// arithmetic around the exps runs on contiguous columns; each cell's sums are in the same order
+// as a cell-by-cell loop.
 ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const PreviousPlan& previous,
                                               const Eigen::VectorXd& need,
                                               const Eigen::VectorXd& absorption,
@@ -225,57 +226,58 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const double d0 = st.distance_m;
   const double u_max = st.amplitude_max;
   const double a = st.bleach_rate;
-  // Local copies: the loop calls std::exp, after which anything reachable from outside would
-  // have to be read again (measured: 5 % of the plan's time).
   const double p = layout.p;
-  const int first = layout.first;
-  const int num_segments = layout.num_segments;
-  const int start_var = layout.start_var;
-  const int seg_var0 = layout.seg_var0;
-  const int end_var = layout.end_var;
-  const double previous_start = previous.Start();
-  const double previous_end = previous.End();
-  Eigen::VectorXd previous_density(num_segments);
-  for (int s = 0; s < num_segments; ++s) previous_density(s) = previous.Density(first + s);
-
   const auto m = static_cast<Eigen::Index>(fit_cells_.size());
-  Eigen::MatrixXd g(m, layout.num_vars);
-  Eigen::VectorXd target(m);
-  Eigen::VectorXd end_column(m);
+  Eigen::ArrayXd xj(m), eta(m), root_eta(m), dose_so_far(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
-    const double xj = x_(j);
-    const double eta = std::max(0.0, absorption(j));
-    const double root_eta = std::sqrt(eta);
-    double dose_so_far = dose(j);
-    // Start dwell.
-    if (start_var >= 0) {
-      const double k = Kernel(xj - p, d0);
-      const double d = eta * u_max * previous_start * k * k;
-      g(r, start_var) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
-      dose_so_far += d;
-    }
-    // Segments; the first is cut at p.
-    double atan_lo = d0 * std::atan((p - xj) / d0);
-    double square_lo = SquareIntegral(p - xj, d0);
-    for (int s = 0; s < num_segments; ++s) {
-      const int gi = first + s + 1;  // grid node at the segment's end
-      const double kint = atan_(r, gi) - atan_lo;
-      const double k2int = square_(r, gi) - square_lo;
-      atan_lo = atan_(r, gi);
-      square_lo = square_(r, gi);
-      const double rho = previous_density(s);
-      const double u = std::min(u_max, rho * st.velocity_max);
-      const double d = eta * u * rho * k2int;
-      g(r, seg_var0 + s) = root_eta * kint * std::exp(-a * (dose_so_far + 0.5 * d));
-      dose_so_far += d;
-    }
-    // End dwell.
-    const double k = Kernel(xj - st.x_end_m, d0);
-    const double d = eta * u_max * (previous_end + end_minimum) * k * k;
-    end_column(r) = root_eta * k * std::exp(-a * (dose_so_far + 0.5 * d));
-    g(r, end_var) = end_column(r);
-    target(r) = std::max(0.0, need(j)) - end_minimum * end_column(r);
+    xj(r) = x_(j);
+    eta(r) = std::max(0.0, absorption(j));
+    root_eta(r) = std::sqrt(eta(r));
+    dose_so_far(r) = dose(j);
+  }
+  Eigen::MatrixXd g(m, layout.num_vars);
+  Eigen::ArrayXd increment(m);  // the variable's dose d on each cell
+  Eigen::ArrayXd bleaching(m);  // beta = exp(-a (dose before + d / 2))
+  const auto bleach = [&] {
+    bleaching = -a * (dose_so_far + 0.5 * increment);
+    for (double& b : bleaching) b = std::exp(b);
+    dose_so_far += increment;
+  };
+  Eigen::ArrayXd kernel(m);
+  // Start dwell.
+  if (layout.start_var >= 0) {
+    kernel = d0 * d0 / ((xj - p).square() + d0 * d0);
+    increment = eta * u_max * previous.Start() * kernel * kernel;
+    bleach();
+    g.col(layout.start_var) = root_eta * kernel * bleaching;
+  }
+  // Segments; the first is cut at p.
+  Eigen::ArrayXd atan_lo(m), square_lo(m);
+  for (Eigen::Index r = 0; r < m; ++r) {
+    atan_lo(r) = d0 * std::atan((p - xj(r)) / d0);
+    square_lo(r) = SquareIntegral(p - xj(r), d0);
+  }
+  for (int s = 0; s < layout.num_segments; ++s) {
+    const int gi = layout.first + s + 1;  // grid node at the segment's end
+    const double rho = previous.Density(layout.first + s);
+    const double u = std::min(u_max, rho * st.velocity_max);
+    increment = eta * u * rho * (square_.col(gi).array() - square_lo);
+    bleach();
+    g.col(layout.seg_var0 + s) = root_eta * (atan_.col(gi).array() - atan_lo) * bleaching;
+    atan_lo = atan_.col(gi).array();
+    square_lo = square_.col(gi).array();
+  }
+  // End dwell.
+  kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
+  increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;
+  bleach();
+  Eigen::VectorXd end_column = (root_eta * kernel * bleaching).matrix();
+  g.col(layout.end_var) = end_column;
+  Eigen::VectorXd target(m);
+  for (Eigen::Index r = 0; r < m; ++r) {
+    target(r) =
+        std::max(0.0, need(fit_cells_[static_cast<std::size_t>(r)])) - end_minimum * end_column(r);
   }
   return {std::move(g), std::move(target), std::move(end_column)};
 }
