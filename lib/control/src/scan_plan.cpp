@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "curesim/common/text.hpp"
+#include "curesim/control/normal_matrix.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
 
@@ -168,7 +169,7 @@ ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
   const double end_minimum = RampDownExposure(arrival);
 
   const FitSystem system = Exposures(layout, previous, need, absorption, dose, end_minimum);
-  Eigen::MatrixXd h = system.g.transpose() * system.g;
+  Eigen::MatrixXd h = NormalMatrix(system.g);
   const Eigen::VectorXd f = system.g.transpose() * system.target;
   Regularise(layout, plan.breaks, h);
   const NonNegativeQpSolution solution =
