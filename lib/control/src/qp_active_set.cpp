@@ -102,9 +102,12 @@ Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, dou
     ws.change.noalias() = rows.a * ws.step;
     for (Eigen::Index k = 0; k < m; ++k) {
       // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
-      // on W, and adding it would make W singular.
+      // on W, and adding it would make W singular. The round-off is that of z and z* (each meets
+      // A_W to its own last bits), not of the step, so it is measured against their scale: a short
+      // step at a degenerate vertex (several dependent rows active, e.g. the box and the input
+      // rows at x_start) would otherwise let a dependent row in.
       if (ws.in_working[static_cast<std::size_t>(k)] ||
-          ws.change(k) <= 1e-12 * step_norm * ws.row_l1_norm(k)) {
+          ws.change(k) <= 1e-12 * scale * ws.row_l1_norm(k)) {
         continue;
       }
       const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
