@@ -87,6 +87,26 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
   EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
 }
 
+TEST(Mpc, TheActiveSetSolvesEveryStepOfAScan) {
+  // At x_start (the source at rest, dx = 0 on the box and on the cumulative input rows, a
+  // degenerate vertex) and on some steps mid-scan the active set's steps are short; a row dependent
+  // on the working set must not join it there (SLSQP, ten times slower, took those steps).
+  for (const double setpoint : {0.5, 0.8}) {
+    const config::Scenario s = MpcScenario(setpoint);
+    const MpcController controller(s);
+    int steps = 0;
+    const plant::PlantState end =
+        RunLoop(s, controller, 400,
+                [&](const MpcState&, const signals::Estimate&, const signals::ControlContext&,
+                    const MpcStep& step, const plant::PlantState&) {
+                  EXPECT_EQ(step.report.method, signals::SolveReport::Method::kActiveSet)
+                      << "set point " << setpoint << ", step " << steps;
+                  ++steps;
+                });
+    EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9);
+  }
+}
+
 TEST(Mpc, RejectsAControlHorizonLongerThanThePredictionNamingBoth) {
   config::Scenario s = MpcScenario();
   s.controller.horizon.prediction = 6;
