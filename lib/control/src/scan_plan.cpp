@@ -238,12 +238,35 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  Eigen::ArrayXd increment(m);  // the variable's dose d on each cell
-  Eigen::ArrayXd bleaching(m);  // beta = exp(-a (dose before + d / 2))
+  Eigen::ArrayXd increment(m);                         // the variable's dose d on each cell
+  Eigen::ArrayXd bleaching = Eigen::ArrayXd::Ones(m);  // beta = exp(-a (dose before + d / 2))
+  // From one variable to the next, beta changes by the factor exp(-a (d_before + d) / 2): where
+  // that exponent is small (the cells the variable hardly reaches, most of them) beta is carried
+  // as a running product of the factor's Taylor polynomial, else it is the exp of its whole
+  // exponent (the first variable too), which also ends the product's drift of rounding.
+  Eigen::ArrayXd half_increment_before = Eigen::ArrayXd::Zero(m);
+  Eigen::ArrayXd factor_exponent(m);
+  bool first_variable = true;
   const auto bleach = [&] {
-    bleaching = -a * (dose_so_far + 0.5 * increment);
-    for (double& b : bleaching) b = std::exp(b);
+    // Plain loops on the arrays' data: the first, without calls, vectorises.
+    double* beta = bleaching.data();
+    double* exponent = factor_exponent.data();
+    double* half_before = half_increment_before.data();
+    const double* d = increment.data();
+    const double* before = dose_so_far.data();
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const double half = 0.5 * d[r];
+      exponent[r] = a * (half_before[r] + half);
+      beta[r] *= ExpOfMinusSmall(exponent[r]);
+      half_before[r] = half;
+    }
+    for (Eigen::Index r = 0; r < m; ++r) {
+      if (first_variable || exponent[r] > kSmallBleachExponent) {
+        beta[r] = std::exp(-a * (before[r] + 0.5 * d[r]));
+      }
+    }
     dose_so_far += increment;
+    first_variable = false;
   };
   Eigen::ArrayXd kernel(m);
   // Start dwell.

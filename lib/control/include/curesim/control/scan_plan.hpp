@@ -38,6 +38,14 @@
 
 namespace curesim::control {
 
+// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 4: the truncation,
+// under x^5 / 120 <= 8.4e-18, is below half an ulp of the result. Fit's bleaching factors carry it
+// from one variable to the next (scan_plan.cpp).
+inline constexpr double kSmallBleachExponent = 1e-3;
+inline double ExpOfMinusSmall(double x) {
+  return 1.0 - x * (1.0 - 0.5 * x * (1.0 - (1.0 / 3.0) * x * (1.0 - 0.25 * x)));
+}
+
 struct ScanPlanSettings {
   double x_start_m = 0.2;
   double x_end_m = 1.2;
