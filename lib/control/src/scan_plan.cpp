@@ -336,12 +336,13 @@ void ScanPlanner::Regularise(const FitLayout& layout, const Eigen::VectorXd& bre
   h.diagonal().array() += 1e-10 * std::max(h.diagonal().maxCoeff(), 1e-300);
 }
 
-// The previous plan on the current layout; empty (a cold start) without one.
+// The previous plan on the current layout. Without one (a cold start) every variable starts free:
+// one solve, then the few that leave at zero, rather than Lawson-Hanson's growth from v = 0, one
+// variable and one factorisation at a time.
 Eigen::VectorXd ScanPlanner::WarmStart(const FitLayout& layout, const PreviousPlan& previous,
                                        double end_minimum) const {
-  Eigen::VectorXd warm;
+  Eigen::VectorXd warm = Eigen::VectorXd::Ones(layout.num_vars);
   if (previous.have) {
-    warm.resize(layout.num_vars);
     if (layout.start_var >= 0) warm(layout.start_var) = previous.Start();
     for (int s = 0; s < layout.num_segments; ++s) {
       warm(layout.seg_var0 + s) = previous.Density(layout.first + s);
