@@ -1,10 +1,10 @@
 // The plan's non-negative QP (Lawson-Hanson active set) against enumeration of all active sets.
+#include "curesim/control/plan_nonnegative_qp.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 #include <stdexcept>
-
-#include "curesim/control/plan_nonnegative_qp.hpp"
 
 namespace curesim::control {
 namespace {
@@ -64,6 +64,32 @@ TEST(PlanNonNegativeQp, MatchesEnumerationOfActiveSetsAndMeetsKkt) {
     with_bounds_active += (s.v.array() == 0.0).any() ? 1 : 0;
   }
   EXPECT_GE(with_bounds_active, 40);  // the bounds matter in most of the problems
+}
+
+TEST(PlanNonNegativeQp, UpdatedFactorMatchesEnumerationFromEveryStart) {
+  // The free set's factor is updated as variables join and leave: from v = 0 (they join one by
+  // one), from every variable free (most leave, some from the middle of the factor's order) and
+  // from a random half, the minimiser is the same and exact.
+  std::mt19937 rng(13);
+  std::normal_distribution<double> normal;
+  std::bernoulli_distribution half(0.5);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 3 + trial % 6;
+    Eigen::MatrixXd g(n + 2, n);
+    for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
+    const Eigen::MatrixXd h = g.transpose() * g + 1e-3 * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd f(n);
+    for (int i = 0; i < n; ++i) f(i) = normal(rng);
+    const Eigen::VectorXd exact = Enumerate(h, f);
+    Eigen::VectorXd random_half(n);
+    for (int i = 0; i < n; ++i) random_half(i) = half(rng) ? 1.0 : 0.0;
+    for (const Eigen::VectorXd& start :
+         {Eigen::VectorXd(), Eigen::VectorXd(Eigen::VectorXd::Ones(n)), random_half}) {
+      const NonNegativeQpSolution s = SolveNonNegativeQp(h, f, start);
+      ASSERT_TRUE(s.converged) << trial;
+      EXPECT_LE((s.v - exact).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + exact.norm())) << trial;
+    }
+  }
 }
 
 TEST(PlanNonNegativeQp, WarmStartAtTheSolutionNeedsOneSolve) {

@@ -1,6 +1,7 @@
 // Lawson-Hanson active set for min 0.5 v'Hv - f'v, v >= 0 (see the header).
 #include "curesim/control/plan_nonnegative_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -8,29 +9,69 @@
 namespace curesim::control {
 namespace {
 
-// Minimiser of the QP restricted to the free set (the others held at 0).
-Eigen::VectorXd SolveOnFreeSet(const Eigen::MatrixXd& h, const Eigen::VectorXd& f,
-                               const std::vector<bool>& free) {
-  const Eigen::Index n = f.size();
-  std::vector<Eigen::Index> idx;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (free[static_cast<std::size_t>(i)]) idx.push_back(i);
+// The Cholesky factor H_PP = L L' of the free set P, its rows in the order the variables joined P
+// (a variable joins as a new last row, a bordered factorisation; one that leaves is deleted and the
+// factor made triangular again by Givens rotations), so that a change of P costs O(|P|^2) instead
+// of a new factorisation.
+class FreeSetFactor {
+ public:
+  explicit FreeSetFactor(Eigen::Index n) : l_(n, n), work_(n) { order_.reserve(n); }
+
+  // Adds variable j to P; false if H_PP would not be safely positive definite (its new pivot not
+  // above round-off of H_jj).
+  bool Add(const Eigen::MatrixXd& h, Eigen::Index j) {
+    const auto k = static_cast<Eigen::Index>(order_.size());
+    auto row = work_.head(k);
+    for (Eigen::Index i = 0; i < k; ++i) row(i) = h(order_[static_cast<std::size_t>(i)], j);
+    l_.topLeftCorner(k, k).triangularView<Eigen::Lower>().solveInPlace(row);
+    const double pivot = h(j, j) - row.squaredNorm();
+    if (!(pivot > 1e-14 * h(j, j))) return false;
+    l_.row(k).head(k) = row.transpose();
+    l_(k, k) = std::sqrt(pivot);
+    order_.push_back(j);
+    return true;
   }
-  Eigen::VectorXd s = Eigen::VectorXd::Zero(n);
-  if (idx.empty()) return s;
-  const auto m = static_cast<Eigen::Index>(idx.size());
-  Eigen::MatrixXd hp(m, m);
-  Eigen::VectorXd fp(m);
-  for (Eigen::Index a = 0; a < m; ++a) {
-    fp(a) = f(idx[static_cast<std::size_t>(a)]);
-    for (Eigen::Index b = 0; b < m; ++b) {
-      hp(a, b) = h(idx[static_cast<std::size_t>(a)], idx[static_cast<std::size_t>(b)]);
+
+  // Removes variable j from P.
+  void Remove(Eigen::Index j) {
+    const auto k = static_cast<Eigen::Index>(order_.size());
+    const auto p =
+        static_cast<Eigen::Index>(std::find(order_.begin(), order_.end(), j) - order_.begin());
+    // Without row p, rows p .. k - 2 reach one column past the diagonal: rotate it away.
+    for (Eigen::Index i = p; i + 1 < k; ++i) l_.row(i).head(i + 2) = l_.row(i + 1).head(i + 2);
+    for (Eigen::Index c = p; c + 1 < k; ++c) {
+      const double a = l_(c, c);
+      const double b = l_(c, c + 1);
+      const double r = std::hypot(a, b);
+      const double cosine = a / r;
+      const double sine = b / r;
+      for (Eigen::Index i = c; i + 1 < k; ++i) {
+        const double x = l_(i, c);
+        const double y = l_(i, c + 1);
+        l_(i, c) = cosine * x + sine * y;
+        l_(i, c + 1) = cosine * y - sine * x;
+      }
     }
+    order_.erase(order_.begin() + p);
   }
-  const Eigen::VectorXd sp = hp.ldlt().solve(fp);
-  for (Eigen::Index a = 0; a < m; ++a) s(idx[static_cast<std::size_t>(a)]) = sp(a);
-  return s;
-}
+
+  // The minimiser of the QP restricted to P (the others held at 0): H_PP s_P = f_P.
+  void Solve(const Eigen::VectorXd& f, Eigen::VectorXd& s) {
+    const auto k = static_cast<Eigen::Index>(order_.size());
+    auto x = work_.head(k);
+    for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
+    const auto l = l_.topLeftCorner(k, k).triangularView<Eigen::Lower>();
+    l.solveInPlace(x);
+    l.transpose().solveInPlace(x);
+    s.setZero();
+    for (Eigen::Index i = 0; i < k; ++i) s(order_[static_cast<std::size_t>(i)]) = x(i);
+  }
+
+ private:
+  Eigen::MatrixXd l_;
+  Eigen::VectorXd work_;
+  std::vector<Eigen::Index> order_;
+};
 
 }  // namespace
 
@@ -49,10 +90,15 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   }
   if (max_iterations <= 0) max_iterations = static_cast<int>(3 * n + 10);
   std::vector<bool> free(static_cast<std::size_t>(n), false);
+  FreeSetFactor factor(n);
   if (warm_start.size() == n) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = warm_start(i);
       if (std::isfinite(w) && w > 0.0) {
+        if (!factor.Add(h, i)) {
+          out.v.setZero();  // not converged, at the feasible v = 0
+          return out;
+        }
         out.v(i) = w;
         free[static_cast<std::size_t>(i)] = true;
       }
@@ -77,12 +123,14 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
         out.converged = true;
         return out;
       }
+      if (!factor.Add(h, best)) return out;
       free[static_cast<std::size_t>(best)] = true;
     }
     first = false;
     // Inner loop: move towards the free-set minimiser, dropping variables that reach zero.
+    Eigen::VectorXd s(n);
     for (Eigen::Index inner = 0; inner <= n; ++inner) {
-      const Eigen::VectorXd s = SolveOnFreeSet(h, f, free);
+      factor.Solve(f, s);
       double alpha = 1.0;
       Eigen::Index blocking = -1;
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -102,6 +150,7 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
       for (Eigen::Index i = 0; i < n; ++i) {
         if (free[static_cast<std::size_t>(i)] && (i == blocking || out.v(i) <= 0.0)) {
           free[static_cast<std::size_t>(i)] = false;
+          factor.Remove(i);
           out.v(i) = 0.0;
         }
       }

@@ -8,12 +8,14 @@
 //
 // Solved exactly by the primal active-set method of Lawson and Hanson, on H directly: the free set
 // P is grown by the variable with the most negative gradient; the QP restricted to P is solved by
-// Cholesky (LDLT); if that leaves P's feasible region the step is cut at the first bound reached
-// and the variables at zero leave P. It stops when the gradient on the variables at zero is
-// non-negative (to `tolerance` times the largest |f_i|), which with v_P optimal on P are the KKT
-// conditions, so v is the exact minimiser. A warm start (the previous plan) seeds P with its
-// positive entries: in a receding plan the active set rarely changes, so one Cholesky solve is the
-// usual cost.
+// Cholesky, H_PP = L L', with L kept in the order the variables joined P and updated as they join
+// (a bordered row) or leave (Givens rotations), O(|P|^2) per change; if the solve leaves P's
+// feasible region the step is cut at the first bound reached and the variables at zero leave P. It
+// stops when the gradient on the variables at zero is non-negative (to `tolerance` times the
+// largest |f_i|), which with v_P optimal on P are the KKT conditions, so v is the exact minimiser.
+// A warm start (the previous plan) seeds P with its positive entries: in a receding plan the active
+// set rarely changes, so one factorisation is the usual cost. If H_PP is not safely positive
+// definite (a new pivot not above 1e-14 H_jj) the solve stops, not converged.
 
 #include <Eigen/Dense>
 
