@@ -4,7 +4,9 @@
 // through --resume and --collect.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -44,6 +46,19 @@ std::string LineOf(const std::string& report, const std::string& item) {
     if (line.find(" " + item + " ") != std::string::npos) return line;
   }
   return "";
+}
+
+// Equal bit for bit: a NaN (a step whose controller solved no QP has cost NaN) equals itself.
+::testing::AssertionResult BitForBit(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) {
+    return ::testing::AssertionFailure() << a.size() << " against " << b.size() << " values";
+  }
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) {
+      return ::testing::AssertionFailure() << "value " << i << ": " << a[i] << " against " << b[i];
+    }
+  }
+  return ::testing::AssertionSuccess();
 }
 
 bool IsWallClock(const std::string& name) {
@@ -112,7 +127,7 @@ TEST_F(OutputLevels, FinalDatasetsAreTheLastRecordsOfTheFullFileBitForBit) {
                                   frames.values.end());
     const support::DatasetValues read = final_file.ReadDoubles(last);
     EXPECT_EQ(read.shape, std::vector<hsize_t>{cells});
-    EXPECT_EQ(read.values, row);  // exact
+    EXPECT_TRUE(BitForBit(read.values, row));
     EXPECT_FALSE(final_file.Exists(history));
   }
   // The per-step histories and the x datasets are the full file's (the solve times are wall-clock).
@@ -120,7 +135,7 @@ TEST_F(OutputLevels, FinalDatasetsAreTheLastRecordsOfTheFullFileBitForBit) {
     if (path.find("/final_") != std::string::npos || IsWallClock(path)) continue;
     SCOPED_TRACE(path);
     if (path == "/input/scenario") continue;
-    EXPECT_EQ(final_file.ReadDoubles(path).values, full.ReadDoubles(path).values);
+    EXPECT_TRUE(BitForBit(final_file.ReadDoubles(path).values, full.ReadDoubles(path).values));
   }
   EXPECT_GT(final_file.ReadDoubles("/time").values.size(), 50u);
 }
@@ -178,7 +193,7 @@ TEST_F(OutputLevels, Float32FramesAreTheFloat64FramesRoundedToNearest) {
       if (path == frames || path == "/input/scenario" || IsWallClock(path)) continue;
       SCOPED_TRACE(path);
       EXPECT_EQ(f32.DatasetType(path).size, f64.DatasetType(path).size);
-      EXPECT_EQ(f32.ReadDoubles(path).values, f64.ReadDoubles(path).values);
+      EXPECT_TRUE(BitForBit(f32.ReadDoubles(path).values, f64.ReadDoubles(path).values));
     }
   }
 }
