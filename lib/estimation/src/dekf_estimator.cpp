@@ -18,12 +18,13 @@ const Eigen::Matrix<double, 1, 3> kMeasureT(0.0, 0.0, 1.0);
 // What drives every cell from frame k-1 to frame k.
 struct Interval {
   int substeps = 1;
-  double substep_s = 0.0;         // h
-  Eigen::MatrixXd unit_flux;      // substeps x N, column j: g_s of cell j
-  Eigen::VectorXd conduction_k;   // u of each cell, per substep
-  Eigen::Matrix3d process_noise;  // Q
-  double absorption_noise = 0.0;  // q_eta^2 dt
-  double pixel_variance = 0.0;    // r
+  double substep_s = 0.0;          // h
+  Eigen::MatrixXd unit_flux;       // N x substeps, row j: g_s of cell j
+  Eigen::VectorXd mean_unit_flux;  // over the substeps, of each cell
+  Eigen::VectorXd conduction_k;    // u of each cell, per substep
+  Eigen::Matrix3d process_noise;   // Q
+  double absorption_noise = 0.0;   // q_eta^2 dt
+  double pixel_variance = 0.0;     // r
 };
 
 // Step 1 of one cell: x-, S-, psi-, P- = P until eta walks, and phi-.
@@ -77,18 +78,21 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   in.substep_s = dt / in.substeps;
   const double x_prev = state.source_position_m;
   const double y_prev = state.source_position_y_m;
-  in.unit_flux.resize(in.substeps, n);
+  Eigen::MatrixXd by_substep(in.substeps, n);
   for (int s = 0; s < in.substeps; ++s) {
     const double fraction = (s + 0.5) / in.substeps;
     const double position = x_prev + fraction * (frame.source_position_m - x_prev);
     if (model.is_panel()) {
       const double position_y = y_prev + fraction * (frame.source_position_y_m - y_prev);
-      in.unit_flux.row(s) =
+      by_substep.row(s) =
           model.UnitPhotonFlux(position, position_y, frame.last_input.power_w).transpose();
     } else {
-      in.unit_flux.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+      by_substep.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
     }
   }
+  in.mean_unit_flux.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) in.mean_unit_flux[j] = by_substep.col(j).mean();
+  in.unit_flux = by_substep.transpose();
   in.process_noise.setZero();
   in.process_noise(kMonomer, kMonomer) = c.monomer_noise_std * c.monomer_noise_std * dt;
   in.process_noise(kTemperature, kTemperature) =
@@ -101,15 +105,23 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   return in;
 }
 
-// Step 1 (and 1' when the panel's parameters are estimated), at the thermal gain `thermal_gain`.
-Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in, Eigen::Index j,
-              double thermal_gain, bool panel) {
-  const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
-                        in.substep_s,
-                        in.conduction_k[j]};
+// f(x, eta) and its Jacobians of every cell, at the thermal gain `thermal_gain`.
+CellPredictions PredictCells(const DekfCellModel& model, const std::vector<DekfCell>& cells,
+                             const Interval& in, double thermal_gain, bool panel) {
+  const auto n = static_cast<Eigen::Index>(cells.size());
+  Eigen::MatrixX3d x(n, 3);
+  Eigen::VectorXd eta(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    x.row(j) = cells[j].state.transpose();
+    eta[j] = cells[j].absorption;
+  }
   // The thermal gain's sensitivity only when theta is estimated: it feeds phi- alone.
-  const CellPrediction pred =
-      model.Predict(cell.state, cell.absorption, drive, thermal_gain, panel);
+  return model.PredictCells(x, eta, {in.unit_flux, in.substep_s, in.conduction_k}, thermal_gain,
+                            panel);
+}
+
+// Step 1 (and 1' when the panel's parameters are estimated) from the cell's prediction `pred`.
+Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& in, bool panel) {
   Prior prior;
   prior.state = pred.state;
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
@@ -130,7 +142,7 @@ Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& 
 // Step 2: the cell's mean unit-absorption irradiance over the interval is too low to tell eta.
 bool Frozen(const DekfCellModel& model, const Interval& in, Eigen::Index j,
             double freeze_irradiance) {
-  return !(model.PeakFraction(in.unit_flux.col(j).mean()) >= freeze_irradiance);
+  return !(model.PeakFraction(in.mean_unit_flux[j]) >= freeze_irradiance);
 }
 
 // Step 2, an active cell: eta's random walk leaves the cross-covariance psi- P unchanged, so the
@@ -192,11 +204,11 @@ void Couple(double absorption, const Prior& prior, const StateCorrection& state,
       prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
 }
 
-// Steps 1-5 (and 1', 3' when `panel`) of cell j at the prior G, into `post`.
+// Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, into `post`.
 PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c,
-                         const Interval& in, Eigen::Index j, const DekfCell& cell, double pixel,
-                         double thermal_gain, bool panel, DekfCell& post) {
-  Prior prior = Predict(model, cell, in, j, thermal_gain, panel);
+                         const Interval& in, Eigen::Index j, const CellPrediction& pred,
+                         const DekfCell& cell, double pixel, bool panel, DekfCell& post) {
+  Prior prior = Predict(pred, cell, in, panel);
   const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
@@ -452,9 +464,11 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
   post.cells.resize(cells_);
+  const CellPredictions predictions =
+      PredictCells(model_, prior.cells, interval, prior.panel[kThermalGain], panel);
   for (Eigen::Index j = 0; j < cells_; ++j) {
-    const PanelEvidence e = UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
-                                       prior.panel[kThermalGain], panel, post.cells[j]);
+    const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions.Cell(j),
+                                       prior.cells[j], pixels[j], panel, post.cells[j]);
     if (panel) evidence[j] = e;
   }
   if (panel) CorrectPanel(evidence, config_, post);
