@@ -59,6 +59,30 @@ TEST(KalmanStep, JosephUpdateKeepsTheCovarianceSymmetricPsd) {
   EXPECT_GE(Eigen::SelfAdjointEigenSolver<Mat<3>>(post).eigenvalues().minCoeff(), -1e-15);
 }
 
+// The measured-coordinate forms equal the general ones value for value, whichever coordinate.
+TEST(KalmanStep, CoordinateFormsEqualTheGeneralForms) {
+  Mat<3> root;
+  root << 0.9, -0.3, 0.2,  //
+      0.1, 0.5, -0.7,      //
+      -0.4, 0.6, 0.8;
+  const Mat<3> prior = root * root.transpose() + 1e-3 * Mat<3>::Identity();
+  const double r = 0.04;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Matrix<double, 1, 3> h = Eigen::Matrix<double, 1, 3>::Zero();
+    h[i] = 1.0;
+    double s_general = 0.0, s_coordinate = 0.0;
+    const Vec<3> gain = ScalarGain<3>(prior, h, r, &s_general);
+    const Vec<3> coordinate_gain = CoordinateGain<3>(prior, i, r, &s_coordinate);
+    EXPECT_EQ(s_coordinate, s_general) << i;
+    const Mat<3> general = UpdateCovariance<3>(prior, h, r, gain);
+    const Mat<3> coordinate = UpdateCovarianceOfCoordinate<3>(prior, i, r, gain);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(coordinate_gain[a], gain[a]) << i;
+      for (int b = 0; b < 3; ++b) EXPECT_EQ(coordinate(a, b), general(a, b)) << i << a << b;
+    }
+  }
+}
+
 // With the lamp off each cell's temperature channel is the scalar system
 // T(k+1) = a T(k) + (known inputs) + w, y = T + v: its gain must reach the scalar DARE's. The
 // DEKF's gain is read back from its posterior covariance, K = S H^T / r.

@@ -13,8 +13,6 @@
 namespace curesim::estimation {
 namespace {
 
-const Eigen::Matrix<double, 1, 3> kMeasureT(0.0, 0.0, 1.0);
-
 // What drives every cell from frame k-1 to frame k.
 struct Interval {
   int substeps = 1;
@@ -159,8 +157,8 @@ void WalkAbsorption(double absorption_noise, Prior& prior) {
 StateCorrection CorrectState(const Prior& prior, double pixel, double r) {
   StateCorrection out;
   out.innovation = pixel - prior.state[kTemperature];
-  out.gain = ScalarGain<3>(prior.covariance, kMeasureT, r, &out.innovation_variance);
-  out.covariance = UpdateCovariance<3>(prior.covariance, kMeasureT, r, out.gain);
+  out.gain = CoordinateGain<3>(prior.covariance, kTemperature, r, &out.innovation_variance);
+  out.covariance = UpdateCovarianceOfCoordinate<3>(prior.covariance, kTemperature, r, out.gain);
   out.sensitivity = prior.sensitivity - out.gain * prior.sensitivity[kTemperature];
   return out;
 }

@@ -48,4 +48,36 @@ Mat<N> UpdateCovariance(const Mat<N>& p_prior, const Eigen::Matrix<double, 1, N>
   return Symmetrised<N>(i_kh * p_prior * i_kh.transpose() + r * k * k.transpose());
 }
 
+// The same two for H = e_i^T, coordinate i measured (the DEKF's camera reads T): the products
+// without their zero terms. Every row of I - K H has at most two nonzero entries, so each sum
+// above has at most two nonzero terms, whose order cannot change the result: these equal the
+// general form's value for value (tested), at a fraction of the work.
+template <int N>
+Vec<N> CoordinateGain(const Mat<N>& p_prior, int i, double r,
+                      double* innovation_variance = nullptr) {
+  const double s = p_prior(i, i) + r;
+  if (innovation_variance != nullptr) *innovation_variance = s;
+  return p_prior.col(i) / s;
+}
+
+template <int N>
+Mat<N> UpdateCovarianceOfCoordinate(const Mat<N>& p_prior, int i, double r, const Vec<N>& k) {
+  // M = (I - K e_i^T) P-: row a is P-_a - K_a P-_i, row i (1 - K_i) P-_i.
+  const double keep = 1.0 - k[i];
+  Mat<N> m;
+  for (int b = 0; b < N; ++b) {
+    for (int a = 0; a < N; ++a) {
+      m(a, b) = a == i ? keep * p_prior(i, b) : p_prior(a, b) - k[a] * p_prior(i, b);
+    }
+  }
+  // M (I - K e_i^T)^T: column b is M_b - K_b M_i, column i (1 - K_i) M_i.
+  Mat<N> joseph;
+  for (int b = 0; b < N; ++b) {
+    for (int a = 0; a < N; ++a) {
+      joseph(a, b) = b == i ? m(a, i) * keep : m(a, b) - m(a, i) * k[b];
+    }
+  }
+  return Symmetrised<N>(joseph + r * k * k.transpose());
+}
+
 }  // namespace curesim::estimation
