@@ -119,40 +119,40 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
   }
 }
 
-// All cells at once are each cell on its own, bit for bit: cells of different states, lit, dark
-// for part of the interval (the lamp switched off after two substeps) and dark throughout, with
-// and without the thermal gain's sensitivity.
+// All cells at once are each cell on its own, bit for bit: more cells than a chunk of the stack's,
+// of different states, lit, dark for part of the interval (the lamp switched off after two
+// substeps) and dark throughout, with and without the thermal gain's sensitivity.
 TEST(DekfCellModel, PredictCellsIsEachCellsPredict) {
   const config::Scenario s;
   const DekfCellModel model(s);
   const int substeps = 5;
-  const Eigen::Index n = 6;
-  Eigen::MatrixX3d x(n, 3);
-  Eigen::VectorXd eta(n), conduction(n);
+  const Eigen::Index n = 40;
+  std::vector<CellState> x(n);
+  std::vector<double> eta(n);
+  Eigen::VectorXd conduction(n);
   Eigen::MatrixXd flux = Eigen::MatrixXd::Zero(n, substeps);
   for (Eigen::Index j = 0; j < n; ++j) {
-    x.row(j) << 1.0 - 0.1 * j, 0.01 * j, 298.0 + 0.5 * j;
-    eta[j] = 0.6 + 0.15 * j;
-    conduction[j] = 1e-3 * (j - 2);
-    const int lit_substeps = j == n - 1 ? 0 : (j % 2 == 0 ? substeps : 2);
+    x[j] = CellState(1.0 - 0.02 * j, 0.002 * j, 298.0 + 0.1 * j);
+    eta[j] = 0.6 + 0.02 * j;
+    conduction[j] = 1e-4 * (j - 20);
+    const int lit_substeps = j % 7 == 6 ? 0 : (j % 2 == 0 ? substeps : 2);
     for (int k = 0; k < lit_substeps; ++k) {
-      flux(j, k) = model.UnitPhotonFlux(0.7 + 0.002 * k, 300.0)[60 + j];
+      flux(j, k) = model.UnitPhotonFlux(0.7 + 0.002 * k, 300.0)[50 + j];
     }
   }
   for (const bool with_gain : {true, false}) {
-    const CellPredictions all =
-        model.PredictCells(x, eta, {flux, 0.01, conduction}, 1.1 * model.thermal_gain(), with_gain);
+    std::vector<CellPrediction> all(n);
+    model.PredictCells(x, eta, {flux, 0.01, conduction}, 1.1 * model.thermal_gain(), with_gain,
+                       all);
     for (Eigen::Index j = 0; j < n; ++j) {
       const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
-      const CellPrediction one =
-          model.Predict(x.row(j).transpose(), eta[j], {cell_flux, 0.01, conduction[j]},
-                        1.1 * model.thermal_gain(), with_gain);
-      const CellPrediction from_all = all.Cell(j);
+      const CellPrediction one = model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]},
+                                               1.1 * model.thermal_gain(), with_gain);
       for (int r = 0; r < 3; ++r) {
-        EXPECT_EQ(from_all.state[r], one.state[r]) << j;
-        EXPECT_EQ(from_all.sensitivity[r], one.sensitivity[r]) << j;
-        EXPECT_EQ(from_all.gain_sensitivity[r], one.gain_sensitivity[r]) << j;
-        for (int k = 0; k < 3; ++k) EXPECT_EQ(from_all.jacobian(r, k), one.jacobian(r, k)) << j;
+        EXPECT_EQ(all[j].state[r], one.state[r]) << j;
+        EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
+        EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
       }
     }
   }

@@ -1,6 +1,8 @@
 // The DEKF's per-cell reduced model and its Jacobians (see the header for the equations).
 #include "curesim/estimation/dekf_cell_model.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -86,117 +88,92 @@ CellPrediction DekfCellModel::Predict(const CellState& x, double eta, const Cell
   const auto substeps = static_cast<Eigen::Index>(drive.unit_flux.size());
   const Eigen::Map<const Eigen::MatrixXd> unit_flux(drive.unit_flux.data(), 1, substeps);
   const Eigen::VectorXd conduction = Eigen::VectorXd::Constant(1, drive.conduction_k);
-  return PredictCells(x.transpose(), Eigen::VectorXd::Constant(1, eta),
-                      {unit_flux, drive.substep_s, conduction}, thermal_gain, with_gain_sensitivity)
-      .Cell(0);
+  CellPrediction out;
+  PredictCells({&x, 1}, {&eta, 1}, {unit_flux, drive.substep_s, conduction}, thermal_gain,
+               with_gain_sensitivity, {&out, 1});
+  return out;
 }
 
-CellPredictions DekfCellModel::PredictCells(const Eigen::MatrixX3d& x0, const Eigen::VectorXd& eta,
-                                            const CellsDrive& drive, double thermal_gain,
-                                            bool with_gain_sensitivity) const {
-  const Eigen::Index n = x0.rows();
+void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
+                                 const CellsDrive& drive, double thermal_gain,
+                                 bool with_gain_sensitivity, std::span<CellPrediction> out) const {
   const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
   const double dT_dT = 1.0 - loss;
-
-  CellPredictions out;
-  out.monomer = x0.col(kMonomer);
-  out.dose = x0.col(kDose);
-  out.temperature = x0.col(kTemperature);
-  // A = I, b = 0, g = 0.
-  for (int k = 0; k < 3; ++k) {
-    out.jacobian_monomer[k] = Eigen::ArrayXd::Constant(n, k == kMonomer ? 1.0 : 0.0);
-    out.jacobian_heat[k] = Eigen::ArrayXd::Constant(n, k == kTemperature ? 1.0 : 0.0);
-    out.sensitivity[k] = Eigen::ArrayXd::Zero(n);
-  }
-  out.gain_monomer = Eigen::ArrayXd::Zero(n);
-  out.gain_heat = Eigen::ArrayXd::Zero(n);
-
-  // The substep's factors of each lit cell: the exposure E and its factors, e = exp(kappa E) and
-  // e^-y, whose calls of exp and expm1 have a loop of their own.
-  Eigen::ArrayXd exposure(n), unbleached(n), bleach_factor(n), bleach_decay(n), growth(n);
-  double* m = out.monomer.data();
-  double* dose = out.dose.data();
-  double* temperature = out.temperature.data();
-  std::array<double*, 3> a_m, a_t;
-  for (int k = 0; k < 3; ++k) {
-    a_m[k] = out.jacobian_monomer[k].data();
-    a_t[k] = out.jacobian_heat[k].data();
-  }
-  double* b_m = out.sensitivity[kMonomer].data();
-  double* b_d = out.sensitivity[kDose].data();
-  double* b_t = out.sensitivity[kTemperature].data();
-  double* g_m = out.gain_monomer.data();
-  double* g_t = out.gain_heat.data();
-  for (Eigen::Index s = 0; s < drive.unit_flux.cols(); ++s) {
-    const auto flux = drive.unit_flux.col(s);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      if (!(flux[j] > 0.0)) continue;
-      const plant::StepExposure step = plant::ExposureOverStep(eta[j] * flux[j], dose[j], a, h);
-      exposure[j] = step.exposure;
-      unbleached[j] = step.unbleached;
-      bleach_factor[j] = step.bleach_factor;
-      bleach_decay[j] = std::exp(-step.bleach_y);
-      growth[j] = std::exp(kappa_ * step.exposure);
+  // The substep's factors of a lit cell: the exposure E and its factors, e = exp(kappa E) and
+  // e^-y, whose calls of exp and expm1 have a loop of their own; for chunks of cells small
+  // enough for them to sit on the stack.
+  struct SubstepFactors {
+    double exposure, unbleached, bleach_factor, bleach_decay, growth;
+  };
+  constexpr std::size_t kChunk = 32;
+  std::array<SubstepFactors, kChunk> factors;
+  for (std::size_t start = 0; start < x0.size(); start += kChunk) {
+    const std::size_t end = std::min(start + kChunk, x0.size());
+    for (std::size_t j = start; j < end; ++j) {
+      out[j].state = x0[j];
+      out[j].jacobian.setIdentity();
+      out[j].sensitivity.setZero();
+      out[j].gain_sensitivity.setZero();
     }
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double g = flux[j];
-      const double m0 = m[j], t0 = temperature[j];
-      // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied
-      // out by rows without the zero terms (A's middle row is (0, 1, 0): a1 below). The sums keep
-      // the association of Eigen's 3 x 3 products, a0 + (a1 + a2), so that the results are
-      // exactly the dense products' (the golden files hold them to it, bit for bit on the
-      // machine that wrote them); the lamp off is e = 1, a_md = a_tm = a_td = 0, b_s = 0.
-      double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
-      double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
-      double m_next = m0;
-      const bool lit = g > 0.0;
-      if (lit) {
-        const double ip = eta[j] * g;
-        e = growth[j];
-        m_next = m0 * e;
-        const double dE_deta = unbleached[j] * (bleach_decay[j] - 0.5 * bleach_factor[j]) / eta[j];
-        a_md = -a * kappa_ * exposure[j] * m_next;
-        bs_m = kappa_ * m_next * dE_deta;
-        bs_d = g * h;
-        a_tm = c_h * (1.0 - e);
-        a_td = -c_h * a_md;
-        bs_t = -c_h * bs_m;
-        dose[j] = dose[j] + ip * h;
+    for (Eigen::Index s = 0; s < drive.unit_flux.cols(); ++s) {
+      const auto flux = drive.unit_flux.col(s);
+      for (std::size_t j = start; j < end; ++j) {
+        if (!(flux[j] > 0.0)) continue;
+        const plant::StepExposure step =
+            plant::ExposureOverStep(eta[j] * flux[j], out[j].state[kDose], a, h);
+        factors[j - start] = {step.exposure, step.unbleached, step.bleach_factor,
+                              std::exp(-step.bleach_y), std::exp(kappa_ * step.exposure)};
       }
-      temperature[j] = t0 + drive.conduction_k[j] - loss * (t0 - ambient_k_) + c_h * (m0 - m_next);
-      m[j] = m_next;
-      for (int k = 0; k < 3; ++k) {
-        const double a0 = a_m[k][j], a1 = k == kDose ? 1.0 : 0.0, a2 = a_t[k][j];
-        a_m[k][j] = lit ? e * a0 + a_md * a1 : a0;
-        a_t[k][j] = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+      for (std::size_t j = start; j < end; ++j) {
+        CellState& x = out[j].state;
+        Eigen::Matrix3d& A = out[j].jacobian;
+        Eigen::Vector3d& b = out[j].sensitivity;
+        Eigen::Vector3d& gain = out[j].gain_sensitivity;
+        const double g = flux[j];
+        const double m = x[kMonomer], t = x[kTemperature];
+        // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied
+        // out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
+        // products, a0 + (a1 + a2), so that the results are exactly the dense products' (the
+        // golden files hold them to it, bit for bit on the machine that wrote them);
+        // the lamp off is e = 1, a_md = a_tm = a_td = 0, b_s = 0.
+        double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
+        double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
+        double m_next = m;
+        const bool lit = g > 0.0;
+        if (lit) {
+          const SubstepFactors& f = factors[j - start];
+          e = f.growth;
+          m_next = m * e;
+          const double dE_deta = f.unbleached * (f.bleach_decay - 0.5 * f.bleach_factor) / eta[j];
+          a_md = -a * kappa_ * f.exposure * m_next;
+          bs_m = kappa_ * m_next * dE_deta;
+          bs_d = g * h;
+          a_tm = c_h * (1.0 - e);
+          a_td = -c_h * a_md;
+          bs_t = -c_h * bs_m;
+          x[kDose] = x[kDose] + eta[j] * g * h;
+        }
+        x[kTemperature] = t + drive.conduction_k[j] - loss * (t - ambient_k_) + c_h * (m - m_next);
+        x[kMonomer] = m_next;
+        for (int k = 0; k < 3; ++k) {
+          const double a0 = A(0, k), a1 = A(1, k), a2 = A(2, k);
+          A(0, k) = lit ? e * a0 + a_md * a1 : a0;
+          A(2, k) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+        }
+        const double b0 = b[0], b1 = b[1], b2 = b[2];
+        b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
+        b[1] = lit ? b1 + bs_d : b1;
+        b[2] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
+        if (!with_gain_sensitivity) continue;
+        const double g0 = gain[0], g1 = gain[1], g2 = gain[2];
+        gain[0] = lit ? e * g0 + a_md * g1 : g0;
+        gain[2] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
       }
-      const double b0 = b_m[j], b1 = b_d[j], b2 = b_t[j];
-      b_m[j] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
-      b_d[j] = lit ? b1 + bs_d : b1;
-      b_t[j] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
-      if (!with_gain_sensitivity) continue;
-      const double g0 = g_m[j], g1 = 0.0, g2 = g_t[j];
-      g_m[j] = lit ? e * g0 + a_md * g1 : g0;
-      g_t[j] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m0 - m_next);
     }
   }
-  return out;
-}
-
-CellPrediction CellPredictions::Cell(Eigen::Index j) const {
-  CellPrediction p;
-  p.state = CellState(monomer[j], dose[j], temperature[j]);
-  for (int k = 0; k < 3; ++k) {
-    p.jacobian(kMonomer, k) = jacobian_monomer[k][j];
-    p.jacobian(kDose, k) = k == kDose ? 1.0 : 0.0;
-    p.jacobian(kTemperature, k) = jacobian_heat[k][j];
-    p.sensitivity[k] = sensitivity[k][j];
-  }
-  p.gain_sensitivity = Eigen::Vector3d(gain_monomer[j], 0.0, gain_heat[j]);
-  return p;
 }
 
 }  // namespace curesim::estimation

@@ -2,6 +2,7 @@
 #include "curesim/estimation/dekf_estimator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -101,21 +102,6 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   for (Eigen::Index j = 0; j < n; ++j) temperature[j] = state.cells[j].state[kTemperature];
   in.conduction_k = model.ConductionPerSubstep(temperature, in.substep_s, in.substeps);
   return in;
-}
-
-// f(x, eta) and its Jacobians of every cell, at the thermal gain `thermal_gain`.
-CellPredictions PredictCells(const DekfCellModel& model, const std::vector<DekfCell>& cells,
-                             const Interval& in, double thermal_gain, bool panel) {
-  const auto n = static_cast<Eigen::Index>(cells.size());
-  Eigen::MatrixX3d x(n, 3);
-  Eigen::VectorXd eta(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    x.row(j) = cells[j].state.transpose();
-    eta[j] = cells[j].absorption;
-  }
-  // The thermal gain's sensitivity only when theta is estimated: it feeds phi- alone.
-  return model.PredictCells(x, eta, {in.unit_flux, in.substep_s, in.conduction_k}, thermal_gain,
-                            panel);
 }
 
 // Step 1 (and 1' when the panel's parameters are estimated) from the cell's prediction `pred`.
@@ -462,12 +448,28 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
   post.cells.resize(cells_);
-  const CellPredictions predictions =
-      PredictCells(model_, prior.cells, interval, prior.panel[kThermalGain], panel);
-  for (Eigen::Index j = 0; j < cells_; ++j) {
-    const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions.Cell(j),
-                                       prior.cells[j], pixels[j], panel, post.cells[j]);
-    if (panel) evidence[j] = e;
+  // Step 1 by blocks of cells, their predictions on the stack; the thermal gain's sensitivity
+  // only when theta is estimated (it feeds phi- alone).
+  constexpr Eigen::Index kBlock = 32;
+  std::array<CellState, kBlock> x;
+  std::array<double, kBlock> eta;
+  std::array<CellPrediction, kBlock> predictions;
+  for (Eigen::Index start = 0; start < cells_; start += kBlock) {
+    const Eigen::Index n = std::min<Eigen::Index>(kBlock, cells_ - start);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      x[j] = prior.cells[start + j].state;
+      eta[j] = prior.cells[start + j].absorption;
+    }
+    const auto size = static_cast<std::size_t>(n);
+    model_.PredictCells({x.data(), size}, {eta.data(), size},
+                        {interval.unit_flux.middleRows(start, n), interval.substep_s,
+                         interval.conduction_k.segment(start, n)},
+                        prior.panel[kThermalGain], panel, {predictions.data(), size});
+    for (Eigen::Index j = start; j < start + n; ++j) {
+      const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions[j - start],
+                                         prior.cells[j], pixels[j], panel, post.cells[j]);
+      if (panel) evidence[j] = e;
+    }
   }
   if (panel) CorrectPanel(evidence, config_, post);
   post.frame_time_s = frame.time_s;

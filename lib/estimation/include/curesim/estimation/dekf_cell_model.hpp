@@ -36,7 +36,6 @@
 // over the interval they compose by the chain rule: A <- A_s A, b <- A_s b + b_s, g <- A_s g + g_s.
 
 #include <Eigen/Dense>
-#include <array>
 #include <span>
 
 #include "curesim/config/scenario.hpp"
@@ -71,20 +70,6 @@ struct CellsDrive {
   Eigen::Ref<const Eigen::VectorXd> conduction_k;  // u of each cell, per substep [K]
 };
 
-// The predictions of every cell over one interval, one entry per cell in each array (structure
-// of arrays, so that the substep loop runs across the cells). A's middle row is (0, 1, 0) and
-// g's middle entry 0, so neither is stored.
-struct CellPredictions {
-  Eigen::ArrayXd monomer, dose, temperature;       // x'
-  std::array<Eigen::ArrayXd, 3> jacobian_monomer;  // A's first row, by column
-  std::array<Eigen::ArrayXd, 3> jacobian_heat;     // A's last row, by column
-  std::array<Eigen::ArrayXd, 3> sensitivity;       // b
-  Eigen::ArrayXd gain_monomer, gain_heat;          // g's first and last entries
-
-  // Cell j's prediction.
-  CellPrediction Cell(Eigen::Index j) const;
-};
-
 class DekfCellModel {
  public:
   explicit DekfCellModel(const config::Scenario& scenario);
@@ -98,12 +83,13 @@ class DekfCellModel {
   CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const {
     return Predict(x, eta, drive, heating_k_);
   }
-  // The same for every cell at once (row j of `x`: cell j's state), bit for bit as cell by cell:
-  // the substep's calls of exp and expm1 run in short loops across the cells, with none of the
-  // Jacobians' composition live across them, and that composition loops across the cells too.
-  CellPredictions PredictCells(const Eigen::MatrixX3d& x, const Eigen::VectorXd& eta,
-                               const CellsDrive& drive, double thermal_gain,
-                               bool with_gain_sensitivity = true) const;
+  // The same for cells at once, cell j from x[j], eta[j] and row j of the drive into out[j], bit
+  // for bit as cell by cell: the substep's calls of exp and expm1 run in short loops across the
+  // cells, with none of the Jacobians' composition live across them, and that composition loops
+  // across the cells too. Nothing is allocated.
+  void PredictCells(std::span<const CellState> x, std::span<const double> eta,
+                    const CellsDrive& drive, double thermal_gain, bool with_gain_sensitivity,
+                    std::span<CellPrediction> out) const;
 
   // The model's thermal gain G = dH M_init / rho_c [K].
   double thermal_gain() const { return heating_k_; }
