@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "curesim/estimation/small_argument_exp.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
@@ -102,37 +103,54 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
   const double dT_dT = 1.0 - loss;
-  // The substep's factors of a lit cell: the exposure E and its factors, e = exp(kappa E) and
-  // e^-y, whose calls of exp and expm1 have a loop of their own; for chunks of cells small
-  // enough for them to sit on the stack.
-  struct SubstepFactors {
-    double exposure, unbleached, bleach_factor, bleach_decay, growth;
-  };
-  constexpr std::size_t kChunk = 32;
-  std::array<SubstepFactors, kChunk> factors;
+  // By chunks of cells small enough for the substep's factors to sit on the stack: the exposure
+  // E and its factors, e = exp(kappa E) and e^-y, by the series of small_argument_exp.hpp in
+  // vector code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults),
+  // the library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h,
+  // so exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
+  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none.
+  constexpr int kChunk = 32;
+  using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
+  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached, exposure,
+      growth;
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
+    const auto n = static_cast<Eigen::Index>(end - start);
+    bleach_decay.resize(n);
     for (std::size_t j = start; j < end; ++j) {
       out[j].state = x0[j];
       out[j].jacobian.setIdentity();
       out[j].sensitivity.setZero();
       out[j].gain_sensitivity.setZero();
+      const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
+      bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
+    const Eigen::Map<const Eigen::ArrayXd> eta_chunk(eta.data() + start, n);
     for (Eigen::Index s = 0; s < drive.unit_flux.cols(); ++s) {
-      const auto flux = drive.unit_flux.col(s);
-      for (std::size_t j = start; j < end; ++j) {
-        if (!(flux[j] > 0.0)) continue;
-        const plant::StepExposure step =
-            plant::ExposureOverStep(eta[j] * flux[j], out[j].state[kDose], a, h);
-        factors[j - start] = {step.exposure, step.unbleached, step.bleach_factor,
-                              std::exp(-step.bleach_y), std::exp(kappa_ * step.exposure)};
+      flux = drive.unit_flux.col(s).segment(start, n).array();
+      photon_flux = eta_chunk * flux;
+      bleach_y = a * photon_flux * h;
+      bleach_factor = OneMinusExpOverYOfSmall(bleach_y);
+      step_decay = ExpOfSmall<Chunk>(-bleach_y);
+      unbleached = photon_flux.sqrt() * bleach_decay * h;
+      exposure = unbleached * bleach_factor;
+      growth = ExpOfSmall<Chunk>(kappa_ * exposure);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (bleach_y[k] > kSmallArgument) {
+          bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
+          step_decay[k] = std::exp(-bleach_y[k]);
+          exposure[k] = unbleached[k] * bleach_factor[k];
+          growth[k] = ExpOfSmall(kappa_ * exposure[k]);
+        }
+        if (kappa_ * exposure[k] < -kSmallArgument) growth[k] = std::exp(kappa_ * exposure[k]);
       }
-      for (std::size_t j = start; j < end; ++j) {
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const std::size_t j = start + static_cast<std::size_t>(k);
         CellState& x = out[j].state;
         Eigen::Matrix3d& A = out[j].jacobian;
         Eigen::Vector3d& b = out[j].sensitivity;
         Eigen::Vector3d& gain = out[j].gain_sensitivity;
-        const double g = flux[j];
+        const double g = flux[k];
         const double m = x[kMonomer], t = x[kTemperature];
         // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied
         // out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
@@ -144,24 +162,24 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
         double m_next = m;
         const bool lit = g > 0.0;
         if (lit) {
-          const SubstepFactors& f = factors[j - start];
-          e = f.growth;
+          e = growth[k];
           m_next = m * e;
-          const double dE_deta = f.unbleached * (f.bleach_decay - 0.5 * f.bleach_factor) / eta[j];
-          a_md = -a * kappa_ * f.exposure * m_next;
+          const double dE_deta = unbleached[k] * (step_decay[k] - 0.5 * bleach_factor[k]) / eta[j];
+          a_md = -a * kappa_ * exposure[k] * m_next;
           bs_m = kappa_ * m_next * dE_deta;
           bs_d = g * h;
           a_tm = c_h * (1.0 - e);
           a_td = -c_h * a_md;
           bs_t = -c_h * bs_m;
           x[kDose] = x[kDose] + eta[j] * g * h;
+          bleach_decay[k] *= step_decay[k];
         }
         x[kTemperature] = t + drive.conduction_k[j] - loss * (t - ambient_k_) + c_h * (m - m_next);
         x[kMonomer] = m_next;
-        for (int k = 0; k < 3; ++k) {
-          const double a0 = A(0, k), a1 = A(1, k), a2 = A(2, k);
-          A(0, k) = lit ? e * a0 + a_md * a1 : a0;
-          A(2, k) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+        for (int c = 0; c < 3; ++c) {
+          const double a0 = A(0, c), a1 = A(1, c), a2 = A(2, c);
+          A(0, c) = lit ? e * a0 + a_md * a1 : a0;
+          A(2, c) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
         }
         const double b0 = b[0], b1 = b[1], b2 = b[2];
         b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;

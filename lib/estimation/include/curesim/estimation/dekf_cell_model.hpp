@@ -25,7 +25,9 @@
 // Laplacian of the estimates, not of the state, means the errors the cells share (all of a zone's
 // estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
 // The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
-// cells.
+// cells. Evaluation (docs/estimator.md section 2.2): e^(-a D) is carried across the substeps,
+// e^(-a D') = e^(-a D) e^-y, and F(y), e^-y, exp(kappa E) are Taylor series for arguments up to
+// 1/16 (small_argument_exp.hpp), the library's exp and expm1 beyond.
 //
 // Jacobians of one substep (e = exp(kappa E)):
 //   dm'/dm = e,  dm'/dD = -a kappa E m',  dm'/deta = kappa m' dE/deta,
@@ -84,9 +86,9 @@ class DekfCellModel {
     return Predict(x, eta, drive, heating_k_);
   }
   // The same for cells at once, cell j from x[j], eta[j] and row j of the drive into out[j], bit
-  // for bit as cell by cell: the substep's calls of exp and expm1 run in short loops across the
-  // cells, with none of the Jacobians' composition live across them, and that composition loops
-  // across the cells too. Nothing is allocated.
+  // for bit as cell by cell (Predict is this for one cell): the substep's factors are evaluated
+  // in vector code across the cells, then the Jacobians' composition cell by cell. Nothing is
+  // allocated.
   void PredictCells(std::span<const CellState> x, std::span<const double> eta,
                     const CellsDrive& drive, double thermal_gain, bool with_gain_sensitivity,
                     std::span<CellPrediction> out) const;

@@ -1,0 +1,49 @@
+#pragma once
+// exp(x) and F(y) = (1 - e^-y) / y by their Taylor series, for the small arguments of the DEKF's
+// substeps (docs/estimator.md section 2.2): arithmetic alone, no call of the library's exp or
+// expm1, so that the loop across the cells that evaluates them compiles to vector code.
+//
+//   exp(x) = sum_k x^k / k!,             |x| <= kSmallArgument, to degree 9:
+//            remainder <= |x|^10 / 10! e^|x| < 2.6e-19 (0.002 ulp at 1);
+//   F(y)   = sum_k (-y)^k / (k + 1)!,    0 <= y <= kSmallArgument, to degree 8:
+//            remainder <= y^9 / 10! < 1.6e-18 (0.01 ulp at 1).
+//
+// Evaluated by Horner's rule, both are within an ulp of the exact value, as close as the
+// library's (tested against std::exp and plant::OneMinusExpOverY).
+
+namespace curesim::estimation {
+
+inline constexpr double kSmallArgument = 1.0 / 16.0;
+
+// exp(x) for |x| <= kSmallArgument; T a double or an Eigen array (coefficient-wise).
+template <typename T>
+T ExpOfSmall(const T& x) {
+  constexpr double c2 = 1.0 / 2, c3 = 1.0 / 6, c4 = 1.0 / 24, c5 = 1.0 / 120, c6 = 1.0 / 720,
+                   c7 = 1.0 / 5040, c8 = 1.0 / 40320, c9 = 1.0 / 362880;
+  T p = c9 * x + c8;
+  p = p * x + c7;
+  p = p * x + c6;
+  p = p * x + c5;
+  p = p * x + c4;
+  p = p * x + c3;
+  p = p * x + c2;
+  p = p * x + 1.0;
+  return p * x + 1.0;
+}
+
+// F(y) = (1 - e^-y) / y for 0 <= y <= kSmallArgument; T as above.
+template <typename T>
+T OneMinusExpOverYOfSmall(const T& y) {
+  constexpr double c1 = -1.0 / 2, c2 = 1.0 / 6, c3 = -1.0 / 24, c4 = 1.0 / 120, c5 = -1.0 / 720,
+                   c6 = 1.0 / 5040, c7 = -1.0 / 40320, c8 = 1.0 / 362880;
+  T p = c8 * y + c7;
+  p = p * y + c6;
+  p = p * y + c5;
+  p = p * y + c4;
+  p = p * y + c3;
+  p = p * y + c2;
+  p = p * y + c1;
+  return p * y + 1.0;
+}
+
+}  // namespace curesim::estimation
