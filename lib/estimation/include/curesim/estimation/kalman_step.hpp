@@ -65,19 +65,21 @@ Mat<N> UpdateCovarianceOfCoordinate(const Mat<N>& p_prior, int i, double r, cons
   // M = (I - K e_i^T) P-: row a is P-_a - K_a P-_i, row i (1 - K_i) P-_i.
   const double keep = 1.0 - k[i];
   Mat<N> m;
+  for (int a = 0; a < N; ++a) m.row(a) = p_prior.row(a) - k[a] * p_prior.row(i);
+  m.row(i) = keep * p_prior.row(i);
+  // Z = M (I - K e_i^T)^T + r K K^T: column b of the first is M_b - K_b M_i, column i
+  // (1 - K_i) M_i; the result is (Z + Z^T) / 2.
+  Mat<N> z;
   for (int b = 0; b < N; ++b) {
     for (int a = 0; a < N; ++a) {
-      m(a, b) = a == i ? keep * p_prior(i, b) : p_prior(a, b) - k[a] * p_prior(i, b);
+      z(a, b) = (b == i ? m(a, i) * keep : m(a, b) - m(a, i) * k[b]) + (r * k[a]) * k[b];
     }
   }
-  // M (I - K e_i^T)^T: column b is M_b - K_b M_i, column i (1 - K_i) M_i.
-  Mat<N> joseph;
+  Mat<N> out;
   for (int b = 0; b < N; ++b) {
-    for (int a = 0; a < N; ++a) {
-      joseph(a, b) = b == i ? m(a, i) * keep : m(a, b) - m(a, i) * k[b];
-    }
+    for (int a = 0; a < N; ++a) out(a, b) = 0.5 * (z(a, b) + z(b, a));
   }
-  return Symmetrised<N>(joseph + r * k * k.transpose());
+  return out;
 }
 
 }  // namespace curesim::estimation
