@@ -303,10 +303,16 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
     const double psi_m = cell.sensitivity[kMonomer];
     const double shift = fused.absorption[j] - cell.absorption;
     e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
-    const Eigen::RowVector2d phi_m = cell.panel_sensitivity.row(kMonomer);
-    e.monomer_std[j] = std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
-                                                   psi_m * psi_m * fused.variance[j] +
-                                                   phi_m * p_panel * phi_m.transpose()));
+    // phi_m P_theta phi_m^T by scalars, in the order of Eigen's 1 x 2 products (whose packets
+    // went through memory here, stalling on the store).
+    const double phi_g = cell.panel_sensitivity(kMonomer, kThermalGain);
+    const double phi_c = cell.panel_sensitivity(kMonomer, kAbsorptionOffset);
+    const double row_g = phi_g * p_panel(0, 0) + phi_c * p_panel(1, 0);
+    const double row_c = phi_g * p_panel(0, 1) + phi_c * p_panel(1, 1);
+    const double panel_share = row_g * phi_g + row_c * phi_c;
+    e.monomer_std[j] =
+        std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
+                                    psi_m * psi_m * fused.variance[j] + panel_share));
   }
   e.thermal_gain = state.panel[kThermalGain];
   e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
