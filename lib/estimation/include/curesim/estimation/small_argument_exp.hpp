@@ -20,15 +20,11 @@ template <typename T>
 T ExpOfSmall(const T& x) {
   constexpr double c2 = 1.0 / 2, c3 = 1.0 / 6, c4 = 1.0 / 24, c5 = 1.0 / 120, c6 = 1.0 / 720,
                    c7 = 1.0 / 5040, c8 = 1.0 / 40320, c9 = 1.0 / 362880;
-  T p = c9 * x + c8;
-  p = p * x + c7;
-  p = p * x + c6;
-  p = p * x + c5;
-  p = p * x + c4;
-  p = p * x + c3;
-  p = p * x + c2;
-  p = p * x + 1.0;
-  return p * x + 1.0;
+  // One expression, so that on an array it is one loop.
+  return (
+      ((((((((c9 * x + c8) * x + c7) * x + c6) * x + c5) * x + c4) * x + c3) * x + c2) * x + 1.0) *
+          x +
+      1.0);
 }
 
 // F(y) = (1 - e^-y) / y for 0 <= y <= kSmallArgument; T as above.
@@ -36,14 +32,8 @@ template <typename T>
 T OneMinusExpOverYOfSmall(const T& y) {
   constexpr double c1 = -1.0 / 2, c2 = 1.0 / 6, c3 = -1.0 / 24, c4 = 1.0 / 120, c5 = -1.0 / 720,
                    c6 = 1.0 / 5040, c7 = -1.0 / 40320, c8 = 1.0 / 362880;
-  T p = c8 * y + c7;
-  p = p * y + c6;
-  p = p * y + c5;
-  p = p * y + c4;
-  p = p * y + c3;
-  p = p * y + c2;
-  p = p * y + c1;
-  return p * y + 1.0;
+  return ((((((((c8 * y + c7) * y + c6) * y + c5) * y + c4) * y + c3) * y + c2) * y + c1) * y +
+          1.0);
 }
 
 }  // namespace curesim::estimation
