@@ -112,7 +112,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   constexpr int kChunk = 32;
   using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
   Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached, exposure,
-      growth;
+      growth, exposure_sensitivity;
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
@@ -144,6 +144,8 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
         }
         if (kappa_ * exposure[k] < -kSmallArgument) growth[k] = std::exp(kappa_ * exposure[k]);
       }
+      // dE/deta, its division in vector code too.
+      exposure_sensitivity = unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
       for (Eigen::Index k = 0; k < n; ++k) {
         const std::size_t j = start + static_cast<std::size_t>(k);
         CellState& x = out[j].state;
@@ -164,7 +166,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
         if (lit) {
           e = growth[k];
           m_next = m * e;
-          const double dE_deta = unbleached[k] * (step_decay[k] - 0.5 * bleach_factor[k]) / eta[j];
+          const double dE_deta = exposure_sensitivity[k];
           a_md = -a * kappa_ * exposure[k] * m_next;
           bs_m = kappa_ * m_next * dE_deta;
           bs_d = g * h;
