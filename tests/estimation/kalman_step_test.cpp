@@ -83,6 +83,30 @@ TEST(KalmanStep, CoordinateFormsEqualTheGeneralForms) {
   }
 }
 
+// The cell pattern's time update equals the general one value for value.
+TEST(KalmanStep, CellCovariancePredictionEqualsTheGeneralForm) {
+  Mat<3> root;
+  root << 0.9, -0.3, 0.2,  //
+      0.1, 0.5, -0.7,      //
+      -0.4, 0.6, 0.8;
+  const Mat<3> p = root * root.transpose() + 1e-3 * Mat<3>::Identity();
+  Mat<3> q = Mat<3>::Zero();
+  q(0, 0) = 1e-6;
+  q(2, 2) = 2.5e-3;
+  for (int k = 0; k < 50; ++k) {
+    const double s = 0.1 * k;
+    Mat<3> a;
+    a << 0.9 + 0.01 * s, -0.3 * s, 0.0,  //
+        0.0, 1.0, 0.0,                   //
+        0.7 - s, 0.2 * s * s, 0.99;
+    const Mat<3> general = PredictCovariance<3>(p, a, q);
+    const Mat<3> cell = PredictCellCovariance(p, a, q);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(cell(i, j), general(i, j)) << k << i << j;
+    }
+  }
+}
+
 // With the lamp off each cell's temperature channel is the scalar system
 // T(k+1) = a T(k) + (known inputs) + w, y = T + v: its gain must reach the scalar DARE's. The
 // DEKF's gain is read back from its posterior covariance, K = S H^T / r.

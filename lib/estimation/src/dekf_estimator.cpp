@@ -109,7 +109,7 @@ Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& 
   Prior prior;
   prior.state = pred.state;
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
-  prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
+  prior.covariance = PredictCellCovariance(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
   if (!panel) {
     prior.panel_sensitivity.setZero();

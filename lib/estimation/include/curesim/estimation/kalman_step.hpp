@@ -30,6 +30,26 @@ Mat<N> PredictCovariance(const Mat<N>& p, const Mat<N>& a, const Mat<N>& q) {
   return Symmetrised<N>(a * p * a.transpose() + q);
 }
 
+// The same for A = [[a00, a01, 0], [0, 1, 0], [a20, a21, a22]], the DEKF cell model's pattern
+// (dekf_cell_model.hpp): the products without the terms of A's fixed zeros and ones, the other
+// sums in the association of Eigen's 3 x 3 products, a0 + (a1 + a2). Value for value the general
+// form's (tested).
+inline Mat<3> PredictCellCovariance(const Mat<3>& p, const Mat<3>& a, const Mat<3>& q) {
+  Mat<3> ap;
+  for (int j = 0; j < 3; ++j) {
+    ap(0, j) = a(0, 0) * p(0, j) + a(0, 1) * p(1, j);
+    ap(1, j) = p(1, j);
+    ap(2, j) = a(2, 0) * p(0, j) + (a(2, 1) * p(1, j) + a(2, 2) * p(2, j));
+  }
+  Mat<3> apat_q;
+  for (int i = 0; i < 3; ++i) {
+    apat_q(i, 0) = (ap(i, 0) * a(0, 0) + ap(i, 1) * a(0, 1)) + q(i, 0);
+    apat_q(i, 1) = ap(i, 1) + q(i, 1);
+    apat_q(i, 2) = (ap(i, 0) * a(2, 0) + (ap(i, 1) * a(2, 1) + ap(i, 2) * a(2, 2))) + q(i, 2);
+  }
+  return Symmetrised<3>(apat_q);
+}
+
 // Gain of a scalar measurement y = H x + v with variance r, from the prior covariance.
 template <int N>
 Vec<N> ScalarGain(const Mat<N>& p_prior, const Eigen::Matrix<double, 1, N>& h, double r,
