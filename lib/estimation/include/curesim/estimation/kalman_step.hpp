@@ -71,17 +71,20 @@ Mat<N> UpdateCovariance(const Mat<N>& p_prior, const Eigen::Matrix<double, 1, N>
 // The same two for H = e_i^T, coordinate i measured (the DEKF's camera reads T): the products
 // without their zero terms. Every row of I - K H has at most two nonzero entries, so each sum
 // above has at most two nonzero terms, whose order cannot change the result: these equal the
-// general form's value for value (tested), at a fraction of the work.
+// general form's value for value (tested), at a fraction of the work. Inlined where called, so
+// that the gain stays in registers (through memory, the 3-vectors' mixed scalar stores and
+// packet loads stall on store forwarding).
 template <int N>
-Vec<N> CoordinateGain(const Mat<N>& p_prior, int i, double r,
-                      double* innovation_variance = nullptr) {
+[[gnu::always_inline]] inline Vec<N> CoordinateGain(const Mat<N>& p_prior, int i, double r,
+                                                    double* innovation_variance = nullptr) {
   const double s = p_prior(i, i) + r;
   if (innovation_variance != nullptr) *innovation_variance = s;
   return p_prior.col(i) / s;
 }
 
 template <int N>
-Mat<N> UpdateCovarianceOfCoordinate(const Mat<N>& p_prior, int i, double r, const Vec<N>& k) {
+[[gnu::always_inline]] inline Mat<N> UpdateCovarianceOfCoordinate(const Mat<N>& p_prior, int i,
+                                                                  double r, const Vec<N>& k) {
   // M = (I - K e_i^T) P-: row a is P-_a - K_a P-_i, row i (1 - K_i) P-_i.
   const double keep = 1.0 - k[i];
   Mat<N> m;
