@@ -103,95 +103,114 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
   const double dT_dT = 1.0 - loss;
-  // By chunks of cells small enough for the substep's factors to sit on the stack: the exposure
-  // E and its factors, e = exp(kappa E) and e^-y, by the series of small_argument_exp.hpp in
-  // vector code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults),
-  // the library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h,
-  // so exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
-  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none.
+  // By chunks of cells: first every substep's factors, the exposure E, e = exp(kappa E) and
+  // dE/deta, which do not depend on the state, by the series of small_argument_exp.hpp in vector
+  // code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults), the
+  // library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h, so
+  // exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
+  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none. Then each cell's
+  // substeps in turn, its state and Jacobians in registers.
   constexpr int kChunk = 32;
   using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
-  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached, exposure,
-      growth, exposure_sensitivity;
+  const Eigen::Index substeps = drive.unit_flux.cols();
+  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached;
+  Eigen::ArrayXXd exposure(kChunk, substeps), growth(kChunk, substeps),
+      exposure_sensitivity(kChunk, substeps);
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
     bleach_decay.resize(n);
     for (std::size_t j = start; j < end; ++j) {
-      out[j].state = x0[j];
-      out[j].jacobian.setIdentity();
-      out[j].sensitivity.setZero();
-      out[j].gain_sensitivity.setZero();
       const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
       bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
     const Eigen::Map<const Eigen::ArrayXd> eta_chunk(eta.data() + start, n);
-    for (Eigen::Index s = 0; s < drive.unit_flux.cols(); ++s) {
+    for (Eigen::Index s = 0; s < substeps; ++s) {
       flux = drive.unit_flux.col(s).segment(start, n).array();
       photon_flux = eta_chunk * flux;
       bleach_y = a * photon_flux * h;
       bleach_factor = OneMinusExpOverYOfSmall(bleach_y);
       step_decay = ExpOfSmall<Chunk>(-bleach_y);
       unbleached = photon_flux.sqrt() * bleach_decay * h;
-      exposure = unbleached * bleach_factor;
-      growth = ExpOfSmall<Chunk>(kappa_ * exposure);
+      auto e_s = exposure.col(s).head(n);
+      auto growth_s = growth.col(s).head(n);
+      e_s = unbleached * bleach_factor;
+      growth_s = ExpOfSmall<Chunk>(kappa_ * e_s);
       for (Eigen::Index k = 0; k < n; ++k) {
         if (bleach_y[k] > kSmallArgument) {
           bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
           step_decay[k] = std::exp(-bleach_y[k]);
-          exposure[k] = unbleached[k] * bleach_factor[k];
-          growth[k] = ExpOfSmall(kappa_ * exposure[k]);
+          e_s[k] = unbleached[k] * bleach_factor[k];
+          growth_s[k] = ExpOfSmall(kappa_ * e_s[k]);
         }
-        if (kappa_ * exposure[k] < -kSmallArgument) growth[k] = std::exp(kappa_ * exposure[k]);
+        if (kappa_ * e_s[k] < -kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
       }
-      // dE/deta, its division in vector code too.
-      exposure_sensitivity = unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
-      for (Eigen::Index k = 0; k < n; ++k) {
-        const std::size_t j = start + static_cast<std::size_t>(k);
-        CellState& x = out[j].state;
-        Eigen::Matrix3d& A = out[j].jacobian;
-        Eigen::Vector3d& b = out[j].sensitivity;
-        Eigen::Vector3d& gain = out[j].gain_sensitivity;
-        const double g = flux[k];
-        const double m = x[kMonomer], t = x[kTemperature];
+      exposure_sensitivity.col(s).head(n) =
+          unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
+      bleach_decay *= step_decay;  // by 1 exactly where dark (y = 0)
+    }
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const std::size_t j = start + static_cast<std::size_t>(k);
+      double m = x0[j][kMonomer], dose = x0[j][kDose], t = x0[j][kTemperature];
+      // A's first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last
+      // entries (its middle one stays 0), from A = I, b = 0, g = 0.
+      double a00 = 1.0, a01 = 0.0, a02 = 0.0, a20 = 0.0, a21 = 0.0, a22 = 1.0;
+      double b0 = 0.0, b1 = 0.0, b2 = 0.0, g0 = 0.0, g2 = 0.0;
+      const double u = drive.conduction_k[j];
+      for (Eigen::Index s = 0; s < substeps; ++s) {
+        const double g = drive.unit_flux(j, s);
         // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied
         // out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
         // products, a0 + (a1 + a2), so that the results are exactly the dense products' (the
-        // golden files hold them to it, bit for bit on the machine that wrote them);
-        // the lamp off is e = 1, a_md = a_tm = a_td = 0, b_s = 0.
+        // golden files hold them to it, bit for bit on the machine that wrote them); A's middle
+        // row enters as its values 0 and 1. The lamp off is e = 1, a_md = a_tm = a_td = 0,
+        // b_s = 0.
         double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
         double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
         double m_next = m;
         const bool lit = g > 0.0;
         if (lit) {
-          e = growth[k];
+          e = growth(k, s);
           m_next = m * e;
-          const double dE_deta = exposure_sensitivity[k];
-          a_md = -a * kappa_ * exposure[k] * m_next;
-          bs_m = kappa_ * m_next * dE_deta;
+          a_md = -a * kappa_ * exposure(k, s) * m_next;
+          bs_m = kappa_ * m_next * exposure_sensitivity(k, s);
           bs_d = g * h;
           a_tm = c_h * (1.0 - e);
           a_td = -c_h * a_md;
           bs_t = -c_h * bs_m;
-          x[kDose] = x[kDose] + eta[j] * g * h;
-          bleach_decay[k] *= step_decay[k];
+          dose = dose + eta[j] * g * h;
         }
-        x[kTemperature] = t + drive.conduction_k[j] - loss * (t - ambient_k_) + c_h * (m - m_next);
-        x[kMonomer] = m_next;
-        for (int c = 0; c < 3; ++c) {
-          const double a0 = A(0, c), a1 = A(1, c), a2 = A(2, c);
-          A(0, c) = lit ? e * a0 + a_md * a1 : a0;
-          A(2, c) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+        t = t + u - loss * (t - ambient_k_) + c_h * (m - m_next);
+        if (lit) {
+          const double n00 = e * a00 + a_md * 0.0, n01 = e * a01 + a_md * 1.0,
+                       n02 = e * a02 + a_md * 0.0;
+          a20 = a_tm * a00 + (a_td * 0.0 + dT_dT * a20);
+          a21 = a_tm * a01 + (a_td * 1.0 + dT_dT * a21);
+          a22 = a_tm * a02 + (a_td * 0.0 + dT_dT * a22);
+          a00 = n00;
+          a01 = n01;
+          a02 = n02;
+          const double n_b0 = (e * b0 + a_md * b1) + bs_m;
+          b2 = (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t;
+          b1 = b1 + bs_d;
+          b0 = n_b0;
+        } else {
+          a20 = dT_dT * a20;
+          a21 = dT_dT * a21;
+          a22 = dT_dT * a22;
+          b2 = dT_dT * b2;
         }
-        const double b0 = b[0], b1 = b[1], b2 = b[2];
-        b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
-        b[1] = lit ? b1 + bs_d : b1;
-        b[2] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
-        if (!with_gain_sensitivity) continue;
-        const double g0 = gain[0], g1 = gain[1], g2 = gain[2];
-        gain[0] = lit ? e * g0 + a_md * g1 : g0;
-        gain[2] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
+        if (with_gain_sensitivity) {
+          g2 = (lit ? a_tm * g0 + (a_td * 0.0 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
+          g0 = lit ? e * g0 + a_md * 0.0 : g0;
+        }
+        m = m_next;
       }
+      CellPrediction& p = out[j];
+      p.state = CellState(m, dose, t);
+      p.jacobian << a00, a01, a02, 0.0, 1.0, 0.0, a20, a21, a22;
+      p.sensitivity = Eigen::Vector3d(b0, b1, b2);
+      p.gain_sensitivity = Eigen::Vector3d(g0, 0.0, g2);
     }
   }
 }
