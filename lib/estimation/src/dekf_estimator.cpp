@@ -453,7 +453,8 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   post.panel_covariance = prior.panel_covariance;
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
-  post.cells.resize(cells_);
+  // Each cell is made just before its steps write it, rather than all made (zeroed) first.
+  post.cells.reserve(cells_);
   // Step 1 by blocks of cells, their predictions on the stack; the thermal gain's sensitivity
   // only when theta is estimated (it feeds phi- alone).
   constexpr Eigen::Index kBlock = 32;
@@ -472,8 +473,9 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
                          interval.conduction_k.segment(start, n)},
                         prior.panel[kThermalGain], panel, {predictions.data(), size});
     for (Eigen::Index j = start; j < start + n; ++j) {
-      const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions[j - start],
-                                         prior.cells[j], pixels[j], panel, post.cells[j]);
+      const PanelEvidence e =
+          UpdateCell(model_, config_, interval, j, predictions[j - start], prior.cells[j],
+                     pixels[j], panel, post.cells.emplace_back());
       if (panel) evidence[j] = e;
     }
   }
