@@ -167,31 +167,29 @@ void KeepStateInBounds(CellState& state) {
 }
 
 // Step 5: the state follows eta's correction along the sensitivity.
-void Couple(double absorption, const Prior& prior, const StateCorrection& state,
-            const AbsorptionCorrection& eta, bool panel, DekfCell& post) {
-  post.state = prior.state + state.gain * state.innovation +
-               state.sensitivity * (eta.absorption - absorption);
-  KeepStateInBounds(post.state);
-  post.absorption = eta.absorption;
-  post.sensitivity = state.sensitivity;
-  post.covariance = state.covariance;
-  post.absorption_variance = eta.variance;
-  if (!panel) {
-    post.panel_sensitivity.setZero();
-    return;
+DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& state,
+                const AbsorptionCorrection& eta, bool panel) {
+  CellState x = prior.state + state.gain * state.innovation +
+                state.sensitivity * (eta.absorption - absorption);
+  KeepStateInBounds(x);
+  PanelSensitivity phi = PanelSensitivity::Zero();
+  if (panel) {
+    // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
+    Eigen::Vector4d joint_gain;
+    joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
+    joint_gain[3] = eta.gain;
+    phi = prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
   }
-  // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
-  Eigen::Vector4d joint_gain;
-  joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
-  joint_gain[3] = eta.gain;
-  post.panel_sensitivity =
-      prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
+  // Every member given, so that nothing is zeroed first.
+  return {x, eta.absorption, state.sensitivity, state.covariance, eta.variance, phi};
 }
 
-// Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, into `post`.
+// Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, appended to
+// `posts`.
 PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c,
                          const Interval& in, Eigen::Index j, const CellPrediction& pred,
-                         const DekfCell& cell, double pixel, bool panel, DekfCell& post) {
+                         const DekfCell& cell, double pixel, bool panel,
+                         std::vector<DekfCell>& posts) {
   Prior prior = Predict(pred, cell, in, panel);
   const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
@@ -199,7 +197,7 @@ PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c
   const AbsorptionCorrection eta =
       frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance, 0.0}
              : CorrectAbsorption(cell.absorption, prior, state, c);
-  Couple(cell.absorption, prior, state, eta, panel, post);
+  posts.push_back(Couple(cell.absorption, prior, state, eta, panel));
   const double c_eta = prior.sensitivity[kTemperature];
   return {state.innovation,
           state.innovation_variance + (frozen ? 0.0 : c_eta * c_eta * prior.absorption_variance),
@@ -453,7 +451,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   post.panel_covariance = prior.panel_covariance;
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
-  // Each cell is made just before its steps write it, rather than all made (zeroed) first.
+  // Each cell appended as its steps make it, rather than all made (zeroed) first.
   post.cells.reserve(cells_);
   // Step 1 by blocks of cells, their predictions on the stack; the thermal gain's sensitivity
   // only when theta is estimated (it feeds phi- alone).
@@ -473,9 +471,8 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
                          interval.conduction_k.segment(start, n)},
                         prior.panel[kThermalGain], panel, {predictions.data(), size});
     for (Eigen::Index j = start; j < start + n; ++j) {
-      const PanelEvidence e =
-          UpdateCell(model_, config_, interval, j, predictions[j - start], prior.cells[j],
-                     pixels[j], panel, post.cells.emplace_back());
+      const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions[j - start],
+                                         prior.cells[j], pixels[j], panel, post.cells);
       if (panel) evidence[j] = e;
     }
   }
