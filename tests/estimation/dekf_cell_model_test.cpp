@@ -119,14 +119,15 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
   }
 }
 
-// All cells at once are each cell on its own, bit for bit: more cells than a chunk of the stack's,
-// of different states, lit, dark for part of the interval (the lamp switched off after two
-// substeps) and dark throughout, with and without the thermal gain's sensitivity.
+// All cells at once are each cell on its own, bit for bit: more cells than a chunk, of different
+// states, lit, dark for part of the interval (the lamp switched off after two substeps, so that a
+// pair of cells is lit and dark in one substep) and dark throughout, with and without the thermal
+// gain's sensitivity.
 TEST(DekfCellModel, PredictCellsIsEachCellsPredict) {
   const config::Scenario s;
   const DekfCellModel model(s);
   const int substeps = 5;
-  const Eigen::Index n = 40;
+  const Eigen::Index n = 41;  // a chunk of 32 and one of 9: cell pairs and a single one
   std::vector<CellState> x(n);
   std::vector<double> eta(n);
   Eigen::VectorXd conduction(n);

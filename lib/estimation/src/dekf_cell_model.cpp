@@ -95,6 +95,102 @@ CellPrediction DekfCellModel::Predict(const CellState& x, double eta, const Cell
   return out;
 }
 
+namespace {
+
+// A cell's state and Jacobians through the interval's substeps, T a double (one cell) or an
+// Eigen::Array2d (two cells at once, in vector code: the same operations lane by lane): x, A's
+// first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last entries (its
+// middle one stays 0).
+template <typename T>
+struct CellRecursion {
+  T m, dose, t;
+  T a00, a01, a02, a20, a21, a22;
+  T b0, b1, b2, g0, g2;
+};
+
+// What a substep takes besides the recursion: the model's constants and the substep's factors.
+struct SubstepConstants {
+  double a, kappa, c_h, h, loss, dT_dT, ambient;
+  bool with_gain_sensitivity;
+};
+
+// One lit substep (g > 0): A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s,
+// multiplied out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
+// products, a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files
+// hold them to it, bit for bit on the machine that wrote them); A's middle row enters as its
+// values 0 and 1.
+template <typename T>
+void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u, const T& e,
+                const T& exposure, const T& exposure_sensitivity, CellRecursion<T>& c) {
+  const T m_next = c.m * e;
+  const T a_md = (-k.a * k.kappa) * exposure * m_next;
+  const T bs_m = k.kappa * m_next * exposure_sensitivity;
+  const T bs_d = g * k.h;
+  const T a_tm = k.c_h * (1.0 - e);
+  const T a_td = -k.c_h * a_md;
+  const T bs_t = -k.c_h * bs_m;
+  c.dose = c.dose + eta * g * k.h;
+  c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - m_next);
+  const T n00 = e * c.a00 + a_md * 0.0, n01 = e * c.a01 + a_md * 1.0, n02 = e * c.a02 + a_md * 0.0;
+  c.a20 = a_tm * c.a00 + (a_td * 0.0 + k.dT_dT * c.a20);
+  c.a21 = a_tm * c.a01 + (a_td * 1.0 + k.dT_dT * c.a21);
+  c.a22 = a_tm * c.a02 + (a_td * 0.0 + k.dT_dT * c.a22);
+  c.a00 = n00;
+  c.a01 = n01;
+  c.a02 = n02;
+  const T n_b0 = (e * c.b0 + a_md * c.b1) + bs_m;
+  c.b2 = (a_tm * c.b0 + (a_td * c.b1 + k.dT_dT * c.b2)) + bs_t;
+  c.b1 = c.b1 + bs_d;
+  c.b0 = n_b0;
+  if (k.with_gain_sensitivity) {
+    c.g2 = (a_tm * c.g0 + (a_td * 0.0 + k.dT_dT * c.g2)) + (c.m - m_next);
+    c.g0 = e * c.g0 + a_md * 0.0;
+  }
+  c.m = m_next;
+}
+
+// One dark substep (g = 0): e = 1, a_md = a_tm = a_td = 0, b_s = 0; only the heat decays.
+template <typename T>
+void DarkSubstep(const SubstepConstants& k, const T& u, CellRecursion<T>& c) {
+  c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - c.m);
+  c.a20 = k.dT_dT * c.a20;
+  c.a21 = k.dT_dT * c.a21;
+  c.a22 = k.dT_dT * c.a22;
+  c.b2 = k.dT_dT * c.b2;
+  if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - c.m);
+}
+
+// Lane `lane` of a two-cell recursion, and back.
+CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c, int lane) {
+  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a02[lane], c.a20[lane],
+          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g0[lane],  c.g2[lane]};
+}
+void SetLane(const CellRecursion<double>& one, int lane, CellRecursion<Eigen::Array2d>& c) {
+  c.m[lane] = one.m;
+  c.dose[lane] = one.dose;
+  c.t[lane] = one.t;
+  c.a00[lane] = one.a00;
+  c.a01[lane] = one.a01;
+  c.a02[lane] = one.a02;
+  c.a20[lane] = one.a20;
+  c.a21[lane] = one.a21;
+  c.a22[lane] = one.a22;
+  c.b0[lane] = one.b0;
+  c.b1[lane] = one.b1;
+  c.b2[lane] = one.b2;
+  c.g0[lane] = one.g0;
+  c.g2[lane] = one.g2;
+}
+
+void Store(const CellRecursion<double>& c, CellPrediction& p) {
+  p.state = CellState(c.m, c.dose, c.t);
+  p.jacobian << c.a00, c.a01, c.a02, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
+  p.sensitivity = Eigen::Vector3d(c.b0, c.b1, c.b2);
+  p.gain_sensitivity = Eigen::Vector3d(c.g0, 0.0, c.g2);
+}
+
+}  // namespace
+
 void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
                                  const CellsDrive& drive, double thermal_gain,
                                  bool with_gain_sensitivity, std::span<CellPrediction> out) const {
@@ -149,68 +245,71 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
           unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
       bleach_decay *= step_decay;  // by 1 exactly where dark (y = 0)
     }
-    for (Eigen::Index k = 0; k < n; ++k) {
+    // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
+    // and dark for the other (only where the flux underflows) goes lane by lane.
+    const SubstepConstants constants{a,    kappa_, c_h,        h,
+                                     loss, dT_dT,  ambient_k_, with_gain_sensitivity};
+    const auto start_of = [&](std::size_t j) {
+      return CellRecursion<double>{x0[j][kMonomer],
+                                   x0[j][kDose],
+                                   x0[j][kTemperature],
+                                   1.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   1.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0};
+    };
+    Eigen::Index k = 0;
+    for (; k + 1 < n; k += 2) {
       const std::size_t j = start + static_cast<std::size_t>(k);
-      double m = x0[j][kMonomer], dose = x0[j][kDose], t = x0[j][kTemperature];
-      // A's first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last
-      // entries (its middle one stays 0), from A = I, b = 0, g = 0.
-      double a00 = 1.0, a01 = 0.0, a02 = 0.0, a20 = 0.0, a21 = 0.0, a22 = 1.0;
-      double b0 = 0.0, b1 = 0.0, b2 = 0.0, g0 = 0.0, g2 = 0.0;
+      CellRecursion<Eigen::Array2d> pair;
+      for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
+      const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
+      const Eigen::Array2d u = drive.conduction_k.segment(j, 2).array();
+      for (Eigen::Index s = 0; s < substeps; ++s) {
+        const Eigen::Array2d g = drive.unit_flux.col(s).segment(j, 2).array();
+        const bool lit0 = g[0] > 0.0, lit1 = g[1] > 0.0;
+        if (lit0 && lit1) {
+          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment(k, 2),
+                                     exposure.col(s).segment(k, 2),
+                                     exposure_sensitivity.col(s).segment(k, 2), pair);
+        } else if (!lit0 && !lit1) {
+          DarkSubstep<Eigen::Array2d>(constants, u, pair);
+        } else {
+          for (int lane = 0; lane < 2; ++lane) {
+            CellRecursion<double> one = Lane(pair, lane);
+            if (g[lane] > 0.0) {
+              LitSubstep<double>(constants, g[lane], eta_pair[lane], u[lane], growth(k + lane, s),
+                                 exposure(k + lane, s), exposure_sensitivity(k + lane, s), one);
+            } else {
+              DarkSubstep<double>(constants, u[lane], one);
+            }
+            SetLane(one, lane, pair);
+          }
+        }
+      }
+      for (int lane = 0; lane < 2; ++lane) Store(Lane(pair, lane), out[j + lane]);
+    }
+    for (; k < n; ++k) {
+      const std::size_t j = start + static_cast<std::size_t>(k);
+      CellRecursion<double> one = start_of(j);
       const double u = drive.conduction_k[j];
       for (Eigen::Index s = 0; s < substeps; ++s) {
         const double g = drive.unit_flux(j, s);
-        // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied
-        // out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
-        // products, a0 + (a1 + a2), so that the results are exactly the dense products' (the
-        // golden files hold them to it, bit for bit on the machine that wrote them); A's middle
-        // row enters as its values 0 and 1. The lamp off is e = 1, a_md = a_tm = a_td = 0,
-        // b_s = 0.
-        double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
-        double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
-        double m_next = m;
-        const bool lit = g > 0.0;
-        if (lit) {
-          e = growth(k, s);
-          m_next = m * e;
-          a_md = -a * kappa_ * exposure(k, s) * m_next;
-          bs_m = kappa_ * m_next * exposure_sensitivity(k, s);
-          bs_d = g * h;
-          a_tm = c_h * (1.0 - e);
-          a_td = -c_h * a_md;
-          bs_t = -c_h * bs_m;
-          dose = dose + eta[j] * g * h;
-        }
-        t = t + u - loss * (t - ambient_k_) + c_h * (m - m_next);
-        if (lit) {
-          const double n00 = e * a00 + a_md * 0.0, n01 = e * a01 + a_md * 1.0,
-                       n02 = e * a02 + a_md * 0.0;
-          a20 = a_tm * a00 + (a_td * 0.0 + dT_dT * a20);
-          a21 = a_tm * a01 + (a_td * 1.0 + dT_dT * a21);
-          a22 = a_tm * a02 + (a_td * 0.0 + dT_dT * a22);
-          a00 = n00;
-          a01 = n01;
-          a02 = n02;
-          const double n_b0 = (e * b0 + a_md * b1) + bs_m;
-          b2 = (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t;
-          b1 = b1 + bs_d;
-          b0 = n_b0;
+        if (g > 0.0) {
+          LitSubstep<double>(constants, g, eta[j], u, growth(k, s), exposure(k, s),
+                             exposure_sensitivity(k, s), one);
         } else {
-          a20 = dT_dT * a20;
-          a21 = dT_dT * a21;
-          a22 = dT_dT * a22;
-          b2 = dT_dT * b2;
+          DarkSubstep<double>(constants, u, one);
         }
-        if (with_gain_sensitivity) {
-          g2 = (lit ? a_tm * g0 + (a_td * 0.0 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
-          g0 = lit ? e * g0 + a_md * 0.0 : g0;
-        }
-        m = m_next;
       }
-      CellPrediction& p = out[j];
-      p.state = CellState(m, dose, t);
-      p.jacobian << a00, a01, a02, 0.0, 1.0, 0.0, a20, a21, a22;
-      p.sensitivity = Eigen::Vector3d(b0, b1, b2);
-      p.gain_sensitivity = Eigen::Vector3d(g0, 0.0, g2);
+      Store(one, out[j]);
     }
   }
 }
