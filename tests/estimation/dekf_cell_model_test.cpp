@@ -119,6 +119,46 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
   }
 }
 
+// All cells at once are each cell on its own, bit for bit: more cells than a chunk, of different
+// states, lit, dark for part of the interval (the lamp switched off after two substeps, so that a
+// pair of cells is lit and dark in one substep) and dark throughout, with and without the thermal
+// gain's sensitivity.
+TEST(DekfCellModel, PredictCellsIsEachCellsPredict) {
+  const config::Scenario s;
+  const DekfCellModel model(s);
+  const int substeps = 5;
+  const Eigen::Index n = 41;  // a chunk of 32 and one of 9: cell pairs and a single one
+  std::vector<CellState> x(n);
+  std::vector<double> eta(n);
+  Eigen::VectorXd conduction(n);
+  Eigen::MatrixXd flux = Eigen::MatrixXd::Zero(n, substeps);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    x[j] = CellState(1.0 - 0.02 * j, 0.002 * j, 298.0 + 0.1 * j);
+    eta[j] = 0.6 + 0.02 * j;
+    conduction[j] = 1e-4 * (j - 20);
+    const int lit_substeps = j % 7 == 6 ? 0 : (j % 2 == 0 ? substeps : 2);
+    for (int k = 0; k < lit_substeps; ++k) {
+      flux(j, k) = model.UnitPhotonFlux(0.7 + 0.002 * k, 300.0)[50 + j];
+    }
+  }
+  for (const bool with_gain : {true, false}) {
+    std::vector<CellPrediction> all(n);
+    model.PredictCells(x, eta, {flux, 0.01, conduction}, 1.1 * model.thermal_gain(), with_gain,
+                       all);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
+      const CellPrediction one = model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]},
+                                               1.1 * model.thermal_gain(), with_gain);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_EQ(all[j].state[r], one.state[r]) << j;
+        EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
+        EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+      }
+    }
+  }
+}
+
 // The conduction input is the plant's FTCS term, insulated ends included: with the lamp off and no
 // losses, one plant step changes T by exactly that.
 TEST(DekfCellModel, ConductionInputIsThePlantsFtcsTerm) {

@@ -1,9 +1,12 @@
 // The DEKF's per-cell reduced model and its Jacobians (see the header for the equations).
 #include "curesim/estimation/dekf_cell_model.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
+#include "curesim/estimation/small_argument_exp.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 
@@ -81,67 +84,234 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   return u;
 }
 
-CellPrediction DekfCellModel::Predict(const CellState& x0, double eta, const CellDrive& drive,
+CellPrediction DekfCellModel::Predict(const CellState& x, double eta, const CellDrive& drive,
                                       double thermal_gain, bool with_gain_sensitivity) const {
+  const auto substeps = static_cast<Eigen::Index>(drive.unit_flux.size());
+  const Eigen::Map<const Eigen::MatrixXd> unit_flux(drive.unit_flux.data(), 1, substeps);
+  const Eigen::VectorXd conduction = Eigen::VectorXd::Constant(1, drive.conduction_k);
+  CellPrediction out;
+  PredictCells({&x, 1}, {&eta, 1}, {unit_flux, drive.substep_s, conduction}, thermal_gain,
+               with_gain_sensitivity, {&out, 1});
+  return out;
+}
+
+namespace {
+
+// A cell's state and Jacobians through the interval's substeps, T a double (one cell) or an
+// Eigen::Array2d (two cells at once, in vector code: the same operations lane by lane): x, A's
+// first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last entries (its
+// middle one stays 0).
+template <typename T>
+struct CellRecursion {
+  T m, dose, t;
+  T a00, a01, a02, a20, a21, a22;
+  T b0, b1, b2, g0, g2;
+};
+
+// What a substep takes besides the recursion: the model's constants and the substep's factors.
+struct SubstepConstants {
+  double a, kappa, c_h, h, loss, dT_dT, ambient;
+  bool with_gain_sensitivity;
+};
+
+// One lit substep (g > 0): A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s,
+// multiplied out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
+// products, a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files
+// hold them to it, bit for bit on the machine that wrote them); A's middle row enters as its
+// values 0 and 1.
+template <typename T>
+void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u, const T& e,
+                const T& exposure, const T& exposure_sensitivity, CellRecursion<T>& c) {
+  const T m_next = c.m * e;
+  const T a_md = (-k.a * k.kappa) * exposure * m_next;
+  const T bs_m = k.kappa * m_next * exposure_sensitivity;
+  const T bs_d = g * k.h;
+  const T a_tm = k.c_h * (1.0 - e);
+  const T a_td = -k.c_h * a_md;
+  const T bs_t = -k.c_h * bs_m;
+  c.dose = c.dose + eta * g * k.h;
+  c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - m_next);
+  const T n00 = e * c.a00 + a_md * 0.0, n01 = e * c.a01 + a_md * 1.0, n02 = e * c.a02 + a_md * 0.0;
+  c.a20 = a_tm * c.a00 + (a_td * 0.0 + k.dT_dT * c.a20);
+  c.a21 = a_tm * c.a01 + (a_td * 1.0 + k.dT_dT * c.a21);
+  c.a22 = a_tm * c.a02 + (a_td * 0.0 + k.dT_dT * c.a22);
+  c.a00 = n00;
+  c.a01 = n01;
+  c.a02 = n02;
+  const T n_b0 = (e * c.b0 + a_md * c.b1) + bs_m;
+  c.b2 = (a_tm * c.b0 + (a_td * c.b1 + k.dT_dT * c.b2)) + bs_t;
+  c.b1 = c.b1 + bs_d;
+  c.b0 = n_b0;
+  if (k.with_gain_sensitivity) {
+    c.g2 = (a_tm * c.g0 + (a_td * 0.0 + k.dT_dT * c.g2)) + (c.m - m_next);
+    c.g0 = e * c.g0 + a_md * 0.0;
+  }
+  c.m = m_next;
+}
+
+// One dark substep (g = 0): e = 1, a_md = a_tm = a_td = 0, b_s = 0; only the heat decays.
+template <typename T>
+void DarkSubstep(const SubstepConstants& k, const T& u, CellRecursion<T>& c) {
+  c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - c.m);
+  c.a20 = k.dT_dT * c.a20;
+  c.a21 = k.dT_dT * c.a21;
+  c.a22 = k.dT_dT * c.a22;
+  c.b2 = k.dT_dT * c.b2;
+  if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - c.m);
+}
+
+// Lane `lane` of a two-cell recursion, and back.
+CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c, int lane) {
+  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a02[lane], c.a20[lane],
+          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g0[lane],  c.g2[lane]};
+}
+void SetLane(const CellRecursion<double>& one, int lane, CellRecursion<Eigen::Array2d>& c) {
+  c.m[lane] = one.m;
+  c.dose[lane] = one.dose;
+  c.t[lane] = one.t;
+  c.a00[lane] = one.a00;
+  c.a01[lane] = one.a01;
+  c.a02[lane] = one.a02;
+  c.a20[lane] = one.a20;
+  c.a21[lane] = one.a21;
+  c.a22[lane] = one.a22;
+  c.b0[lane] = one.b0;
+  c.b1[lane] = one.b1;
+  c.b2[lane] = one.b2;
+  c.g0[lane] = one.g0;
+  c.g2[lane] = one.g2;
+}
+
+void Store(const CellRecursion<double>& c, CellPrediction& p) {
+  p.state = CellState(c.m, c.dose, c.t);
+  p.jacobian << c.a00, c.a01, c.a02, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
+  p.sensitivity = Eigen::Vector3d(c.b0, c.b1, c.b2);
+  p.gain_sensitivity = Eigen::Vector3d(c.g0, 0.0, c.g2);
+}
+
+}  // namespace
+
+void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
+                                 const CellsDrive& drive, double thermal_gain,
+                                 bool with_gain_sensitivity, std::span<CellPrediction> out) const {
   const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
   const double dT_dT = 1.0 - loss;
-
-  CellPrediction out;
-  CellState x = x0;
-  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  Eigen::Vector3d gain = Eigen::Vector3d::Zero();
-  for (const double g : drive.unit_flux) {
-    const double m = x[kMonomer], dose = x[kDose], t = x[kTemperature];
-    // The substep's A_s = [[e, a_md, 0], [0, 1, 0], [a_tm, a_td, dT_dT]] and b_s, multiplied out
-    // by rows without the zero terms. The sums keep the association of Eigen's 3 x 3 products,
-    // a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files hold
-    // them to it, bit for bit on the machine that wrote them);
-    // the lamp off is e = 1, a_md = a_tm = a_td = 0, b_s = 0.
-    double e = 1.0, a_md = 0.0, a_tm = 0.0, a_td = 0.0;
-    double bs_m = 0.0, bs_d = 0.0, bs_t = 0.0;
-    double m_next = m;
-    const bool lit = g > 0.0;
-    if (lit) {
-      const double ip = eta * g;
-      const plant::StepExposure step = plant::ExposureOverStep(ip, dose, a, h);
-      const double exposure = step.exposure;
-      e = std::exp(kappa_ * exposure);
-      m_next = m * e;
-      const double dE_deta =
-          step.unbleached * (std::exp(-step.bleach_y) - 0.5 * step.bleach_factor) / eta;
-      a_md = -a * kappa_ * exposure * m_next;
-      bs_m = kappa_ * m_next * dE_deta;
-      bs_d = g * h;
-      a_tm = c_h * (1.0 - e);
-      a_td = -c_h * a_md;
-      bs_t = -c_h * bs_m;
-      x[kDose] = dose + ip * h;
+  // By chunks of cells: first every substep's factors, the exposure E, e = exp(kappa E) and
+  // dE/deta, which do not depend on the state, by the series of small_argument_exp.hpp in vector
+  // code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults), the
+  // library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h, so
+  // exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
+  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none. Then each cell's
+  // substeps in turn, its state and Jacobians in registers.
+  constexpr int kChunk = 32;
+  using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
+  const Eigen::Index substeps = drive.unit_flux.cols();
+  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached;
+  Eigen::ArrayXXd exposure(kChunk, substeps), growth(kChunk, substeps),
+      exposure_sensitivity(kChunk, substeps);
+  for (std::size_t start = 0; start < x0.size(); start += kChunk) {
+    const std::size_t end = std::min(start + kChunk, x0.size());
+    const auto n = static_cast<Eigen::Index>(end - start);
+    bleach_decay.resize(n);
+    for (std::size_t j = start; j < end; ++j) {
+      const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
+      bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
-    x[kTemperature] = t + drive.conduction_k - loss * (t - ambient_k_) + c_h * (m - m_next);
-    x[kMonomer] = m_next;
-    for (int j = 0; j < 3; ++j) {
-      const double a0 = A(0, j), a1 = A(1, j), a2 = A(2, j);
-      A(0, j) = lit ? e * a0 + a_md * a1 : a0;
-      A(2, j) = lit ? a_tm * a0 + (a_td * a1 + dT_dT * a2) : dT_dT * a2;
+    const Eigen::Map<const Eigen::ArrayXd> eta_chunk(eta.data() + start, n);
+    for (Eigen::Index s = 0; s < substeps; ++s) {
+      flux = drive.unit_flux.col(s).segment(start, n).array();
+      photon_flux = eta_chunk * flux;
+      bleach_y = a * photon_flux * h;
+      bleach_factor = OneMinusExpOverYOfSmall(bleach_y);
+      step_decay = ExpOfSmall<Chunk>(-bleach_y);
+      unbleached = photon_flux.sqrt() * bleach_decay * h;
+      auto e_s = exposure.col(s).head(n);
+      auto growth_s = growth.col(s).head(n);
+      e_s = unbleached * bleach_factor;
+      growth_s = ExpOfSmall<Chunk>(kappa_ * e_s);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        if (bleach_y[k] > kSmallArgument) {
+          bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
+          step_decay[k] = std::exp(-bleach_y[k]);
+          e_s[k] = unbleached[k] * bleach_factor[k];
+          growth_s[k] = ExpOfSmall(kappa_ * e_s[k]);
+        }
+        if (kappa_ * e_s[k] < -kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
+      }
+      exposure_sensitivity.col(s).head(n) =
+          unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
+      bleach_decay *= step_decay;  // by 1 exactly where dark (y = 0)
     }
-    const double b0 = b[0], b1 = b[1], b2 = b[2];
-    b[0] = lit ? (e * b0 + a_md * b1) + bs_m : b0;
-    b[1] = lit ? b1 + bs_d : b1;
-    b[2] = lit ? (a_tm * b0 + (a_td * b1 + dT_dT * b2)) + bs_t : dT_dT * b2;
-    if (!with_gain_sensitivity) continue;
-    const double g0 = gain[0], g1 = gain[1], g2 = gain[2];
-    gain[0] = lit ? e * g0 + a_md * g1 : g0;
-    gain[2] = (lit ? a_tm * g0 + (a_td * g1 + dT_dT * g2) : dT_dT * g2) + (m - m_next);
+    // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
+    // and dark for the other (only where the flux underflows) goes lane by lane.
+    const SubstepConstants constants{a,    kappa_, c_h,        h,
+                                     loss, dT_dT,  ambient_k_, with_gain_sensitivity};
+    const auto start_of = [&](std::size_t j) {
+      return CellRecursion<double>{x0[j][kMonomer],
+                                   x0[j][kDose],
+                                   x0[j][kTemperature],
+                                   1.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   1.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0,
+                                   0.0};
+    };
+    Eigen::Index k = 0;
+    for (; k + 1 < n; k += 2) {
+      const std::size_t j = start + static_cast<std::size_t>(k);
+      CellRecursion<Eigen::Array2d> pair;
+      for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
+      const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
+      const Eigen::Array2d u = drive.conduction_k.segment(j, 2).array();
+      for (Eigen::Index s = 0; s < substeps; ++s) {
+        const Eigen::Array2d g = drive.unit_flux.col(s).segment(j, 2).array();
+        const bool lit0 = g[0] > 0.0, lit1 = g[1] > 0.0;
+        if (lit0 && lit1) {
+          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment(k, 2),
+                                     exposure.col(s).segment(k, 2),
+                                     exposure_sensitivity.col(s).segment(k, 2), pair);
+        } else if (!lit0 && !lit1) {
+          DarkSubstep<Eigen::Array2d>(constants, u, pair);
+        } else {
+          for (int lane = 0; lane < 2; ++lane) {
+            CellRecursion<double> one = Lane(pair, lane);
+            if (g[lane] > 0.0) {
+              LitSubstep<double>(constants, g[lane], eta_pair[lane], u[lane], growth(k + lane, s),
+                                 exposure(k + lane, s), exposure_sensitivity(k + lane, s), one);
+            } else {
+              DarkSubstep<double>(constants, u[lane], one);
+            }
+            SetLane(one, lane, pair);
+          }
+        }
+      }
+      for (int lane = 0; lane < 2; ++lane) Store(Lane(pair, lane), out[j + lane]);
+    }
+    for (; k < n; ++k) {
+      const std::size_t j = start + static_cast<std::size_t>(k);
+      CellRecursion<double> one = start_of(j);
+      const double u = drive.conduction_k[j];
+      for (Eigen::Index s = 0; s < substeps; ++s) {
+        const double g = drive.unit_flux(j, s);
+        if (g > 0.0) {
+          LitSubstep<double>(constants, g, eta[j], u, growth(k, s), exposure(k, s),
+                             exposure_sensitivity(k, s), one);
+        } else {
+          DarkSubstep<double>(constants, u, one);
+        }
+      }
+      Store(one, out[j]);
+    }
   }
-  out.state = x;
-  out.jacobian = A;
-  out.sensitivity = b;
-  out.gain_sensitivity = gain;
-  return out;
 }
 
 }  // namespace curesim::estimation

@@ -2,6 +2,7 @@
 #include "curesim/estimation/dekf_estimator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,17 +14,16 @@
 namespace curesim::estimation {
 namespace {
 
-const Eigen::Matrix<double, 1, 3> kMeasureT(0.0, 0.0, 1.0);
-
 // What drives every cell from frame k-1 to frame k.
 struct Interval {
   int substeps = 1;
-  double substep_s = 0.0;         // h
-  Eigen::MatrixXd unit_flux;      // substeps x N, column j: g_s of cell j
-  Eigen::VectorXd conduction_k;   // u of each cell, per substep
-  Eigen::Matrix3d process_noise;  // Q
-  double absorption_noise = 0.0;  // q_eta^2 dt
-  double pixel_variance = 0.0;    // r
+  double substep_s = 0.0;          // h
+  Eigen::MatrixXd unit_flux;       // N x substeps, row j: g_s of cell j
+  Eigen::VectorXd mean_unit_flux;  // over the substeps, of each cell
+  Eigen::VectorXd conduction_k;    // u of each cell, per substep
+  Eigen::Matrix3d process_noise;   // Q
+  double absorption_noise = 0.0;   // q_eta^2 dt
+  double pixel_variance = 0.0;     // r
 };
 
 // Step 1 of one cell: x-, S-, psi-, P- = P until eta walks, and phi-.
@@ -77,18 +77,21 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   in.substep_s = dt / in.substeps;
   const double x_prev = state.source_position_m;
   const double y_prev = state.source_position_y_m;
-  in.unit_flux.resize(in.substeps, n);
+  Eigen::MatrixXd by_substep(in.substeps, n);
   for (int s = 0; s < in.substeps; ++s) {
     const double fraction = (s + 0.5) / in.substeps;
     const double position = x_prev + fraction * (frame.source_position_m - x_prev);
     if (model.is_panel()) {
       const double position_y = y_prev + fraction * (frame.source_position_y_m - y_prev);
-      in.unit_flux.row(s) =
+      by_substep.row(s) =
           model.UnitPhotonFlux(position, position_y, frame.last_input.power_w).transpose();
     } else {
-      in.unit_flux.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+      by_substep.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
     }
   }
+  in.mean_unit_flux.resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) in.mean_unit_flux[j] = by_substep.col(j).mean();
+  in.unit_flux = by_substep.transpose();
   in.process_noise.setZero();
   in.process_noise(kMonomer, kMonomer) = c.monomer_noise_std * c.monomer_noise_std * dt;
   in.process_noise(kTemperature, kTemperature) =
@@ -101,19 +104,12 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   return in;
 }
 
-// Step 1 (and 1' when the panel's parameters are estimated), at the thermal gain `thermal_gain`.
-Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& in, Eigen::Index j,
-              double thermal_gain, bool panel) {
-  const CellDrive drive{{in.unit_flux.col(j).data(), static_cast<std::size_t>(in.substeps)},
-                        in.substep_s,
-                        in.conduction_k[j]};
-  // The thermal gain's sensitivity only when theta is estimated: it feeds phi- alone.
-  const CellPrediction pred =
-      model.Predict(cell.state, cell.absorption, drive, thermal_gain, panel);
+// Step 1 (and 1' when the panel's parameters are estimated) from the cell's prediction `pred`.
+Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& in, bool panel) {
   Prior prior;
   prior.state = pred.state;
   prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
-  prior.covariance = PredictCovariance<3>(cell.covariance, pred.jacobian, in.process_noise);
+  prior.covariance = PredictCellCovariance(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
   if (!panel) {
     prior.panel_sensitivity.setZero();
@@ -130,7 +126,7 @@ Prior Predict(const DekfCellModel& model, const DekfCell& cell, const Interval& 
 // Step 2: the cell's mean unit-absorption irradiance over the interval is too low to tell eta.
 bool Frozen(const DekfCellModel& model, const Interval& in, Eigen::Index j,
             double freeze_irradiance) {
-  return !(model.PeakFraction(in.unit_flux.col(j).mean()) >= freeze_irradiance);
+  return !(model.PeakFraction(in.mean_unit_flux[j]) >= freeze_irradiance);
 }
 
 // Step 2, an active cell: eta's random walk leaves the cross-covariance psi- P unchanged, so the
@@ -147,8 +143,8 @@ void WalkAbsorption(double absorption_noise, Prior& prior) {
 StateCorrection CorrectState(const Prior& prior, double pixel, double r) {
   StateCorrection out;
   out.innovation = pixel - prior.state[kTemperature];
-  out.gain = ScalarGain<3>(prior.covariance, kMeasureT, r, &out.innovation_variance);
-  out.covariance = UpdateCovariance<3>(prior.covariance, kMeasureT, r, out.gain);
+  out.gain = CoordinateGain<3>(prior.covariance, kTemperature, r, &out.innovation_variance);
+  out.covariance = UpdateCovarianceOfCoordinate<3>(prior.covariance, kTemperature, r, out.gain);
   out.sensitivity = prior.sensitivity - out.gain * prior.sensitivity[kTemperature];
   return out;
 }
@@ -171,39 +167,37 @@ void KeepStateInBounds(CellState& state) {
 }
 
 // Step 5: the state follows eta's correction along the sensitivity.
-void Couple(double absorption, const Prior& prior, const StateCorrection& state,
-            const AbsorptionCorrection& eta, bool panel, DekfCell& post) {
-  post.state = prior.state + state.gain * state.innovation +
-               state.sensitivity * (eta.absorption - absorption);
-  KeepStateInBounds(post.state);
-  post.absorption = eta.absorption;
-  post.sensitivity = state.sensitivity;
-  post.covariance = state.covariance;
-  post.absorption_variance = eta.variance;
-  if (!panel) {
-    post.panel_sensitivity.setZero();
-    return;
+DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& state,
+                const AbsorptionCorrection& eta, bool panel) {
+  CellState x = prior.state + state.gain * state.innovation +
+                state.sensitivity * (eta.absorption - absorption);
+  KeepStateInBounds(x);
+  PanelSensitivity phi = PanelSensitivity::Zero();
+  if (panel) {
+    // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
+    Eigen::Vector4d joint_gain;
+    joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
+    joint_gain[3] = eta.gain;
+    phi = prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
   }
-  // 3': the joint gain on (x, eta) is (K + psi K_eta, K_eta).
-  Eigen::Vector4d joint_gain;
-  joint_gain.head<3>() = state.gain + state.sensitivity * eta.gain;
-  joint_gain[3] = eta.gain;
-  post.panel_sensitivity =
-      prior.panel_sensitivity - joint_gain * prior.panel_sensitivity.row(kTemperature);
+  // Every member given, so that nothing is zeroed first.
+  return {x, eta.absorption, state.sensitivity, state.covariance, eta.variance, phi};
 }
 
-// Steps 1-5 (and 1', 3' when `panel`) of cell j at the prior G, into `post`.
+// Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, appended to
+// `posts`.
 PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c,
-                         const Interval& in, Eigen::Index j, const DekfCell& cell, double pixel,
-                         double thermal_gain, bool panel, DekfCell& post) {
-  Prior prior = Predict(model, cell, in, j, thermal_gain, panel);
+                         const Interval& in, Eigen::Index j, const CellPrediction& pred,
+                         const DekfCell& cell, double pixel, bool panel,
+                         std::vector<DekfCell>& posts) {
+  Prior prior = Predict(pred, cell, in, panel);
   const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
   const AbsorptionCorrection eta =
       frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance, 0.0}
              : CorrectAbsorption(cell.absorption, prior, state, c);
-  Couple(cell.absorption, prior, state, eta, panel, post);
+  posts.push_back(Couple(cell.absorption, prior, state, eta, panel));
   const double c_eta = prior.sensitivity[kTemperature];
   return {state.innovation,
           state.innovation_variance + (frozen ? 0.0 : c_eta * c_eta * prior.absorption_variance),
@@ -307,10 +301,16 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
     const double psi_m = cell.sensitivity[kMonomer];
     const double shift = fused.absorption[j] - cell.absorption;
     e.monomer[j] = std::clamp(cell.state[kMonomer] + psi_m * shift, 0.0, 1.0);
-    const Eigen::RowVector2d phi_m = cell.panel_sensitivity.row(kMonomer);
-    e.monomer_std[j] = std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
-                                                   psi_m * psi_m * fused.variance[j] +
-                                                   phi_m * p_panel * phi_m.transpose()));
+    // phi_m P_theta phi_m^T by scalars, in the order of Eigen's 1 x 2 products (whose packets
+    // went through memory here, stalling on the store).
+    const double phi_g = cell.panel_sensitivity(kMonomer, kThermalGain);
+    const double phi_c = cell.panel_sensitivity(kMonomer, kAbsorptionOffset);
+    const double row_g = phi_g * p_panel(0, 0) + phi_c * p_panel(1, 0);
+    const double row_c = phi_g * p_panel(0, 1) + phi_c * p_panel(1, 1);
+    const double panel_share = row_g * phi_g + row_c * phi_c;
+    e.monomer_std[j] =
+        std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
+                                    psi_m * psi_m * fused.variance[j] + panel_share));
   }
   e.thermal_gain = state.panel[kThermalGain];
   e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
@@ -451,11 +451,30 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   post.panel_covariance = prior.panel_covariance;
   const bool panel = post.panel_covariance.diagonal().maxCoeff() > 0.0;
   std::vector<PanelEvidence> evidence(panel ? cells_ : 0);
-  post.cells.resize(cells_);
-  for (Eigen::Index j = 0; j < cells_; ++j) {
-    const PanelEvidence e = UpdateCell(model_, config_, interval, j, prior.cells[j], pixels[j],
-                                       prior.panel[kThermalGain], panel, post.cells[j]);
-    if (panel) evidence[j] = e;
+  // Each cell appended as its steps make it, rather than all made (zeroed) first.
+  post.cells.reserve(cells_);
+  // Step 1 by blocks of cells, their predictions on the stack; the thermal gain's sensitivity
+  // only when theta is estimated (it feeds phi- alone).
+  constexpr Eigen::Index kBlock = 32;
+  std::array<CellState, kBlock> x;
+  std::array<double, kBlock> eta;
+  std::array<CellPrediction, kBlock> predictions;
+  for (Eigen::Index start = 0; start < cells_; start += kBlock) {
+    const Eigen::Index n = std::min<Eigen::Index>(kBlock, cells_ - start);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      x[j] = prior.cells[start + j].state;
+      eta[j] = prior.cells[start + j].absorption;
+    }
+    const auto size = static_cast<std::size_t>(n);
+    model_.PredictCells({x.data(), size}, {eta.data(), size},
+                        {interval.unit_flux.middleRows(start, n), interval.substep_s,
+                         interval.conduction_k.segment(start, n)},
+                        prior.panel[kThermalGain], panel, {predictions.data(), size});
+    for (Eigen::Index j = start; j < start + n; ++j) {
+      const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions[j - start],
+                                         prior.cells[j], pixels[j], panel, post.cells);
+      if (panel) evidence[j] = e;
+    }
   }
   if (panel) CorrectPanel(evidence, config_, post);
   post.frame_time_s = frame.time_s;

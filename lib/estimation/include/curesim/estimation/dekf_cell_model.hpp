@@ -25,7 +25,9 @@
 // Laplacian of the estimates, not of the state, means the errors the cells share (all of a zone's
 // estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
 // The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
-// cells.
+// cells. Evaluation (docs/estimator.md section 2.2): e^(-a D) is carried across the substeps,
+// e^(-a D') = e^(-a D) e^-y, and F(y), e^-y, exp(kappa E) are Taylor series for arguments up to
+// 1/16 (small_argument_exp.hpp), the library's exp and expm1 beyond.
 //
 // Jacobians of one substep (e = exp(kappa E)):
 //   dm'/dm = e,  dm'/dD = -a kappa E m',  dm'/deta = kappa m' dE/deta,
@@ -63,6 +65,13 @@ struct CellPrediction {
   Eigen::Vector3d gain_sensitivity;  // g = df/dc_h, the thermal gain's
 };
 
+// What drives every cell over one interval, one row per cell.
+struct CellsDrive {
+  Eigen::Ref<const Eigen::MatrixXd> unit_flux;     // n x S: row j the g_s of cell j
+  double substep_s = 0.0;                          // h
+  Eigen::Ref<const Eigen::VectorXd> conduction_k;  // u of each cell, per substep [K]
+};
+
 class DekfCellModel {
  public:
   explicit DekfCellModel(const config::Scenario& scenario);
@@ -76,6 +85,13 @@ class DekfCellModel {
   CellPrediction Predict(const CellState& x, double eta, const CellDrive& drive) const {
     return Predict(x, eta, drive, heating_k_);
   }
+  // The same for cells at once, cell j from x[j], eta[j] and row j of the drive into out[j], bit
+  // for bit as cell by cell (Predict is this for one cell): the substep's factors are evaluated
+  // in vector code across the cells, then the Jacobians' composition two cells at a time. Only a
+  // table of the factors, 32 cells by the substeps, is allocated.
+  void PredictCells(std::span<const CellState> x, std::span<const double> eta,
+                    const CellsDrive& drive, double thermal_gain, bool with_gain_sensitivity,
+                    std::span<CellPrediction> out) const;
 
   // The model's thermal gain G = dH M_init / rho_c [K].
   double thermal_gain() const { return heating_k_; }
