@@ -69,7 +69,12 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
           const signals::ControlContext& context, const MpcStep& step, const plant::PlantState&) {
         ++steps;
         if (!step.report.fallback) {
-          EXPECT_EQ(step.report.status, signals::SolveReport::kSolved);
+          // Solved, or (in the start dwell and at x_end, where the guards set the input) not run.
+          if (step.report.status == signals::SolveReport::kNotRun) {
+            EXPECT_EQ(step.report.method, signals::SolveReport::Method::kNone);
+          } else {
+            EXPECT_EQ(step.report.status, signals::SolveReport::kSolved);
+          }
           return;
         }
         ++fallbacks;
@@ -87,23 +92,35 @@ TEST(Mpc, HoldsSafeInputWhenSolverFails) {
   EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9) << "the scan goes on";
 }
 
-TEST(Mpc, TheActiveSetSolvesEveryStepOfAScan) {
+TEST(Mpc, TheActiveSetSolvesEveryStepOfAScanWhereTheGuardsLeaveTheInputToTheQp) {
   // At x_start (the source at rest, dx = 0 on the box and on the cumulative input rows, a
   // degenerate vertex) and on some steps mid-scan the active set's steps are short; a row dependent
-  // on the working set must not join it there (SLSQP, ten times slower, took those steps).
+  // on the working set must not join it there (SLSQP, ten times slower, took those steps). In the
+  // start dwell and at x_end the guards set the input: no QP is solved (status 0, not run).
   for (const double setpoint : {0.5, 0.8}) {
     const config::Scenario s = MpcScenario(setpoint);
     const MpcController controller(s);
-    int steps = 0;
-    const plant::PlantState end =
-        RunLoop(s, controller, 400,
-                [&](const MpcState&, const signals::Estimate&, const signals::ControlContext&,
-                    const MpcStep& step, const plant::PlantState&) {
-                  EXPECT_EQ(step.report.method, signals::SolveReport::Method::kActiveSet)
-                      << "set point " << setpoint << ", step " << steps;
-                  ++steps;
-                });
+    int steps = 0, not_run = 0;
+    const plant::PlantState end = RunLoop(
+        s, controller, 400,
+        [&](const MpcState&, const signals::Estimate&, const signals::ControlContext& context,
+            const MpcStep& step, const plant::PlantState&) {
+          ++steps;
+          if (step.report.status == signals::SolveReport::kNotRun) {
+            ++not_run;
+            EXPECT_EQ(step.report.method, signals::SolveReport::Method::kNone);
+            EXPECT_FALSE(step.report.fallback);
+            const bool at_start = context.source_position_m <= s.actuator.x_start + 1e-9;
+            const bool at_end = context.source_position_m >= s.actuator.x_end - 0.01;
+            EXPECT_TRUE(at_start || at_end) << "set point " << setpoint << ", step " << steps;
+            return;
+          }
+          EXPECT_EQ(step.report.method, signals::SolveReport::Method::kActiveSet)
+              << "set point " << setpoint << ", step " << steps;
+        });
     EXPECT_NEAR(end.source_position_m, s.actuator.x_end, 1e-9);
+    EXPECT_GT(not_run, 0);
+    EXPECT_LT(not_run, steps / 3);
   }
 }
 

@@ -259,6 +259,11 @@ void MpcController::PreparePanel(const MpcState& state, const signals::ControlCo
   prep.walk = planner_.Walk(prep.plan, prep.previous_amplitude, prediction_horizon_);
 }
 
+bool MpcController::InStartDwell(const MpcPreparation& prep) const {
+  return prep.position_m <= x_start_ + plant::kArrivalTolerance_m &&
+         prep.walk.start_dwell_left.size() > 0 && prep.walk.start_dwell_left(0) > 0.0;
+}
+
 signals::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double amplitude,
                                             double dx) const {
   double u = std::clamp(amplitude, 0.0, amplitude_max_);
@@ -266,8 +271,7 @@ signals::ActuatorInput MpcController::Guard(const MpcPreparation& prep, double a
     dx = x_end_ - prep.position_m;  // land on x_end and stay there
     u = prep.walk.amplitude.size() > 0 ? prep.walk.amplitude(0) : 0.0;  // the end ramp
   } else {
-    if (prep.position_m <= x_start_ + plant::kArrivalTolerance_m &&
-        prep.walk.start_dwell_left.size() > 0 && prep.walk.start_dwell_left(0) > 0.0) {
+    if (InStartDwell(prep)) {
       dx = 0.0;                    // the start dwell first,
       u = prep.walk.amplitude(0);  // at the plan's slew-limited ramp to full power
     }
@@ -323,13 +327,16 @@ MpcStep MpcController::Compute(const MpcState& state, const signals::Estimate& e
 
 // Steps 4-6 of the header (1-3 are Prepare).
 MpcStep MpcController::ComputeTracking(const MpcState& state, MpcPreparation prep) const {
+  // At x_end and in the start dwell the guards set both the amplitude and the step whatever the
+  // QP would answer (Guard): no QP is solved there (status 0, not run).
+  if (prep.at_end || InStartDwell(prep)) return TrackingStep(state, std::move(prep), nullptr);
   const Eigen::VectorXd z_plan = PlanIncrements(prep);
   const CondensedPrediction prediction = PredictAboutThePlan(prep);
   const MpcQpSpec spec = TrackingSpec(prep, prediction, z_plan);
   QpProblem qp = BuildMpcQp(prediction, spec);
   AddPlanTerms(prep, z_plan, qp);
   const QpSolution solution = SolveQp(qp, z_plan, solver_options_);
-  return TrackingStep(state, std::move(prep), solution);
+  return TrackingStep(state, std::move(prep), &solution);
 }
 
 Eigen::VectorXd MpcController::PlanIncrements(const MpcPreparation& prep) const {
@@ -448,14 +455,18 @@ void MpcController::AddPlanTerms(const MpcPreparation& prep, const Eigen::Vector
 }
 
 MpcStep MpcController::TrackingStep(const MpcState& state, MpcPreparation prep,
-                                    const QpSolution& solution) const {
+                                    const QpSolution* solution) const {
   MpcStep step;
-  step.report = Report(solution);
-  step.input = solution.converged
-                   ? Guard(prep, prep.previous_amplitude + solution.z(0), solution.z(1))
-                   : PlannedInput(prep);
   step.state = state;
-  step.state.warm_start = ShiftIncrements(solution.z);
+  if (solution == nullptr) {
+    step.input = PlannedInput(prep);
+  } else {
+    step.report = Report(*solution);
+    step.input = solution->converged
+                     ? Guard(prep, prep.previous_amplitude + solution->z(0), solution->z(1))
+                     : PlannedInput(prep);
+    step.state.warm_start = ShiftIncrements(solution->z);
+  }
   // The plan as the next step will find it: the part of the dwells this step delivers is spent.
   const double delivered_now =
       AmplitudeFromPower(step.input.power_w, distance_, photon_energy_) * control_dt_;

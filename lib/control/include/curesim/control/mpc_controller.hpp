@@ -144,9 +144,12 @@ class MpcController {
                          const Eigen::VectorXd& z_plan) const;  // m_ref, Q
   // (z - z_plan)' R (z - z_plan), the progress reward and the power slew at the planned amplitude.
   void AddPlanTerms(const MpcPreparation& prep, const Eigen::VectorXd& z_plan, QpProblem& qp) const;
-  // The input (guards or fallback), the report and the memory for the next step.
+  // The input (guards or fallback), the report and the memory for the next step; `solution` null
+  // where the guards set the input and no QP was solved.
   MpcStep TrackingStep(const MpcState& state, MpcPreparation prep,
-                       const QpSolution& solution) const;
+                       const QpSolution* solution) const;
+  // At x_start with the plan's start dwell still to deliver.
+  bool InStartDwell(const MpcPreparation& prep) const;
   // Step 6 on an amplitude and a position increment.
   signals::ActuatorInput Guard(const MpcPreparation& prep, double amplitude, double dx) const;
 
