@@ -24,7 +24,9 @@ struct SolveReport {
   // How the step's solve ended, recorded per step as /controller/status (int32). These integers
   // are the file's meaning: never renumber one, only add (the table is also in docs/mpc.md,
   // section 9). Unscoped so that the recorder stores the integer without a cast.
-  //   0  not run           no solve at this step (a controller without one: open loop)
+  //   0  not run           no solve at this step (a controller without one: open loop; the MPC
+  //                        where its guards set the input: the start dwell, x_end, a panel's
+  //                        turns)
   //   1  solved            the solver's result is applied
   //   2  max iterations    the solver's iteration cap was hit; the fallback input is applied
   //   3  infeasible        no feasible point was found; fallback
