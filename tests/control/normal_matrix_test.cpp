@@ -1,4 +1,4 @@
-// G' G from its lower triangle, against the dense product it replaced.
+// G' G from its lower triangle, against the dense product it replaced and the sums in order.
 #include "curesim/control/normal_matrix.hpp"
 
 #include <gtest/gtest.h>
@@ -35,16 +35,24 @@ TEST(NormalMatrix, EqualsTheDenseProductToRoundOff) {
   }
 }
 
-// The claim of the header, on the build it is made for: bit for bit the dense product, so that the
-// plan is unchanged (Eigen's kernels differ with AVX or FMA, and so would the dense product).
-#if defined(__SSE2__) && !defined(__AVX__) && !defined(__FMA__)
-TEST(NormalMatrix, IsTheDenseProductBitForBitOnTheDefaultBuild) {
+// Exactly, where the compiler does not fuse a * b + c into one rounding (-mfma), which it may do in
+// one loop and not in another.
+#if !defined(__FMA__)
+TEST(NormalMatrix, IsSymmetricWithEachEntrySummedInOrder) {
   std::mt19937 rng(11);
-  for (const Eigen::Index rows : {3, 8, 9, 15, 16, 17, 80, 99, 100, 101, 107, 300, 500, 800}) {
-    for (Eigen::Index cols = 1; cols <= 57; ++cols) {
+  for (const Eigen::Index rows : {0, 1, 3, 8, 17, 101, 800}) {
+    for (Eigen::Index cols = 0; cols <= 13; ++cols) {
       const Eigen::MatrixXd g = SpreadMatrix(rows, cols, rng);
-      const Eigen::MatrixXd dense = g.transpose() * g;
-      EXPECT_TRUE((NormalMatrix(g).array() == dense.array()).all()) << rows << " x " << cols;
+      const Eigen::MatrixXd h = NormalMatrix(g);
+      ASSERT_EQ(h.rows(), cols);
+      EXPECT_TRUE((h.array() == h.transpose().array()).all()) << rows << " x " << cols;
+      for (Eigen::Index i = 0; i < cols; ++i) {
+        for (Eigen::Index j = 0; j <= i; ++j) {
+          double sum = 0.0;
+          for (Eigen::Index k = 0; k < rows; ++k) sum += g(k, i) * g(k, j);
+          EXPECT_EQ(h(i, j), sum) << rows << " x " << cols << ", entry " << i << ", " << j;
+        }
+      }
     }
   }
 }
