@@ -53,9 +53,9 @@ Case RandomCase(testing::TestRandom& random, bool same_point) {
 }
 
 struct DensePrediction {
-  Eigen::MatrixXd gamma;  // N Hp x N
+  Eigen::MatrixXd gamma;   // N Hp x N
   Eigen::VectorXd offset;  // N Hp
-  Eigen::MatrixXd xi;     // N Hp x 2 Hu
+  Eigen::MatrixXd xi;      // N Hp x 2 Hu
 };
 
 // Eqs. 24-26 taken literally, with dense N x N powers of A (plus the affine term for U0 != U(k-1)).
@@ -92,8 +92,8 @@ TEST(CondensedPrediction, MatchesABruteForceDenseConstruction) {
     const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
     const CondensedPrediction p =
         Condense(linear, c.monomer, c.previous_input, kPredictionHorizon, kControlHorizon);
-    const DensePrediction d = BruteForce(linear, c.previous_input, kPredictionHorizon,
-                                         kControlHorizon);
+    const DensePrediction d =
+        BruteForce(linear, c.previous_input, kPredictionHorizon, kControlHorizon);
     const Eigen::Index n = 140;
     for (int i = 0; i < kPredictionHorizon; ++i) {
       const Eigen::MatrixXd gamma_i = d.gamma.middleRows(i * n, n);
@@ -161,10 +161,38 @@ TEST(CondensedPrediction, StoresOnlyTheFootprintRows) {
   EXPECT_LE(p.rows.size(), 32u);
 }
 
-// Against the nonlinear reduced model it linearises (U0 = U(k-1), m0 = m(k)): exact for z = 0 over the
-// whole horizon (the map is linear in m), and second-order in the moves at the first step, where
-// halving the moves quarters the error. (Later steps keep B frozen at m0 as Eq. 14 does, which adds
-// an error of order |dU| |m(k+i) - m0|.) The moves are small enough that no cell crosses a kink.
+// BuildMpcQp forms H from the factors of the blocks: block (i, l) of xi is diag(S_(i-l+1)) B_F for
+// l <= i, zero for l > i, exactly.
+TEST(CondensedPrediction, TheBlocksAreTheProductsOfTheirFootprintFactors) {
+  const ReducedCureModel model = DefaultModel();
+  testing::TestRandom random(15);
+  const Case c = RandomCase(random, false);
+  const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
+  const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
+  const auto f = static_cast<Eigen::Index>(p.rows.size());
+  ASSERT_EQ(p.footprint_b.rows(), f);
+  ASSERT_EQ(p.footprint_b.cols(), 2);
+  ASSERT_EQ(p.footprint_sums.rows(), f);
+  ASSERT_EQ(p.footprint_sums.cols(), 8);
+  for (Eigen::Index r = 0; r < f; ++r) {
+    EXPECT_EQ(p.footprint_b.row(r), linear.b.row(p.rows[static_cast<std::size_t>(r)]));
+  }
+  for (int i = 0; i < 8; ++i) {
+    for (int l = 0; l < 6; ++l) {
+      const Eigen::MatrixXd expected =
+          l <= i ? Eigen::MatrixXd(p.footprint_sums.col(i - l).asDiagonal() * p.footprint_b)
+                 : Eigen::MatrixXd::Zero(f, 2);
+      EXPECT_EQ(p.sensitivity[static_cast<std::size_t>(i)].middleCols(2 * l, 2), expected)
+          << "block " << i << ", " << l;
+    }
+  }
+}
+
+// Against the nonlinear reduced model it linearises (U0 = U(k-1), m0 = m(k)): exact for z = 0 over
+// the whole horizon (the map is linear in m), and second-order in the moves at the first step,
+// where halving the moves quarters the error. (Later steps keep B frozen at m0 as Eq. 14 does,
+// which adds an error of order |dU| |m(k+i) - m0|.) The moves are small enough that no cell crosses
+// a kink.
 TEST(CondensedPrediction, AgreesWithTheReducedModelToFirstOrder) {
   const ReducedCureModel model = DefaultModel();
   testing::TestRandom random(15);

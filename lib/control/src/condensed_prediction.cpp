@@ -93,6 +93,8 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
       p.sensitivity[i].middleCols(2 * l, 2) = sums.col(i - l).asDiagonal() * b_f;
     }
   }
+  p.footprint_b = std::move(b_f);
+  p.footprint_sums = std::move(sums);
   return p;
 }
 

@@ -19,7 +19,7 @@ void CheckSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Ei
   }
 }
 
-// H, g and c of the header: R on the diagonal, then per step i the footprint's X_i' Q_i X_i.
+// H, g and c of the header: R on the diagonal, then the footprint's sum_i X_i' Q_i X_i.
 void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpProblem& qp) {
   const int hp = prediction.prediction_horizon;
   const int hu = prediction.control_horizon;
@@ -29,34 +29,55 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   for (int l = 0; l < hu; ++l)
     qp.hessian.diagonal().segment(2 * l, 2) = 2.0 * spec.increment_weight;
 
-  // On the footprint F only (X_i and Q_i vanish elsewhere), and with the structure of X_i: its
-  // block columns l > i are zero (condensed_prediction.hpp), so step i adds to the leading
-  // c_i = 2 min(i + 1, H_u) variables only; H is symmetric, so only its lower triangle is summed,
-  // column by column from W_i = 2 Q_i X_i and X_i.
+  // On the footprint F only (X_i and Q_i vanish elsewhere), from the factors of X_i
+  // (condensed_prediction.hpp): its block column l is diag(S_(i-l+1)) B_F for l <= i, zero for
+  // l > i. So block (l, l') of H (l >= l') is sum_r b_r b_r' K_ll'(r) with
+  //   K_ll'(r) = sum_{i=l}^{H_p-1} 2 q_i(r) S_(i-l+1)(r) S_(i-l'+1)(r),
+  // three distinct entries per block (b_r b_r' is symmetric), and block l of g is
+  // sum_r b_r sum_{i>=l} 2 q_i(r) e_i(r) S_(i-l+1)(r); each a sum over F of vectors over F.
+  // H is symmetric: only its lower triangle is summed, then mirrored.
   const auto f = static_cast<Eigen::Index>(prediction.rows.size());
-  Eigen::VectorXd q_f(f);
-  Eigen::VectorXd e_f(f);
-  Eigen::MatrixXd weighted(f, n);
+  const Eigen::MatrixXd& sums = prediction.footprint_sums;
+  Eigen::ArrayXXd q(f, hp);  // 2 q_i on F
+  Eigen::ArrayXXd e(f, hp);  // e_i on F
   for (int i = 0; i < hp; ++i) {
     const auto weight = spec.state_weight.col(i);
     qp.constant +=
         weight.dot((prediction.free_response.col(i) - spec.reference.col(i)).cwiseAbs2());
     for (Eigen::Index r = 0; r < f; ++r) {
       const Eigen::Index j = prediction.rows[r];
-      q_f(r) = 2.0 * weight(j);
-      e_f(r) = prediction.free_response(j, i) - spec.reference(j, i);
+      q(r, i) = 2.0 * weight(j);
+      e(r, i) = prediction.free_response(j, i) - spec.reference(j, i);
     }
-    const Eigen::Index c = std::min<Eigen::Index>(2 * (i + 1), n);
-    const auto x = prediction.sensitivity[i].leftCols(c);
-    auto w = weighted.leftCols(c);
-    w.noalias() = q_f.asDiagonal() * x;
-    for (Eigen::Index col = 0; col < c; ++col) {
-      qp.hessian.col(col).segment(col, c - col).noalias() +=
-          w.middleCols(col, c - col).transpose() * x.col(col);
-    }
-    qp.gradient.head(c).noalias() += w.transpose() * e_f;
   }
-  qp.hessian = qp.hessian.selfadjointView<Eigen::Lower>();
+  const auto b_u = prediction.footprint_b.col(0).array();
+  const auto b_x = prediction.footprint_b.col(1).array();
+  const Eigen::ArrayXd b_uu = b_u.square();
+  const Eigen::ArrayXd b_ux = b_u * b_x;
+  const Eigen::ArrayXd b_xx = b_x.square();
+  Eigen::ArrayXXd weighted_sums(f, hp);  // column i: 2 q_i S_(i-l+1), for i >= l
+  Eigen::ArrayXd k(f);
+  for (int l = 0; l < hu; ++l) {
+    Eigen::ArrayXd gradient = Eigen::ArrayXd::Zero(f);
+    for (int i = l; i < hp; ++i) {
+      weighted_sums.col(i) = q.col(i) * sums.col(i - l).array();
+      gradient += weighted_sums.col(i) * e.col(i);
+    }
+    qp.gradient(2 * l) += (b_u * gradient).sum();
+    qp.gradient(2 * l + 1) += (b_x * gradient).sum();
+    for (int lp = 0; lp <= l; ++lp) {
+      k = weighted_sums.col(l) * sums.col(l - lp).array();
+      for (int i = l + 1; i < hp; ++i) k += weighted_sums.col(i) * sums.col(i - lp).array();
+      const double h_ux = (b_ux * k).sum();
+      qp.hessian(2 * l, 2 * lp) += (b_uu * k).sum();
+      qp.hessian(2 * l + 1, 2 * lp) += h_ux;
+      qp.hessian(2 * l + 1, 2 * lp + 1) += (b_xx * k).sum();
+      if (lp < l) qp.hessian(2 * l, 2 * lp + 1) += h_ux;
+    }
+  }
+  for (Eigen::Index col = 0; col < n; ++col) {
+    for (Eigen::Index row = col + 1; row < n; ++row) qp.hessian(col, row) = qp.hessian(row, col);
+  }
 }
 
 // The box: the increment bounds, and at i = 0 the input bounds too.

@@ -37,6 +37,10 @@ struct CondensedPrediction {
   std::vector<Eigen::Index> rows;
   // H_p matrices of |F| x 2 H_u: sensitivity[i] is the block row i of xi restricted to F.
   std::vector<Eigen::MatrixXd> sensitivity;
+  // The factors of those blocks, block (i, l) = diag(S_(i-l+1)) B_F (l <= i): B on F (|F| x 2) and
+  // S_1 .. S_(H_p) on F (|F| x H_p, column n the S_(n+1)).
+  Eigen::MatrixXd footprint_b;
+  Eigen::MatrixXd footprint_sums;
 
   Eigen::Index num_cells() const { return free_response.rows(); }
   Eigen::Index num_variables() const { return 2 * control_horizon; }

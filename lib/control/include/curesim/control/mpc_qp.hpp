@@ -23,7 +23,7 @@
 // input), that component's input bounds are widened to include U(k-1): the QP stays feasible
 // whenever dU = 0 is an admissible increment, and it cannot worsen the violation.
 //
-// Cost O(|F| H_p (2 H_u)^2 + N H_p) with F the footprint.
+// Cost O(|F| H_p H_u^2 + N H_p) with F the footprint (H from the factors of xi, mpc_qp.cpp).
 
 #include <Eigen/Dense>
 
