@@ -23,7 +23,7 @@ class FreeSetFactor {
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto row = work_.head(k);
     for (Eigen::Index i = 0; i < k; ++i) row(i) = h(order_[static_cast<std::size_t>(i)], j);
-    l_.topLeftCorner(k, k).triangularView<Eigen::Lower>().solveInPlace(row);
+    ForwardSolve(k, row.data());
     const double pivot = h(j, j) - row.squaredNorm();
     if (!(pivot > 1e-14 * h(j, j))) return false;
     l_.row(k).head(k) = row.transpose();
@@ -60,14 +60,34 @@ class FreeSetFactor {
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto x = work_.head(k);
     for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
-    const auto l = l_.topLeftCorner(k, k).triangularView<Eigen::Lower>();
-    l.solveInPlace(x);
-    l.transpose().solveInPlace(x);
+    ForwardSolve(k, x.data());
+    BackSolve(k, x.data());
     s.setZero();
     for (Eigen::Index i = 0; i < k; ++i) s(order_[static_cast<std::size_t>(i)]) = x(i);
   }
 
  private:
+  // The plain substitutions on the leading k x k factor (Eigen's triangular solvers cost several
+  // times the arithmetic at these sizes, k <= ~50, one solve per variable that joins).
+  // L y = b in place, column by column.
+  void ForwardSolve(Eigen::Index k, double* __restrict x) const {
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double* __restrict column = l_.col(i).data();
+      x[i] /= column[i];
+      const double x_i = x[i];
+      for (Eigen::Index j = i + 1; j < k; ++j) x[j] -= column[j] * x_i;
+    }
+  }
+  // L' x = y in place, row by row of L' (the columns of L).
+  void BackSolve(Eigen::Index k, double* x) const {
+    for (Eigen::Index i = k - 1; i >= 0; --i) {
+      const double* column = l_.col(i).data();
+      double sum = x[i];
+      for (Eigen::Index j = i + 1; j < k; ++j) sum -= column[j] * x[j];
+      x[i] = sum / column[i];
+    }
+  }
+
   Eigen::MatrixXd l_;
   Eigen::VectorXd work_;
   std::vector<Eigen::Index> order_;
