@@ -35,10 +35,13 @@ ConstraintRows AllRows(const QpProblem& q);
 
 // Scratch storage of IndependentActiveRows for n variables.
 struct GramSchmidtWorkspace {
-  explicit GramSchmidtWorkspace(Eigen::Index n) : basis(n, n), v(n), coefficients(n) {}
+  explicit GramSchmidtWorkspace(Eigen::Index n) : basis(n, n), v(n), coefficients(n) {
+    bound_kept.reserve(static_cast<std::size_t>(n));
+  }
   Eigen::MatrixXd basis;  // orthonormal basis of the rows kept so far, in its leading columns
   Eigen::VectorXd v;
   Eigen::VectorXd coefficients;
+  std::vector<bool> bound_kept;  // per variable: a bound on it is kept
 };
 
 // The active rows at `slack` (= b - A z), a linearly independent subset of at most n of them, in

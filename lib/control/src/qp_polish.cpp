@@ -11,6 +11,17 @@ namespace {
 // Constraints within kActiveSlack (1 + |b_k|) of equality are taken as active.
 constexpr double kActiveSlack = 1e-7;
 
+// A row +-e_j: its variable into j.
+bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd>& a, Eigen::Index& j) {
+  j = -1;
+  for (Eigen::Index c = 0; c < a.size(); ++c) {
+    if (a(c) == 0.0) continue;
+    if (j >= 0 || (a(c) != 1.0 && a(c) != -1.0)) return false;
+    j = c;
+  }
+  return j >= 0;
+}
+
 }  // namespace
 
 ConstraintRows AllRows(const QpProblem& q) {
@@ -48,9 +59,26 @@ void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& sl
                            GramSchmidtWorkspace& ws, std::vector<Eigen::Index>& kept) {
   const Eigen::Index n = rows.a.cols();
   kept.clear();
+  // While the rows kept are bounds (+-e_j, AllRows puts them first), a bound's projection is exact:
+  // it is new unless its variable is already kept, and then it is itself (the same numbers as the
+  // general passes below give on such rows).
+  bool only_bounds = true;
+  ws.bound_kept.assign(static_cast<std::size_t>(n), false);
   for (Eigen::Index k = 0; k < slack.size() && static_cast<Eigen::Index>(kept.size()) < n; ++k) {
     if (slack(k) > kActiveSlack * (1.0 + std::abs(rows.b(k)))) continue;
     const auto r = static_cast<Eigen::Index>(kept.size());
+    if (only_bounds) {
+      Eigen::Index j = -1;
+      const bool bound = IsBoundRow(rows.a.row(k), j);
+      if (bound) {
+        if (ws.bound_kept[static_cast<std::size_t>(j)]) continue;  // dependent on the rows kept
+        ws.bound_kept[static_cast<std::size_t>(j)] = true;
+        ws.basis.col(r) = rows.a.row(k).transpose();
+        kept.push_back(k);
+        continue;
+      }
+      only_bounds = false;
+    }
     const auto basis = ws.basis.leftCols(r);
     auto coefficients = ws.coefficients.head(r);
     ws.v = rows.a.row(k).transpose();
