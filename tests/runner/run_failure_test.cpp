@@ -3,6 +3,7 @@
 // the cost ValidateScenario estimates for it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,14 @@ TEST(RunStatus, EverySolveFailingIsAFailedRunNotAComplete) {
   s.source.power_max = 1.0e300;
   config::ModelFromTruth(s);  // the controller's lamp too
   const ScenarioRun run = RunScenario(s);
-  EXPECT_EQ(run.outcome.fallback_steps, run.outcome.control_steps);
+  // Every step that solved fell back; the steps whose input the MPC's guards set solve nothing
+  // (status 0: with the lamp off, the arrival at x_end).
+  const std::vector<int>& status = run.history.solver_status;
+  ASSERT_EQ(static_cast<std::int64_t>(status.size()), run.outcome.control_steps);
+  const auto solved = static_cast<std::int64_t>(std::count_if(
+      status.begin(), status.end(), [](int s) { return s != signals::SolveReport::kNotRun; }));
+  EXPECT_EQ(run.outcome.fallback_steps, solved);
+  EXPECT_GE(solved, run.outcome.control_steps - 2);
   EXPECT_TRUE(run.Failed());
   EXPECT_EQ(run.Status().rfind("failed: the controller's solve failed on ", 0), 0u) << run.Status();
 }
