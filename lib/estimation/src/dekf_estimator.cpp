@@ -293,7 +293,6 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
   }
   signals::Estimate& e = state.estimate;
   e.monomer.resize(n);
-  e.absorption = fused.absorption;
   e.monomer_std.resize(n);
   e.absorption_std = fused.variance.cwiseMax(0.0).cwiseSqrt();
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -312,6 +311,7 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
         std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
                                     psi_m * psi_m * fused.variance[j] + panel_share));
   }
+  e.absorption = std::move(fused.absorption);
   e.thermal_gain = state.panel[kThermalGain];
   e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
 }
@@ -355,13 +355,15 @@ DekfEstimator::DekfEstimator(const config::Scenario& scenario)
       plant_centres_(plant::CellCentres(scenario.target.length, scenario.target.cells)),
       plant_rows_(plant::RowCentres(scenario.target)) {}
 
-Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const {
+const Eigen::VectorXd& DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels,
+                                                   Eigen::VectorXd& grouped) const {
   if (pixels.size() != static_cast<Eigen::Index>(cells_) * group_) {
     throw std::logic_error("dekf: frame size differs from the number of cells");
   }
   if (group_ == 1) return pixels;
   if (!model_.is_panel()) {
-    return pixels.reshaped(group_, cells_).colwise().mean().transpose();
+    grouped = pixels.reshaped(group_, cells_).colwise().mean().transpose();
+    return grouped;
   }
   // A block of group_y_ rows by group_x_ cells per filter cell.
   const Eigen::Index nx = model_.columns(), ny = model_.rows();
@@ -372,11 +374,11 @@ Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const
       filter[(i / group_y_) * nx + j / group_x_] += pixels[i * plant_nx + j];
     }
   }
-  return filter / group_;
+  grouped = filter / group_;
+  return grouped;
 }
 
 Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const {
-  if (group_ == 1) return filter;
   const Eigen::VectorXd& centres = model_.cell_centres();
   if (plant_rows_.size() == 1) return Resample(centres, filter, plant_centres_);
   // Bilinear: along x within each filter row, then across for each plant column.
@@ -396,6 +398,7 @@ Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const
 
 void DekfEstimator::PublishEstimate(DekfState& state) const {
   FillEstimate(state, model_, config_.absorption_variation_weight);
+  if (group_ == 1) return;  // the filter's cells are the plant's
   signals::Estimate& e = state.estimate;
   e.monomer = ToPlantCells(e.monomer);
   e.absorption = ToPlantCells(e.absorption);
@@ -404,7 +407,8 @@ void DekfEstimator::PublishEstimate(DekfState& state) const {
 }
 
 DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const {
-  const Eigen::VectorXd pixels = FilterPixels(first_frame.temperature);
+  Eigen::VectorXd grouped;
+  const Eigen::VectorXd& pixels = FilterPixels(first_frame.temperature, grouped);
   // The film starts at one temperature up to `initial_temperature_spread`: each cell's prior is
   // the frame's mean over the panel, which the cell's own pixel then updates.
   const double r = PixelVariance();
@@ -443,7 +447,8 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   if (prior.cells.size() != static_cast<std::size_t>(cells_)) {
     throw std::logic_error("dekf: state of the wrong size");
   }
-  const Eigen::VectorXd pixels = FilterPixels(frame.temperature);
+  Eigen::VectorXd grouped;
+  const Eigen::VectorXd& pixels = FilterPixels(frame.temperature, grouped);
   const Interval interval =
       PrepareInterval(model_, config_, model_step_s_, PixelVariance(), prior, frame);
   DekfState post;

@@ -120,10 +120,12 @@ class DekfEstimator {
   const DekfCellModel& model() const { return model_; }
 
  private:
-  // The frame averaged over each filter cell's group of pixels.
-  Eigen::VectorXd FilterPixels(const Eigen::VectorXd& pixels) const;
+  // The frame averaged over each filter cell's group of pixels, into `grouped`; the frame itself
+  // (not copied) when each filter cell is one pixel.
+  const Eigen::VectorXd& FilterPixels(const Eigen::VectorXd& pixels,
+                                      Eigen::VectorXd& grouped) const;
   // A per-filter-cell field at the plant's cells (linear between the filter's centres, constant
-  // beyond the end ones).
+  // beyond the end ones), filter cells of more than one plant cell.
   Eigen::VectorXd ToPlantCells(const Eigen::VectorXd& filter) const;
   // Step 6: fills state.estimate (at the plant's cells) from the filter cells.
   void PublishEstimate(DekfState& state) const;
