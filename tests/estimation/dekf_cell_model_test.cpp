@@ -122,11 +122,13 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
 // All cells at once are each cell on its own, bit for bit: more cells than a chunk, of different
 // states, lit, dark for part of the interval (the lamp switched off after two substeps, so that a
 // pair of cells is lit and dark in one substep) and dark throughout, with and without the thermal
-// gain's sensitivity.
-TEST(DekfCellModel, PredictCellsIsEachCellsPredict) {
+// gain's sensitivity; 5 substeps (a frame's) and 20 (more than PredictCells keeps on the stack).
+class PredictCellsIsEachCellsPredict : public ::testing::TestWithParam<int> {};
+
+TEST_P(PredictCellsIsEachCellsPredict, ForSubsteps) {
   const config::Scenario s;
   const DekfCellModel model(s);
-  const int substeps = 5;
+  const int substeps = GetParam();
   const Eigen::Index n = 41;  // a chunk of 32 and one of 9: cell pairs and a single one
   std::vector<CellState> x(n);
   std::vector<double> eta(n);
@@ -158,6 +160,8 @@ TEST(DekfCellModel, PredictCellsIsEachCellsPredict) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DekfCellModel, PredictCellsIsEachCellsPredict, ::testing::Values(5, 20));
 
 // The conduction input is the plant's FTCS term, insulated ends included: with the lamp off and no
 // losses, one plant step changes T by exactly that.

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "curesim/estimation/small_argument_exp.hpp"
 #include "curesim/plant/grid.hpp"
@@ -210,8 +211,21 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
   const Eigen::Index substeps = drive.unit_flux.cols();
   Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached;
-  Eigen::ArrayXXd exposure(kChunk, substeps), growth(kChunk, substeps),
-      exposure_sensitivity(kChunk, substeps);
+  // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of
+  // 10 ms plant steps has 5): their heap blocks, too large for malloc's per-thread cache, cost a
+  // twentieth of the prediction.
+  constexpr Eigen::Index kStackSubsteps = 16;
+  const Eigen::Index factors_size = kChunk * substeps;
+  std::array<double, 3 * kChunk * kStackSubsteps> stack_factors;
+  std::vector<double> heap_factors;
+  double* factors = stack_factors.data();
+  if (substeps > kStackSubsteps) {
+    heap_factors.resize(static_cast<std::size_t>(3 * factors_size));
+    factors = heap_factors.data();
+  }
+  Eigen::Map<Eigen::ArrayXXd> exposure(factors, kChunk, substeps),
+      growth(factors + factors_size, kChunk, substeps),
+      exposure_sensitivity(factors + 2 * factors_size, kChunk, substeps);
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
