@@ -294,7 +294,9 @@ GridFusion FuseAbsorptionOnGrid(const Eigen::VectorXd& local, const Eigen::Vecto
   }
   ChainBuffers buffers;
   const double alpha = options.relaxation;
-  Eigen::VectorXd target(n), v_previous(n), relaxed(n);
+  // v's next iterate goes to v_next, swapped with v once the residuals are taken (no copy of the
+  // previous v); the cells not fused are never written, in either.
+  Eigen::VectorXd target(n), v_next = v, relaxed(n);
   out.status = GridFusionStatus::kIterationLimit;
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     // u: the rows' half, given v and z.
@@ -303,20 +305,20 @@ GridFusion FuseAbsorptionOnGrid(const Eigen::VectorXd& local, const Eigen::Vecto
     }
     SolveChains(rows, in_row, grid.member, target, weight, lambda, buffers, u);
     // v: the columns' half, given the relaxed u and z.
-    v_previous = v;
     for (Eigen::Index j = 0; j < n; ++j) {
       relaxed[j] = alpha * u[j] + (1.0 - alpha) * v[j];
       target[j] = (0.5 * y[j] + rho * (relaxed[j] + z[j])) / (0.5 + rho);
     }
-    SolveChains(columns, in_column, grid.member, target, weight, lambda, buffers, v);
+    SolveChains(columns, in_column, grid.member, target, weight, lambda, buffers, v_next);
     // z, and the residuals: u - v, and v's change.
     double primal = 0.0, change = 0.0;
     for (Eigen::Index j = 0; j < n; ++j) {
       if (!grid.member[j]) continue;
-      z[j] += relaxed[j] - v[j];
-      primal = std::max(primal, std::abs(u[j] - v[j]));
-      change = std::max(change, std::abs(v[j] - v_previous[j]));
+      z[j] += relaxed[j] - v_next[j];
+      primal = std::max(primal, std::abs(u[j] - v_next[j]));
+      change = std::max(change, std::abs(v_next[j] - v[j]));
     }
+    v.swap(v_next);
     out.iterations = iteration;
     out.residual = std::max(primal, change);
     if (out.residual <= options.tolerance) {
