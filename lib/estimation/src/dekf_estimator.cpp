@@ -262,8 +262,10 @@ constexpr GridFusionOptions kPanelFusion{1.0e-3};
 // across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
 // prior that neighbours are alike is not extrapolated into cells the camera has not yet seen
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
-// coupling term.
-void FillEstimate(DekfState& state, const DekfCellModel& model, double variation_weight) {
+// coupling term. On a panel the fusion starts from `previous`, the prior frame's iterate (none at
+// the first frame).
+void FillEstimate(DekfState& state, const GridFusionIterate* previous, const DekfCellModel& model,
+                  double variation_weight) {
   const Eigen::Matrix2d& p_panel = state.panel_covariance;
   const std::vector<DekfCell>& cells = state.cells;
   const auto n = static_cast<Eigen::Index>(cells.size());
@@ -275,7 +277,7 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
   if (model.is_panel()) {
     GridFusion grid = FuseAbsorptionOnGrid(fused.absorption, fused.variance,
                                            {model.columns(), model.rows(), state.passed},
-                                           variation_weight, kPanelFusion, &state.fusion);
+                                           variation_weight, kPanelFusion, previous);
     fused = std::move(grid.fused);
     state.fusion = std::move(grid.iterate);
     state.fusion_status = grid.status;
@@ -396,8 +398,9 @@ Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const
   return plant;
 }
 
-void DekfEstimator::PublishEstimate(DekfState& state) const {
-  FillEstimate(state, model_, config_.absorption_variation_weight);
+void DekfEstimator::PublishEstimate(DekfState& state,
+                                    const GridFusionIterate* previous_fusion) const {
+  FillEstimate(state, previous_fusion, model_, config_.absorption_variation_weight);
   if (group_ == 1) return;  // the filter's cells are the plant's
   signals::Estimate& e = state.estimate;
   e.monomer = ToPlantCells(e.monomer);
@@ -439,7 +442,7 @@ DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const 
   if (config_.absorption_common_std > 0.0) {
     for (DekfCell& cell : state.cells) cell.panel_sensitivity(3, kAbsorptionOffset) = 1.0;
   }
-  PublishEstimate(state);
+  PublishEstimate(state, nullptr);
   return state;
 }
 
@@ -488,8 +491,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   post.passed = prior.passed;
   MarkPassed(model_, prior.source_position_m, frame.source_position_m, frame.source_position_y_m,
              false, post.passed);
-  post.fusion = prior.fusion;
-  PublishEstimate(post);
+  PublishEstimate(post, &prior.fusion);
   return post;
 }
 

@@ -127,8 +127,9 @@ class DekfEstimator {
   // A per-filter-cell field at the plant's cells (linear between the filter's centres, constant
   // beyond the end ones), filter cells of more than one plant cell.
   Eigen::VectorXd ToPlantCells(const Eigen::VectorXd& filter) const;
-  // Step 6: fills state.estimate (at the plant's cells) from the filter cells.
-  void PublishEstimate(DekfState& state) const;
+  // Step 6: fills state.estimate (at the plant's cells) from the filter cells, and on a panel
+  // state.fusion, the fusion started from `previous_fusion` (the prior frame's; none at the first).
+  void PublishEstimate(DekfState& state, const GridFusionIterate* previous_fusion) const;
   // Noise variance of a filter cell's averaged pixel.
   double PixelVariance() const {
     return config_.measurement_noise_std * config_.measurement_noise_std / group_;
