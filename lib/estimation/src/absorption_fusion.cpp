@@ -183,15 +183,22 @@ struct ChainBuffers {
   }
 };
 
-// The 1-D DP on every chain: `out` = argmin over each chain of sum w (out - target)^2 / 2 +
-// lambda TV; cells outside the chains get `target`.
-void SolveChains(const std::vector<Chain>& chains, const std::vector<bool>& in_chain,
-                 const std::vector<bool>& member, const Eigen::VectorXd& target,
-                 const Eigen::VectorXd& weight, double lambda, ChainBuffers& buffers,
-                 Eigen::VectorXd& out) {
-  for (Eigen::Index j = 0; j < target.size(); ++j) {
-    if (member[j] && !in_chain[j]) out[j] = target[j];
+// The fused cells outside every chain of `in_chain`.
+std::vector<Eigen::Index> LoneCells(const std::vector<bool>& member,
+                                    const std::vector<bool>& in_chain) {
+  std::vector<Eigen::Index> lone;
+  for (std::size_t j = 0; j < member.size(); ++j) {
+    if (member[j] && !in_chain[j]) lone.push_back(static_cast<Eigen::Index>(j));
   }
+  return lone;
+}
+
+// The 1-D DP on every chain: `out` = argmin over each chain of sum w (out - target)^2 / 2 +
+// lambda TV; the `lone` cells, outside the chains, get `target`.
+void SolveChains(const std::vector<Chain>& chains, const std::vector<Eigen::Index>& lone,
+                 const Eigen::VectorXd& target, const Eigen::VectorXd& weight, double lambda,
+                 ChainBuffers& buffers, Eigen::VectorXd& out) {
+  for (const Eigen::Index j : lone) out[j] = target[j];
   for (const Chain& chain : chains) {
     buffers.Resize(chain.length);
     for (Eigen::Index k = 0; k < chain.length; ++k) {
@@ -293,6 +300,8 @@ GridFusion FuseAbsorptionOnGrid(const Eigen::VectorXd& local, const Eigen::Vecto
     }
   }
   ChainBuffers buffers;
+  const std::vector<Eigen::Index> lone_in_rows = LoneCells(grid.member, in_row);
+  const std::vector<Eigen::Index> lone_in_columns = LoneCells(grid.member, in_column);
   const double alpha = options.relaxation;
   // v's next iterate goes to v_next, swapped with v once the residuals are taken (no copy of the
   // previous v); the cells not fused are never written, in either.
@@ -303,13 +312,13 @@ GridFusion FuseAbsorptionOnGrid(const Eigen::VectorXd& local, const Eigen::Vecto
     for (Eigen::Index j = 0; j < n; ++j) {
       target[j] = (0.5 * y[j] + rho * (v[j] - z[j])) / (0.5 + rho);
     }
-    SolveChains(rows, in_row, grid.member, target, weight, lambda, buffers, u);
+    SolveChains(rows, lone_in_rows, target, weight, lambda, buffers, u);
     // v: the columns' half, given the relaxed u and z.
     for (Eigen::Index j = 0; j < n; ++j) {
       relaxed[j] = alpha * u[j] + (1.0 - alpha) * v[j];
       target[j] = (0.5 * y[j] + rho * (relaxed[j] + z[j])) / (0.5 + rho);
     }
-    SolveChains(columns, in_column, grid.member, target, weight, lambda, buffers, v_next);
+    SolveChains(columns, lone_in_columns, target, weight, lambda, buffers, v_next);
     // z, and the residuals: u - v, and v's change.
     double primal = 0.0, change = 0.0;
     for (Eigen::Index j = 0; j < n; ++j) {
