@@ -262,8 +262,10 @@ constexpr GridFusionOptions kPanelFusion{1.0e-3};
 // across neighbours (absorption_fusion.hpp); the cells ahead keep their own, so the fusion's
 // prior that neighbours are alike is not extrapolated into cells the camera has not yet seen
 // react. Each cell's m follows its eta's change along the sensitivity psi_m, as in the filter's
-// coupling term.
-void FillEstimate(DekfState& state, const DekfCellModel& model, double variation_weight) {
+// coupling term. On a panel the fusion starts from `previous`, the prior frame's iterate (none at
+// the first frame).
+void FillEstimate(DekfState& state, const GridFusionIterate* previous, const DekfCellModel& model,
+                  double variation_weight) {
   const Eigen::Matrix2d& p_panel = state.panel_covariance;
   const std::vector<DekfCell>& cells = state.cells;
   const auto n = static_cast<Eigen::Index>(cells.size());
@@ -275,7 +277,7 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
   if (model.is_panel()) {
     GridFusion grid = FuseAbsorptionOnGrid(fused.absorption, fused.variance,
                                            {model.columns(), model.rows(), state.passed},
-                                           variation_weight, kPanelFusion, &state.fusion);
+                                           variation_weight, kPanelFusion, previous);
     fused = std::move(grid.fused);
     state.fusion = std::move(grid.iterate);
     state.fusion_status = grid.status;
@@ -293,7 +295,6 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
   }
   signals::Estimate& e = state.estimate;
   e.monomer.resize(n);
-  e.absorption = fused.absorption;
   e.monomer_std.resize(n);
   e.absorption_std = fused.variance.cwiseMax(0.0).cwiseSqrt();
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -312,6 +313,7 @@ void FillEstimate(DekfState& state, const DekfCellModel& model, double variation
         std::sqrt(std::max(0.0, cell.covariance(kMonomer, kMonomer) +
                                     psi_m * psi_m * fused.variance[j] + panel_share));
   }
+  e.absorption = std::move(fused.absorption);
   e.thermal_gain = state.panel[kThermalGain];
   e.thermal_gain_std = std::sqrt(p_panel(kThermalGain, kThermalGain));
 }
@@ -355,13 +357,15 @@ DekfEstimator::DekfEstimator(const config::Scenario& scenario)
       plant_centres_(plant::CellCentres(scenario.target.length, scenario.target.cells)),
       plant_rows_(plant::RowCentres(scenario.target)) {}
 
-Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const {
+const Eigen::VectorXd& DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels,
+                                                   Eigen::VectorXd& grouped) const {
   if (pixels.size() != static_cast<Eigen::Index>(cells_) * group_) {
     throw std::logic_error("dekf: frame size differs from the number of cells");
   }
   if (group_ == 1) return pixels;
   if (!model_.is_panel()) {
-    return pixels.reshaped(group_, cells_).colwise().mean().transpose();
+    grouped = pixels.reshaped(group_, cells_).colwise().mean().transpose();
+    return grouped;
   }
   // A block of group_y_ rows by group_x_ cells per filter cell.
   const Eigen::Index nx = model_.columns(), ny = model_.rows();
@@ -372,11 +376,11 @@ Eigen::VectorXd DekfEstimator::FilterPixels(const Eigen::VectorXd& pixels) const
       filter[(i / group_y_) * nx + j / group_x_] += pixels[i * plant_nx + j];
     }
   }
-  return filter / group_;
+  grouped = filter / group_;
+  return grouped;
 }
 
 Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const {
-  if (group_ == 1) return filter;
   const Eigen::VectorXd& centres = model_.cell_centres();
   if (plant_rows_.size() == 1) return Resample(centres, filter, plant_centres_);
   // Bilinear: along x within each filter row, then across for each plant column.
@@ -394,8 +398,10 @@ Eigen::VectorXd DekfEstimator::ToPlantCells(const Eigen::VectorXd& filter) const
   return plant;
 }
 
-void DekfEstimator::PublishEstimate(DekfState& state) const {
-  FillEstimate(state, model_, config_.absorption_variation_weight);
+void DekfEstimator::PublishEstimate(DekfState& state,
+                                    const GridFusionIterate* previous_fusion) const {
+  FillEstimate(state, previous_fusion, model_, config_.absorption_variation_weight);
+  if (group_ == 1) return;  // the filter's cells are the plant's
   signals::Estimate& e = state.estimate;
   e.monomer = ToPlantCells(e.monomer);
   e.absorption = ToPlantCells(e.absorption);
@@ -404,7 +410,8 @@ void DekfEstimator::PublishEstimate(DekfState& state) const {
 }
 
 DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const {
-  const Eigen::VectorXd pixels = FilterPixels(first_frame.temperature);
+  Eigen::VectorXd grouped;
+  const Eigen::VectorXd& pixels = FilterPixels(first_frame.temperature, grouped);
   // The film starts at one temperature up to `initial_temperature_spread`: each cell's prior is
   // the frame's mean over the panel, which the cell's own pixel then updates.
   const double r = PixelVariance();
@@ -435,7 +442,7 @@ DekfState DekfEstimator::Initial(const signals::Measurement& first_frame) const 
   if (config_.absorption_common_std > 0.0) {
     for (DekfCell& cell : state.cells) cell.panel_sensitivity(3, kAbsorptionOffset) = 1.0;
   }
-  PublishEstimate(state);
+  PublishEstimate(state, nullptr);
   return state;
 }
 
@@ -443,7 +450,8 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   if (prior.cells.size() != static_cast<std::size_t>(cells_)) {
     throw std::logic_error("dekf: state of the wrong size");
   }
-  const Eigen::VectorXd pixels = FilterPixels(frame.temperature);
+  Eigen::VectorXd grouped;
+  const Eigen::VectorXd& pixels = FilterPixels(frame.temperature, grouped);
   const Interval interval =
       PrepareInterval(model_, config_, model_step_s_, PixelVariance(), prior, frame);
   DekfState post;
@@ -483,8 +491,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   post.passed = prior.passed;
   MarkPassed(model_, prior.source_position_m, frame.source_position_m, frame.source_position_y_m,
              false, post.passed);
-  post.fusion = prior.fusion;
-  PublishEstimate(post);
+  PublishEstimate(post, &prior.fusion);
   return post;
 }
 
