@@ -98,6 +98,42 @@ TEST(ScanPlan, PlannerRejectsInvalidSettingsWithTheirMessage) {
   }
 }
 
+TEST(ScanPlan, CellsBeyondTheReachBehindAreLeftOutWithLittleEffect) {
+  // A varying need and some bleaching, mid-scan: the fit without the cells more than 4 d0 behind
+  // p against the fit over all of them, to 1 % of the largest delivery and end dwell.
+  PlanFixture all(2.0);
+  PlanFixture reach(2.0);
+  reach.settings.fit_reach_behind_m = 4.0 * kDistance;
+  const ScanPlanner full(all.x, all.settings);
+  const ScanPlanner cut(reach.x, reach.settings);
+  Eigen::VectorXd need(140);
+  Eigen::VectorXd dose(140);
+  const double p = 0.713;
+  for (Eigen::Index j = 0; j < 140; ++j) {
+    // Behind p the cells have had their dose: a residual of +-5 % of the need is left.
+    const double wave = std::sin(9.0 * all.x(j));
+    need(j) = all.x(j) < p - kDistance ? 0.05 * Need(0.5) * wave : Need(0.5) * (1.0 + 0.2 * wave);
+    dose(j) = 0.002 * std::max(0.0, 0.6 - all.x(j));
+  }
+  const Eigen::VectorXd eta = Eigen::VectorXd::Ones(140);
+  const ScanPlan warm = full.Fit(0.2, need, eta, dose, Eigen::VectorXd(), 0.0);
+  const ScanPlan a = full.Fit(p, need, eta, dose, warm.packed, 0.3);
+  const ScanPlan b = cut.Fit(p, need, eta, dose, warm.packed, 0.3);
+  ASSERT_TRUE(b.converged);
+  ASSERT_EQ(a.density.size(), b.density.size());
+  const double scale = std::max(a.density.maxCoeff(), a.end_dwell);
+  // The densities, less well determined than the delivery (the kernel is 2.5 segments wide).
+  EXPECT_LE((a.density - b.density).cwiseAbs().maxCoeff(), 0.03 * scale);
+  EXPECT_NEAR(a.end_dwell, b.end_dwell, 0.01 * scale);
+  for (Eigen::Index j = 0; j < 140; ++j) {
+    if (all.x(j) >= 0.2 && all.x(j) < p - 4.0 * kDistance) {
+      EXPECT_EQ(b.delivered(j), 0.0) << "left out: " << j;
+    } else if (all.x(j) >= p && all.x(j) <= 1.2) {
+      EXPECT_NEAR(b.delivered(j), a.delivered(j), 0.01 * a.delivered.maxCoeff()) << j;
+    }
+  }
+}
+
 TEST(ScanPlan, FitsAUniformNeedOnTheTrueKernel) {
   const PlanFixture s;
   const ScanPlanner planner(s.x, s.settings);

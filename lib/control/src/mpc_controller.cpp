@@ -38,6 +38,7 @@ ScanPlanSettings PlanSettings(const config::Scenario& s, double amplitude_max) {
   p.velocity_max = s.actuator.velocity_max;
   p.control_period_s = s.time.control_dt;
   p.power_slew = s.actuator.power_slew_max;
+  p.fit_reach_behind_m = 4.0 * p.distance_m;  // scan_plan.hpp's header note
   return p;
 }
 

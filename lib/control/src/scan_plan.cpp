@@ -53,8 +53,10 @@ bool ScanPlanSettings::IsValid(std::string* error) const {
     if (!(value > 0.0))
       return fail(std::string(name) + " = " + ShortestText(value) + " must be > 0");
   }
-  const std::pair<const char*, double> non_negative[] = {{"bleach_rate", bleach_rate},
-                                                         {"smoothing", smoothing}};
+  const std::pair<const char*, double> non_negative[] = {
+      {"bleach_rate", bleach_rate},
+      {"smoothing", smoothing},
+      {"fit_reach_behind_m", fit_reach_behind_m}};
   for (const auto& [name, value] : non_negative) {
     if (!(value >= 0.0)) {
       return fail(std::string(name) + " = " + ShortestText(value) + " must be >= 0");
@@ -131,6 +133,7 @@ struct ScanPlanner::FitLayout {
   int seg_var0 = 0;
   int end_var = 0;
   int num_vars = 0;
+  Eigen::Index first_row = 0;  // the first fitted cell within the reach behind p
 };
 
 // The previous plan's `packed` (the bleaching path and the warm start), read as non-negative.
@@ -202,6 +205,11 @@ ScanPlanner::FitLayout ScanPlanner::Layout(double position_m) const {
   layout.seg_var0 = layout.start_var + 1;
   layout.end_var = layout.seg_var0 + layout.num_segments;
   layout.num_vars = layout.end_var + 1;
+  const double reach_from = layout.p - st.fit_reach_behind_m;
+  while (layout.first_row < static_cast<Eigen::Index>(fit_cells_.size()) &&
+         x_(fit_cells_[static_cast<std::size_t>(layout.first_row)]) < reach_from) {
+    ++layout.first_row;
+  }
   return layout;
 }
 
@@ -228,10 +236,11 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const double u_max = st.amplitude_max;
   const double a = st.bleach_rate;
   const double p = layout.p;
-  const auto m = static_cast<Eigen::Index>(fit_cells_.size());
+  const Eigen::Index r0 = layout.first_row;
+  const auto m = static_cast<Eigen::Index>(fit_cells_.size()) - r0;
   Eigen::ArrayXd xj(m), eta(m), root_eta(m), dose_so_far(m);
   for (Eigen::Index r = 0; r < m; ++r) {
-    const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r)];
+    const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r0 + r)];
     xj(r) = x_(j);
     eta(r) = std::max(0.0, absorption(j));
     root_eta(r) = std::sqrt(eta(r));
@@ -286,11 +295,13 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     const int gi = layout.first + s + 1;  // grid node at the segment's end
     const double rho = previous.Density(layout.first + s);
     const double u = std::min(u_max, rho * st.velocity_max);
-    increment = eta * u * rho * (square_.col(gi).array() - square_lo);
+    const auto atan_hi = atan_.col(gi).segment(r0, m).array();
+    const auto square_hi = square_.col(gi).segment(r0, m).array();
+    increment = eta * u * rho * (square_hi - square_lo);
     bleach();
-    g.col(layout.seg_var0 + s) = root_eta * (atan_.col(gi).array() - atan_lo) * bleaching;
-    atan_lo = atan_.col(gi).array();
-    square_lo = square_.col(gi).array();
+    g.col(layout.seg_var0 + s) = root_eta * (atan_hi - atan_lo) * bleaching;
+    atan_lo = atan_hi;
+    square_lo = square_hi;
   }
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
@@ -300,8 +311,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   g.col(layout.end_var) = end_column;
   Eigen::VectorXd target(m);
   for (Eigen::Index r = 0; r < m; ++r) {
-    target(r) =
-        std::max(0.0, need(fit_cells_[static_cast<std::size_t>(r)])) - end_minimum * end_column(r);
+    target(r) = std::max(0.0, need(fit_cells_[static_cast<std::size_t>(r0 + r)])) -
+                end_minimum * end_column(r);
   }
   return {std::move(g), std::move(target), std::move(end_column)};
 }
@@ -360,8 +371,8 @@ void ScanPlanner::Unpack(const FitLayout& layout, const FitSystem& system, const
   plan.end_dwell = v(layout.end_var) + end_minimum;
   plan.delivered = Eigen::VectorXd::Zero(x_.size());
   const Eigen::VectorXd fitted = system.g * v + end_minimum * system.end_column;
-  for (Eigen::Index r = 0; r < static_cast<Eigen::Index>(fit_cells_.size()); ++r) {
-    plan.delivered(fit_cells_[static_cast<std::size_t>(r)]) = fitted(r);
+  for (Eigen::Index r = 0; r < fitted.size(); ++r) {
+    plan.delivered(fit_cells_[static_cast<std::size_t>(layout.first_row + r)]) = fitted(r);
   }
   plan.packed = Eigen::VectorXd::Zero(n_grid + 2);
   plan.packed(0) = plan.start_dwell;

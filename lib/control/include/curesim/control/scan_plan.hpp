@@ -20,7 +20,10 @@
 //   atan((b_s - x)/d0)],
 // the bleaching factors beta_j. being evaluated along the previous plan's dose (a fixed point that
 // the receding re-fit converges). The fit is non-negative least squares over the cells with centres
-// in [x_start, x_end] against each cell's remaining need N_j,
+// in [x_start, x_end], less those more than fit_reach_behind behind p (at 4 d0 the rest of the path
+// gives such a cell at most K = 1/17 of the peak, so its row weighs < 0.4 % of a reached cell's in
+// the normal matrix, and it lies outside the MPC's footprint, where alone `delivered` is read),
+// against each cell's remaining need N_j,
 //   minimise sum_j (P_j - N_j)^2 + lambda sum_s (rho_s - rho_s+1)^2,   w_0, rho, w_E >= 0,
 // with lambda = smoothing * (mean diagonal of the fit's normal matrix over the segments).
 //
@@ -33,6 +36,7 @@
 // used up when it reaches zero.
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,6 +61,8 @@ struct ScanPlanSettings {
   double velocity_max = 0.2;   // m/s
   double control_period_s = 0.05;
   double power_slew = 0.2;  // fraction of phi_max per control step
+  // The fit leaves out the cells more than this far behind p [m] (infinity: none; the header note).
+  double fit_reach_behind_m = std::numeric_limits<double>::infinity();
 
   // True if the planner can work with these settings; otherwise false, and `error` (if not null)
   // names the first field out of bounds and the bound, e.g. "amplitude_max = 0 must be > 0".
@@ -69,7 +75,7 @@ struct ScanPlan {
   Eigen::VectorXd density;    // S densities rho_s [amplitude s / m]
   double start_dwell = 0.0;   // w_0 [amplitude s] at p
   double end_dwell = 0.0;     // w_E [amplitude s] at x_end, ramp-down included
-  Eigen::VectorXd delivered;  // P_j for every cell (0 outside [x_start, x_end])
+  Eigen::VectorXd delivered;  // P_j for every fitted cell (0 elsewhere)
   int iterations = 0;         // active-set iterations of the last fit
   bool converged = false;
   // [w_0, rho on every grid segment (0 behind p), w_E]: ControllerState::plan, the next warm start.
