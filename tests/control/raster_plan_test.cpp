@@ -253,7 +253,8 @@ TEST(RasterPlan, UniformPanelPlanMeetsTheNeedOnTheInterior) {
 
 TEST(RasterPlan, OnePassIsTheStripPlan) {
   // One pass on a strip's row, every cell fitted, bleaching on: the strip planner's plan to
-  // relative 1e-9, from x_start (cold, the fixed point) and from mid-scan (warm).
+  // relative 1e-9, from x_start (cold: the raster iterates the bleaching fixed point four times,
+  // the strip once per call) and from mid-scan (warm).
   const Eigen::VectorXd x = plant::CellCentres(1.4, 140);
   const double bleach = 3.0;
   RasterPlanSettings r;
@@ -280,7 +281,10 @@ TEST(RasterPlan, OnePassIsTheStripPlan) {
     EXPECT_NEAR(a.end_dwell, b.end_dwell, 1e-9 * scale);
     EXPECT_LE((a.breaks - b.breaks).cwiseAbs().maxCoeff(), 1e-15);
   };
-  const ScanPlan from_start = strip.Fit(0.2, need, eta, dose, Eigen::VectorXd(), 0.0);
+  ScanPlan from_start = strip.Fit(0.2, need, eta, dose, Eigen::VectorXd(), 0.0);
+  for (int pass = 0; pass < 3; ++pass) {
+    from_start = strip.Fit(0.2, need, eta, dose, from_start.packed, 0.0);
+  }
   const RasterPlan raster_start = raster.Fit(0, 0.2, need, eta, dose, Eigen::VectorXd(), 0.0);
   compare(from_start, raster_start.current);
   const ScanPlan mid = strip.Fit(0.613, need, eta, dose, from_start.packed, 0.3);

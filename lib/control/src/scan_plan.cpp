@@ -112,14 +112,7 @@ double ScanPlanner::RampDownExposure(double u) const {
 ScanPlan ScanPlanner::Fit(double position_m, const Eigen::VectorXd& need,
                           const Eigen::VectorXd& absorption, const Eigen::VectorXd& dose,
                           const Eigen::VectorXd& previous_packed, double amplitude_now) const {
-  const bool cold = previous_packed.size() != grid_.size() + 1;
-  ScanPlan plan = FitOnce(position_m, need, absorption, dose, previous_packed, amplitude_now);
-  if (cold && settings_.bleach_rate > 0.0) {
-    for (int pass = 0; pass < 3; ++pass) {
-      plan = FitOnce(position_m, need, absorption, dose, plan.packed, amplitude_now);
-    }
-  }
-  return plan;
+  return FitOnce(position_m, need, absorption, dose, previous_packed, amplitude_now);
 }
 
 // Where the remaining path starts and how the fit's variables [w_0, rho_first .. rho_last, w_E]

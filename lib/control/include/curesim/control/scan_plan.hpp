@@ -96,7 +96,7 @@ class ScanPlanner {
 
   // Fits the plan from `position_m` for the needs N_j (>= 0, every cell; only those in
   // [x_start, x_end] are fitted), absorption eta_j and dose D_j. `previous_packed` is the last
-  // plan's `packed` (empty: none; then the bleaching fixed point is iterated three times here).
+  // plan's `packed` (empty: none; the bleaching fixed point is then left to the next steps' fits).
   // `amplitude_now` is the source's amplitude, for the ramp-down when it is already at x_end.
   ScanPlan Fit(double position_m, const Eigen::VectorXd& need, const Eigen::VectorXd& absorption,
                const Eigen::VectorXd& dose, const Eigen::VectorXd& previous_packed,
