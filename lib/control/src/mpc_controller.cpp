@@ -403,13 +403,21 @@ MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
   const Eigen::Index n = num_cells_;
   const int hp = prediction_horizon_;
   const Eigen::VectorXd& monomer = prep.monomer;
-  const Eigen::MatrixXd along_plan = prediction.Predict(z_plan);
   const Eigen::VectorXd correction = NeedCorrection(prep);
   MpcQpSpec spec = CommonSpec();
-  spec.reference.resize(n, hp);
+  // The reference only matters on the footprint: elsewhere the state weight is zero, and any
+  // finite value gives the same QP (the free response, a copy, is the cheapest). On the footprint
+  // it is the prediction along the plan, m + c (prediction - m).
+  spec.reference = prediction.free_response;
+  Eigen::VectorXd along_plan(static_cast<Eigen::Index>(prediction.rows.size()));
   for (int i = 0; i < hp; ++i) {
-    spec.reference.col(i) =
-        monomer.array() + correction.array() * (along_plan.col(i) - monomer).array();
+    along_plan.noalias() = prediction.sensitivity[i] * z_plan;
+    for (std::size_t r = 0; r < prediction.rows.size(); ++r) {
+      const Eigen::Index j = prediction.rows[r];
+      const double predicted =
+          prediction.free_response(j, i) + along_plan(static_cast<Eigen::Index>(r));
+      spec.reference(j, i) = monomer(j) + correction(j) * (predicted - monomer(j));
+    }
   }
   spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
   if (panel_) {
