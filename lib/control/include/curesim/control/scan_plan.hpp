@@ -42,12 +42,15 @@
 
 namespace curesim::control {
 
-// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 4: the truncation,
-// under x^5 / 120 <= 8.4e-18, is below half an ulp of the result. Fit's bleaching factors carry it
+// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 6: the truncation,
+// under x^7 / 5040 <= 2.0e-18, is below half an ulp of the result. Fit's bleaching factors carry it
 // from one variable to the next (scan_plan.cpp).
-inline constexpr double kSmallBleachExponent = 1e-3;
+inline constexpr double kSmallBleachExponent = 1e-2;
 inline double ExpOfMinusSmall(double x) {
-  return 1.0 - x * (1.0 - 0.5 * x * (1.0 - (1.0 / 3.0) * x * (1.0 - 0.25 * x)));
+  return 1.0 -
+         x * (1.0 - 0.5 * x *
+                        (1.0 - (1.0 / 3.0) * x *
+                                   (1.0 - 0.25 * x * (1.0 - 0.2 * x * (1.0 - (1.0 / 6.0) * x)))));
 }
 
 struct ScanPlanSettings {
