@@ -20,7 +20,10 @@
 //   atan((b_s - x)/d0)],
 // the bleaching factors beta_j. being evaluated along the previous plan's dose (a fixed point that
 // the receding re-fit converges). The fit is non-negative least squares over the cells with centres
-// in [x_start, x_end] against each cell's remaining need N_j,
+// in [x_start, x_end], less those more than fit_reach_behind behind p (at 4 d0 the rest of the path
+// gives such a cell at most K = 1/17 of the peak, so its row weighs < 0.4 % of a reached cell's in
+// the normal matrix, and it lies outside the MPC's footprint, where alone `delivered` is read),
+// against each cell's remaining need N_j,
 //   minimise sum_j (P_j - N_j)^2 + lambda sum_s (rho_s - rho_s+1)^2,   w_0, rho, w_E >= 0,
 // with lambda = smoothing * (mean diagonal of the fit's normal matrix over the segments).
 //
@@ -33,17 +36,21 @@
 // used up when it reaches zero.
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace curesim::control {
 
-// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 4: the truncation,
-// under x^5 / 120 <= 8.4e-18, is below half an ulp of the result. Fit's bleaching factors carry it
+// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 6: the truncation,
+// under x^7 / 5040 <= 2.0e-18, is below half an ulp of the result. Fit's bleaching factors carry it
 // from one variable to the next (scan_plan.cpp).
-inline constexpr double kSmallBleachExponent = 1e-3;
+inline constexpr double kSmallBleachExponent = 1e-2;
 inline double ExpOfMinusSmall(double x) {
-  return 1.0 - x * (1.0 - 0.5 * x * (1.0 - (1.0 / 3.0) * x * (1.0 - 0.25 * x)));
+  return 1.0 -
+         x * (1.0 - 0.5 * x *
+                        (1.0 - (1.0 / 3.0) * x *
+                                   (1.0 - 0.25 * x * (1.0 - 0.2 * x * (1.0 - (1.0 / 6.0) * x)))));
 }
 
 struct ScanPlanSettings {
@@ -57,6 +64,8 @@ struct ScanPlanSettings {
   double velocity_max = 0.2;   // m/s
   double control_period_s = 0.05;
   double power_slew = 0.2;  // fraction of phi_max per control step
+  // The fit leaves out the cells more than this far behind p [m] (infinity: none; the header note).
+  double fit_reach_behind_m = std::numeric_limits<double>::infinity();
 
   // True if the planner can work with these settings; otherwise false, and `error` (if not null)
   // names the first field out of bounds and the bound, e.g. "amplitude_max = 0 must be > 0".
@@ -69,7 +78,7 @@ struct ScanPlan {
   Eigen::VectorXd density;    // S densities rho_s [amplitude s / m]
   double start_dwell = 0.0;   // w_0 [amplitude s] at p
   double end_dwell = 0.0;     // w_E [amplitude s] at x_end, ramp-down included
-  Eigen::VectorXd delivered;  // P_j for every cell (0 outside [x_start, x_end])
+  Eigen::VectorXd delivered;  // P_j for every fitted cell (0 elsewhere)
   int iterations = 0;         // active-set iterations of the last fit
   bool converged = false;
   // [w_0, rho on every grid segment (0 behind p), w_E]: ControllerState::plan, the next warm start.
@@ -90,7 +99,7 @@ class ScanPlanner {
 
   // Fits the plan from `position_m` for the needs N_j (>= 0, every cell; only those in
   // [x_start, x_end] are fitted), absorption eta_j and dose D_j. `previous_packed` is the last
-  // plan's `packed` (empty: none; then the bleaching fixed point is iterated three times here).
+  // plan's `packed` (empty: none; the bleaching fixed point is then left to the next steps' fits).
   // `amplitude_now` is the source's amplitude, for the ramp-down when it is already at x_end.
   ScanPlan Fit(double position_m, const Eigen::VectorXd& need, const Eigen::VectorXd& absorption,
                const Eigen::VectorXd& dose, const Eigen::VectorXd& previous_packed,
