@@ -124,7 +124,7 @@ constexpr DatasetLayout kDatasets[] = {
      "solver iterations",
      [](Content c) -> DatasetValues { return std::span(c.history.solver_iterations); }},
     {"/controller/cost", Dims::kTime, ElementType::kFloat64, "1", kAtFullFinal,
-     "optimal cost of the step",
+     "optimal cost of the step; NaN where no QP was solved (status 0)",
      [](Content c) -> DatasetValues { return std::span(c.history.solver_cost); }},
     {"/input/scenario", Dims::kScalar, ElementType::kString, "", kAtEveryLevel,
      "the resolved scenario as YAML (`curesim run` on it reproduces the run)",
