@@ -10,6 +10,7 @@
 
 #include "curesim/control/triangular_source.hpp"
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::control {
 namespace {
@@ -30,23 +31,13 @@ struct PlanFixture {
 // Effective exposure need for a uniform cure set point from fresh monomer.
 double Need(double setpoint) { return std::log(1.0 - setpoint) / kKappa; }
 
-TEST(ScanPlan, SmallExponentialIsExpToRoundOff) {
-  double worst = 0.0;
-  for (int i = 0; i <= 100000; ++i) {
-    const double x = kSmallBleachExponent * i / 100000.0;
-    worst = std::max(worst, std::abs(ExpOfMinusSmall(x) - std::exp(-x)) / std::exp(-x));
-  }
-  EXPECT_LE(worst, 2.3e-16);  // about one ulp
-  EXPECT_EQ(ExpOfMinusSmall(0.0), 1.0);
-}
-
 TEST(ScanPlan, BleachingCarriedAsAProductStaysWithinRoundOffOfItsExp) {
   // The fit's longest chain: a factor per variable (52 at x_start), each exponent at the bound.
   double product = 1.0;
   double exponent = 0.0;
   for (int i = 0; i < 60; ++i) {
     const double step = kSmallBleachExponent * (0.5 + 0.5 * std::sin(i));
-    product *= ExpOfMinusSmall(step);
+    product *= plant::ExpOfSmall(-step);
     exponent += step;
     EXPECT_NEAR(product, std::exp(-exponent), 1e-14 * std::exp(-exponent)) << i;
   }

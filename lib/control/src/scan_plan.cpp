@@ -12,6 +12,7 @@
 #include "curesim/control/normal_matrix.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::control {
 namespace {
@@ -259,7 +260,7 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     for (Eigen::Index r = 0; r < m; ++r) {
       const double half = 0.5 * d[r];
       exponent[r] = a * (half_before[r] + half);
-      beta[r] *= ExpOfMinusSmall(exponent[r]);
+      beta[r] *= plant::ExpOfSmall(-exponent[r]);
       half_before[r] = half;
     }
     for (Eigen::Index r = 0; r < m; ++r) {

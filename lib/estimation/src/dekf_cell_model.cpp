@@ -7,9 +7,9 @@
 #include <numbers>
 #include <vector>
 
-#include "curesim/estimation/small_argument_exp.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::estimation {
 DekfCellModel::DekfCellModel(const config::Scenario& s)
@@ -239,21 +239,21 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       flux = drive.unit_flux.col(s).segment(start, n).array();
       photon_flux = eta_chunk * flux;
       bleach_y = a * photon_flux * h;
-      bleach_factor = OneMinusExpOverYOfSmall(bleach_y);
-      step_decay = ExpOfSmall<Chunk>(-bleach_y);
+      bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
+      step_decay = plant::ExpOfSmall<Chunk>(-bleach_y);
       unbleached = photon_flux.sqrt() * bleach_decay * h;
       auto e_s = exposure.col(s).head(n);
       auto growth_s = growth.col(s).head(n);
       e_s = unbleached * bleach_factor;
-      growth_s = ExpOfSmall<Chunk>(kappa_ * e_s);
+      growth_s = plant::ExpOfSmall<Chunk>(kappa_ * e_s);
       for (Eigen::Index k = 0; k < n; ++k) {
-        if (bleach_y[k] > kSmallArgument) {
+        if (bleach_y[k] > plant::kSmallArgument) {
           bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
           step_decay[k] = std::exp(-bleach_y[k]);
           e_s[k] = unbleached[k] * bleach_factor[k];
-          growth_s[k] = ExpOfSmall(kappa_ * e_s[k]);
+          growth_s[k] = plant::ExpOfSmall(kappa_ * e_s[k]);
         }
-        if (kappa_ * e_s[k] < -kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
+        if (kappa_ * e_s[k] < -plant::kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
       }
       exposure_sensitivity.col(s).head(n) =
           unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;

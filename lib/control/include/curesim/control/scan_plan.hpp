@@ -42,16 +42,10 @@
 
 namespace curesim::control {
 
-// exp(-x) for 0 <= x <= kSmallBleachExponent by its Taylor polynomial of degree 6: the truncation,
-// under x^7 / 5040 <= 2.0e-18, is below half an ulp of the result. Fit's bleaching factors carry it
-// from one variable to the next (scan_plan.cpp).
+// Fit carries the bleaching factors from one variable to the next as a running product of
+// exp(-x), by plant::ExpOfSmall, while the step's exponent x stays under kSmallBleachExponent
+// (scan_plan.cpp); above it, or at the first variable, it takes the library's exp afresh.
 inline constexpr double kSmallBleachExponent = 1e-2;
-inline double ExpOfMinusSmall(double x) {
-  return 1.0 -
-         x * (1.0 - 0.5 * x *
-                        (1.0 - (1.0 / 3.0) * x *
-                                   (1.0 - 0.25 * x * (1.0 - 0.2 * x * (1.0 - (1.0 / 6.0) * x)))));
-}
 
 struct ScanPlanSettings {
   double x_start_m = 0.2;

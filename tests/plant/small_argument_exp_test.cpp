@@ -1,6 +1,6 @@
 // The series of small_argument_exp.hpp against the library's exp and expm1 over their whole
 // range, and coefficient-wise on an Eigen array as on doubles.
-#include "curesim/estimation/small_argument_exp.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 
 #include "curesim/plant/physics.hpp"
 
-namespace curesim::estimation {
+namespace curesim::plant {
 namespace {
 
 constexpr double kUlp = std::numeric_limits<double>::epsilon();
@@ -47,4 +47,4 @@ TEST(SmallArgumentExp, ArraysAreEvaluatedAsDoubles) {
 }
 
 }  // namespace
-}  // namespace curesim::estimation
+}  // namespace curesim::plant

@@ -1,7 +1,8 @@
 #pragma once
-// exp(x) and F(y) = (1 - e^-y) / y by their Taylor series, for the small arguments of the DEKF's
-// substeps (docs/estimator.md section 2.2): arithmetic alone, no call of the library's exp or
-// expm1, so that the loop across the cells that evaluates them compiles to vector code.
+// exp(x) and F(y) = (1 - e^-y) / y by their Taylor series, for small arguments: the DEKF's
+// substeps (docs/estimator.md section 2.2) and the plan's bleaching factors (docs/mpc.md
+// section 8). Arithmetic alone, no call of the library's exp or expm1, so that a loop across
+// cells that evaluates them compiles to vector code.
 //
 //   exp(x) = sum_k x^k / k!,             |x| <= kSmallArgument, to degree 9:
 //            remainder <= |x|^10 / 10! e^|x| < 2.6e-19 (0.002 ulp at 1);
@@ -11,7 +12,7 @@
 // Evaluated by Horner's rule, both are within an ulp of the exact value, as close as the
 // library's (tested against std::exp and plant::OneMinusExpOverY).
 
-namespace curesim::estimation {
+namespace curesim::plant {
 
 inline constexpr double kSmallArgument = 1.0 / 16.0;
 
@@ -36,4 +37,4 @@ T OneMinusExpOverYOfSmall(const T& y) {
           1.0);
 }
 
-}  // namespace curesim::estimation
+}  // namespace curesim::plant
