@@ -67,3 +67,9 @@ set(CURESIM_YAML_CPP curesim::yaml-cpp)
 # one shared library left, is C). Every executable of this tree gets it, so the tests run the
 # same code as curesim.
 add_link_options(-static-libstdc++ -static-libgcc)
+# Not position-independent: a PIE's 5,700 relative relocations (vtables, typeinfo, HDF5's and
+# CLI11's tables) are applied by the loader at every start, which writes, and so faults in, every
+# page of the binary's relocated data; without PIE they are resolved at link time. `curesim
+# --version`: 139 -> 117 page faults, the loader's start-up 2.1M -> 0.34M cycles
+# (`LD_DEBUG=statistics`).
+add_link_options(-no-pie)
