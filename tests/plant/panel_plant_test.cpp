@@ -208,6 +208,39 @@ RasterRun RunRaster(const config::Scenario& s, double power_w) {
   return run;
 }
 
+// StepInto computes each cell's photon flux inline: from rest (dose 0) the step's dose is
+// PhotonFlux(...) dt, so the two agree bit for bit; and a state stepped into twice, the second
+// time with stale values from the first, equals Step's, with the power on and off.
+TEST(PanelPlant, StepIntoIsStepAndItsFluxIsPhotonFluxBitForBit) {
+  const config::Scenario s = SmallPanel();
+  const CuringPlant plant(s);
+  const PlantState start = plant.Initial();
+  const signals::ActuatorInput lit{250.0, 0.2};
+  const double dt = 0.01;
+  const PathPoint mid =
+      plant.path().Midway(start.source_position_m, start.path, lit.velocity_mps, lit.power_w, dt);
+  const Eigen::VectorXd flux =
+      PhotonFlux(plant.absorption(), plant.cell_centres(), plant.row_centres(), mid.x_m, mid.y_m,
+                 lit.power_w, s.source.distance, PhotonEnergyPerMole(s.source.wavelength));
+  PlantState next;
+  plant.StepInto(start, lit, dt, next);
+  EXPECT_EQ(next.dose, (flux * dt).eval());
+
+  PlantState reused = next;
+  for (const signals::ActuatorInput& input : {lit, signals::ActuatorInput{}}) {
+    const PlantState expected = plant.Step(next, input, dt);
+    plant.StepInto(next, input, dt, reused);
+    EXPECT_EQ(reused.time_s, expected.time_s);
+    EXPECT_EQ(reused.source_position_m, expected.source_position_m);
+    EXPECT_EQ(reused.path.y_m, expected.path.y_m);
+    EXPECT_EQ(reused.monomer, expected.monomer);
+    EXPECT_EQ(reused.dose, expected.dose);
+    EXPECT_EQ(reused.temperature, expected.temperature);
+    EXPECT_EQ(reused.energy_j, expected.energy_j);
+    EXPECT_EQ(reused.heat_lost_j_per_m2, expected.heat_lost_j_per_m2);
+  }
+}
+
 TEST(PanelPlant, EnergyBalanceClosesOverARasterScan) {
   const config::Scenario s = SmallPanel();
   const RasterRun run = RunRaster(s, 250.0);

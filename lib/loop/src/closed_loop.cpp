@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <utility>
 
 #include "curesim/common/errors.hpp"
 #include "curesim/common/gaussian_noise.hpp"
@@ -70,7 +71,8 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
 
   common::GaussianNoise noise(static_cast<std::uint64_t>(scenario.seed));
   plant::PlantState state = blocks.plant.Initial();
-  signals::ActuatorInput applied;  // at rest, power off
+  plant::PlantState stepped = state;  // the plant steps into it, then the two swap
+  signals::ActuatorInput applied;     // at rest, power off
   Estimator::Memory estimator_memory;
   Controller::Memory controller_memory = blocks.controller.Initial();
 
@@ -118,7 +120,8 @@ RunOutcome RunClosedLoop(const config::Scenario& scenario, const LoopBlocks& blo
     }
 
     for (std::int64_t s = 0; s < substeps; ++s) {
-      state = blocks.plant.Step(state, command, plant_dt);
+      blocks.plant.StepInto(state, command, plant_dt, stepped);
+      std::swap(state, stepped);
     }
     state.time_s = static_cast<double>(k + 1) * control_dt;
     RequireFinite(state.monomer, "monomer", state.time_s, blocks.plant);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace curesim::plant {
 
@@ -38,30 +39,54 @@ PlantState CuringPlant::Initial() const {
 
 PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInput& input,
                              double dt_s) const {
+  PlantState next;
+  StepInto(state, input, dt_s, next);
+  return next;
+}
+
+void CuringPlant::StepInto(const PlantState& state, const signals::ActuatorInput& input,
+                           double dt_s, PlantState& next) const {
   const Eigen::Index n = eta_.size();
   const Eigen::Index nx = x_.size();
   const Eigen::Index ny = y_.size();
-  PlantState next = state;
   next.time_s = state.time_s + dt_s;
+  next.source_position_m = state.source_position_m;
+  next.path = state.path;
   path_.Advance(next.source_position_m, next.path, input.velocity_mps, input.power_w, dt_s);
   next.energy_j = state.energy_j + input.power_w * dt_s;
+  next.monomer.resize(n);
+  next.dose.resize(n);
+  next.temperature.resize(n);
 
-  // Kinetics, exact for the irradiance at the step's mid position.
+  // Kinetics, exact for the irradiance at the step's mid position: the photon flux of each cell
+  // as PhotonFlux computes it, (eta (scale / r2^2)) / E_ph with r2 = ((x - x_a)^2 + (y - y_a)^2)
+  // + d0^2, operation for operation, so that the numbers are its own. Until the conduction below
+  // adds the rest, next.temperature holds each cell's rise by its reaction heat over the step,
+  // dH M_init (m0 - m(dt)) / rho_c (0 with the power off).
   const PathPoint mid =
       path_.Midway(state.source_position_m, state.path, input.velocity_mps, input.power_w, dt_s);
-  Eigen::VectorXd heat_release(n);  // J/m^3 released over the step
   if (input.power_w > 0.0) {
-    const Eigen::VectorXd photon_flux =
-        PhotonFlux(eta_, x_, y_, mid.x_m, mid.y_m, input.power_w, distance_, photon_energy_);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const CellCure cure =
-          CureOverStep(state.monomer[j], state.dose[j], photon_flux[j], kappa_, bleach_rate_, dt_s);
-      next.monomer[j] = cure.monomer;
-      next.dose[j] = cure.dose;
-      heat_release[j] = enthalpy_ * monomer_initial_ * (state.monomer[j] - next.monomer[j]);
+    const double d2 = distance_ * distance_;
+    const double scale = input.power_w * d2 / std::numbers::pi;
+    for (Eigen::Index i = 0; i < ny; ++i) {
+      const double across = (y_[i] - mid.y_m) * (y_[i] - mid.y_m);
+      for (Eigen::Index j = 0; j < nx; ++j) {
+        const Eigen::Index c = i * nx + j;
+        const double along = (x_[j] - mid.x_m) * (x_[j] - mid.x_m);
+        const double r2 = (along + across) + d2;
+        const double photon_flux = (eta_[c] * (scale / (r2 * r2))) / photon_energy_;
+        const CellCure cure =
+            CureOverStep(state.monomer[c], state.dose[c], photon_flux, kappa_, bleach_rate_, dt_s);
+        next.monomer[c] = cure.monomer;
+        next.dose[c] = cure.dose;
+        next.temperature[c] =
+            enthalpy_ * monomer_initial_ * (state.monomer[c] - cure.monomer) / rho_c_;
+      }
     }
   } else {
-    heat_release.setZero();
+    next.monomer = state.monomer;
+    next.dose = state.dose;
+    next.temperature.setZero();
   }
 
   // FTCS with mirror ghost cells (insulated edges): along each row, and across the rows on a
@@ -82,13 +107,12 @@ PlantState CuringPlant::Step(const PlantState& state, const signals::ActuatorInp
       const double right = t[j + 1 < nx ? c + 1 : c];
       double change = diffusion * (left - 2.0 * t[c] + right);
       if (ny > 1) change += diffusion_across * (t[below + j] - 2.0 * t[c] + t[above + j]);
-      next.temperature[c] = t[c] + change - loss * excess + heat_release[c] / rho_c_;
+      next.temperature[c] = t[c] + change - loss * excess + next.temperature[c];
       lost += heat_loss_ * excess;
     }
   }
   const double cell_area = ny > 1 ? dx_ * dy_ : dx_;
   next.heat_lost_j_per_m2 = state.heat_lost_j_per_m2 + lost * cell_area * dt_s;
-  return next;
 }
 
 Eigen::VectorXd CuringPlant::Cure(const PlantState& state) const {

@@ -61,6 +61,10 @@ class CuringPlant {
 
   // Advances by `dt_s` with power and velocity held.
   PlantState Step(const PlantState& state, const signals::ActuatorInput& input, double dt_s) const;
+  // The same into `next`, whose fields are all overwritten (`next` must not be `state`): the
+  // closed loop steps two states in turn, so its substeps allocate nothing.
+  void StepInto(const PlantState& state, const signals::ActuatorInput& input, double dt_s,
+                PlantState& next) const;
 
   // Cure conversion alpha = 1 - M / M_init.
   Eigen::VectorXd Cure(const PlantState& state) const;
