@@ -1,6 +1,7 @@
 // Temporary files for atomic writes (temporary_files.hpp).
 #include "curesim/common/temporary_files.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -90,16 +91,25 @@ void SyncDirectory(const std::string& directory) {
 }
 
 std::size_t RemoveStaleTemporaryFiles(const std::string& directory) {
+  // readdir, not std::filesystem's iterator: a run's output directory may hold thousands of files
+  // (a sweep's, /tmp), and only names with the marker need a path; the iterator builds one per
+  // entry (3.4M instructions for the 1,000 entries of this machine's /tmp).
+  const std::string parent = directory.empty() ? "." : directory;
+  DIR* const listing = ::opendir(parent.c_str());
+  if (listing == nullptr) return 0;
   const std::string host = ThisHost();
   std::size_t removed = 0;
-  std::error_code error;
-  fs::directory_iterator it(directory.empty() ? "." : directory, error);
-  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
-    const pid_t pid = WriterOnHost(it->path().filename().string(), host);
+  while (const dirent* entry = ::readdir(listing)) {
+    const std::string_view name(entry->d_name);
+    if (name.find(kMarker) == std::string_view::npos) continue;
+    const pid_t pid = WriterOnHost(name, host);
+    if (pid == 0 || pid == ::getpid() || IsRunning(pid)) continue;
+    const fs::path path = fs::path(parent) / name;
     std::error_code ignored;
-    if (pid == 0 || pid == ::getpid() || IsRunning(pid) || !it->is_regular_file(ignored)) continue;
-    if (fs::remove(it->path(), ignored)) ++removed;
+    if (!fs::is_regular_file(path, ignored)) continue;
+    if (fs::remove(path, ignored)) ++removed;
   }
+  ::closedir(listing);
   return removed;
 }
 
