@@ -12,8 +12,8 @@
 #   - peak memory of the default uneven run (/usr/bin/time -v, maximum resident set size);
 #   - N scaling: a whole uneven run at target.cells = 1400 against 140 (the DEKF's cell_size of
 #     1 cm groups the 1 mm plant cells by 10);
-#   - the per-step medians of bench/ (MPC step, MpcController::Compute, DEKF update), the median
-#     over a few rounds, then the whole output of the first round;
+#   - the per-step medians and p99s of bench/ (MPC step, MpcController::Compute, DEKF update), each
+#     the median over a few rounds, then the whole output of the first round;
 #   - the run-file write of bench/ (io::WriteRunFile of each scenario's file into tmpfs, at the
 #     levels full, final and metrics with the default storage), median of W writes.
 # With --baseline BIN, every figure is also taken for another curesim binary (e.g. one built from
@@ -271,7 +271,7 @@ rm -f "$tmp/run.h5"
 
 echo
 echo "per-step figures of bench/, median over $bench_rounds rounds (binaries alternating)" \
-  "of each run's median (us)"
+  "of each run's median and of its p99 (us)"
 bench_dirs=()
 for ((k = 0; k < nb; k++)); do bench_dirs+=("$(dirname "$(dirname "${bins[k]}")")/bench"); done
 for ((r = 0; r < bench_rounds; r++)); do
@@ -282,13 +282,13 @@ for ((r = 0; r < bench_rounds; r++)); do
     done
   done
 done
-# bench_figure FILE SECTION LINE: the median of the first line starting with LINE (after leading
-# blanks) at or after the first line containing SECTION.
+# bench_figure FILE SECTION LINE STAT: the figure STAT (median or p99) of the first line starting
+# with LINE (after leading blanks) at or after the first line containing SECTION.
 bench_figure() {
-  awk -v section="$2" -v line="$3" '
+  awk -v section="$2" -v line="$3" -v stat="$4" '
     index($0, section) { on = 1 }
     on { s = $0; sub(/^ +/, "", s)
-         if (index(s, line) == 1) { for (i = 1; i < NF; i++) if ($i == "median") { print $(i + 1); exit } } }
+         if (index(s, line) == 1) { for (i = 1; i < NF; i++) if ($i == stat) { print $(i + 1); exit } } }
   ' "$1"
 }
 row "" "${header[@]}"
@@ -299,13 +299,16 @@ figures=(
   "dekf_update|DekfEstimator::Update|Update, absorption_variation_weight 0|DEKF Update, N = 140, fusion off"
   "dekf_update|Update against N|N = 1400|DEKF Update, N = 1400 filter cells"
 )
+# Each figure's median, then its p99 (the slow steps), for every binary.
 for f in "${figures[@]}"; do
   IFS='|' read -r bench section line label <<<"$f"
-  cols=(); for ((k = 0; k < nb; k++)); do
-    v=$(for ((r = 0; r < bench_rounds; r++)); do
-          bench_figure "$tmp/$bench-$k-$r.txt" "$section" "$line"; done | median)
-    cols+=("$v"); done
-  row "$label" "${cols[@]}"
+  for stat in median p99; do
+    cols=(); for ((k = 0; k < nb; k++)); do
+      v=$(for ((r = 0; r < bench_rounds; r++)); do
+            bench_figure "$tmp/$bench-$k-$r.txt" "$section" "$line" "$stat"; done | median)
+      cols+=("$v"); done
+    if [[ $stat == median ]]; then row "$label" "${cols[@]}"; else row "  p99" "${cols[@]}"; fi
+  done
 done
 
 echo
