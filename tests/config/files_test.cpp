@@ -1,6 +1,7 @@
 // The shipped files: configs/default.yaml is exactly Scenario{}, every file in configs/ and
 // scenarios/ validates, and every scenario survives ScenarioToYaml -> LoadScenarioText unchanged.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -115,6 +116,51 @@ TEST(ScenarioToYaml, RoundTripsTheDefaultsAndEveryShippedScenario) {
     SCOPED_TRACE(s.name);
     const std::string yaml = ScenarioToYaml(s);
     EXPECT_EQ(Flatten(LoadScenarioText(yaml, "resolved.yaml")), Flatten(s)) << yaml;
+  }
+}
+
+// yaml-cpp's own text for the document `yaml`: its tree re-emitted (block mappings, the flow
+// sequences kept flow, every scalar's style chosen again), as ScenarioToYaml's text was made
+// before it wrote the text itself.
+std::string YamlCppText(const std::string& yaml) {
+  YAML::Emitter out;
+  out << YAML::Load(yaml);
+  return std::string(out.c_str()) + "\n";
+}
+
+TEST(ScenarioToYaml, IsTheTextYamlCppWrites) {
+  std::vector<Scenario> scenarios = {Scenario{}};
+  for (const std::string& file : YamlFilesIn("scenarios"))
+    scenarios.push_back(LoadScenarioFile(file));
+  // Strings that yaml-cpp quotes, and some it does not.
+  for (const char* text : {"a: b",       "x #y",
+                           "null",       "NULL",
+                           "~",          "-",
+                           "",           "h\xc3\xa9llo",
+                           "true",       "-x",
+                           "+1",         "1e5",
+                           "[a]",        "{a}",
+                           "@a",         "a,b",
+                           " lead",      "trail ",
+                           "a\nb",       "'q'",
+                           "say \"hi\"", "results/x y.h5",
+                           "-3",         ".5",
+                           "a:b",        "?",
+                           "#",          "a\tb",
+                           "0x1F",       "%a",
+                           "!a",         "&a",
+                           "*a",         "|",
+                           ">",          "---",
+                           "..."}) {
+    Scenario s;
+    s.name = text;
+    s.output.path = text;
+    scenarios.push_back(s);
+  }
+  for (const Scenario& s : scenarios) {
+    SCOPED_TRACE(s.name);
+    const std::string yaml = ScenarioToYaml(s);
+    EXPECT_EQ(yaml, YamlCppText(yaml));
   }
 }
 

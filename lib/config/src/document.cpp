@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
 
 namespace curesim::config {
 
@@ -351,21 +354,144 @@ Node ParseDocument(const std::string& text, const TextSource& src, const Origin&
 // ---------------------------------------------------------------------------------------------
 // YAML text out
 
-struct YamlEmitter::Impl {
+// yaml-cpp's emitter decides each key's and scalar's style with regular expressions (4.4M
+// instructions for a scenario, 3 % of a whole run): this writes the same text itself, in the
+// layout yaml-cpp gives these calls (block mappings indented by 2, a block sequence under its
+// key indented by 2, "- " items, flow sequences "[a, b]", "{}" and "[]" when empty), and takes
+// from yaml-cpp the style of every key or scalar that is not a plain word (the test
+// ScenarioToYaml.IsTheTextYamlCppWrites holds the two to the same text).
+namespace {
+
+// A word yaml-cpp writes plain in block and flow context alike: letters, digits and "_.+-",
+// starting with neither "-" nor "+" (a sign needs a digit after it: "-3", "-.inf" pass
+// below) and not one of YAML's null words, which it quotes.
+bool IsPlainWord(std::string_view text) {
+  if (text.empty() || text == "null" || text == "Null" || text == "NULL") return false;
+  const auto word_char = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '.' || c == '+' || c == '-';
+  };
+  if (!std::all_of(text.begin(), text.end(), word_char)) return false;
+  if (text[0] == '-' || text[0] == '+') {
+    return text.size() > 1 && ((text[1] >= '0' && text[1] <= '9') || text[1] == '.');
+  }
+  return true;
+}
+
+// `text` as yaml-cpp writes it as a block mapping's value, or as an item of a flow sequence.
+std::string YamlCppScalar(const std::string& text, bool flow) {
   YAML::Emitter out;
+  if (flow) {
+    out << YAML::Flow << YAML::BeginSeq << text << YAML::EndSeq;
+    const std::string_view written(out.c_str());
+    return std::string(written.substr(1, written.size() - 2));  // inside "[...]"
+  }
+  out << YAML::BeginMap << YAML::Key << "k" << YAML::Value << text << YAML::EndMap;
+  return std::string(std::string_view(out.c_str()).substr(3));  // after "k: "
+}
+
+// `key` as yaml-cpp writes a block mapping's key.
+std::string YamlCppKey(const std::string& key) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << key << YAML::Value << "v" << YAML::EndMap;
+  const std::string_view written(out.c_str());
+  return std::string(written.substr(0, written.size() - 3));  // before ": v"
+}
+
+}  // namespace
+
+struct YamlEmitter::Impl {
+  enum class Kind { kMap, kBlockSequence, kFlowSequence };
+  struct Level {
+    Kind kind;
+    int indent;  // of a block mapping's keys, or of a block sequence's "- "
+    int items = 0;
+  };
+
+  // Where a scalar or a flow sequence goes: after its key's "key:", as a block sequence's item
+  // or a flow sequence's.
+  void StartValue() {
+    if (levels.empty()) return;
+    Level& level = levels.back();
+    if (level.kind == Kind::kFlowSequence) {
+      if (level.items > 0) text += ", ";
+      ++level.items;
+    } else if (level.kind == Kind::kBlockSequence) {
+      NewLine(level.indent);
+      text += "- ";
+      ++level.items;
+    } else {
+      text += ' ';
+    }
+  }
+
+  void NewLine(int indent) {
+    if (!text.empty()) text += '\n';
+    text.append(static_cast<std::size_t>(indent), ' ');
+  }
+
+  bool InFlow() const { return !levels.empty() && levels.back().kind == Kind::kFlowSequence; }
+
+  // A block mapping or sequence is a key's value (its entries or items on lines of their own,
+  // indented by 2 more than the key) or the document; a flow sequence goes anywhere.
+  void Open(Kind kind) {
+    int indent = 0;
+    if (kind == Kind::kFlowSequence) {
+      StartValue();
+      text += '[';
+    } else if (!levels.empty()) {
+      if (levels.back().kind != Kind::kMap) {
+        throw std::logic_error("YamlEmitter: a block collection in a sequence");
+      }
+      indent = levels.back().indent + 2;
+    }
+    levels.push_back({kind, indent});
+  }
+
+  void Close(Kind kind) {
+    if (levels.empty() || levels.back().kind != kind) {
+      throw std::logic_error("YamlEmitter: unbalanced");
+    }
+    const Level level = levels.back();
+    levels.pop_back();
+    if (kind == Kind::kFlowSequence) {
+      text += ']';
+    } else if (level.items == 0) {
+      text += kind == Kind::kMap ? (levels.empty() ? "{}" : " {}") : " []";
+    }
+  }
+
+  std::vector<Level> levels;
+  std::string text;
 };
 
 YamlEmitter::YamlEmitter() : impl_(std::make_unique<Impl>()) {}
 YamlEmitter::~YamlEmitter() = default;
 
-void YamlEmitter::BeginMap() { impl_->out << YAML::BeginMap; }
-void YamlEmitter::EndMap() { impl_->out << YAML::EndMap; }
-void YamlEmitter::BeginSequence() { impl_->out << YAML::Block << YAML::BeginSeq; }
-void YamlEmitter::BeginFlowSequence() { impl_->out << YAML::Flow << YAML::BeginSeq; }
-void YamlEmitter::EndSequence() { impl_->out << YAML::EndSeq; }
-void YamlEmitter::Key(const std::string& key) { impl_->out << YAML::Key << key << YAML::Value; }
-void YamlEmitter::Scalar(const std::string& text) { impl_->out << text; }
-void YamlEmitter::Integer(std::int64_t value) { impl_->out << value; }
-std::string YamlEmitter::Text() const { return impl_->out.c_str(); }
+void YamlEmitter::BeginMap() { impl_->Open(Impl::Kind::kMap); }
+void YamlEmitter::EndMap() { impl_->Close(Impl::Kind::kMap); }
+void YamlEmitter::BeginSequence() { impl_->Open(Impl::Kind::kBlockSequence); }
+void YamlEmitter::BeginFlowSequence() { impl_->Open(Impl::Kind::kFlowSequence); }
+void YamlEmitter::EndSequence() {
+  impl_->Close(impl_->InFlow() ? Impl::Kind::kFlowSequence : Impl::Kind::kBlockSequence);
+}
+void YamlEmitter::Key(const std::string& key) {
+  if (impl_->levels.empty() || impl_->levels.back().kind != Impl::Kind::kMap)
+    throw std::logic_error("YamlEmitter: a key outside a mapping");
+  ++impl_->levels.back().items;
+  impl_->NewLine(impl_->levels.back().indent);
+  impl_->text += IsPlainWord(key) ? key : YamlCppKey(key);
+  impl_->text += ':';
+}
+void YamlEmitter::Scalar(const std::string& text) {
+  const bool flow = impl_->InFlow();
+  impl_->StartValue();
+  impl_->text += IsPlainWord(text) ? text : YamlCppScalar(text, flow);
+}
+void YamlEmitter::Integer(std::int64_t value) {
+  impl_->StartValue();
+  impl_->text += std::to_string(value);
+}
+std::string YamlEmitter::Text() const { return impl_->text; }
 
 }  // namespace curesim::config
