@@ -6,7 +6,8 @@
 // touches them all alike. The time is io::WriteRunFile's whole call (HDF5 building the file in
 // memory, then write, fsync and rename) into a directory on tmpfs (/dev/shm), so that the disk's
 // latency does not hide the encoding; the figure is the median over the repeats. The size is the
-// file's bytes, the same at every repeat.
+// file's bytes, the same at every repeat. The process sets up its heap as curesim does
+// (common::SetUpHeap), so that a write faults in as few pages as in a run.
 //
 //   curesim_run_file_write_bench [repeats=15] [--variant NAME] [SCENARIO.yaml ...]
 //
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "curesim/common/heap.hpp"
 #include "curesim/config/load.hpp"
 #include "curesim/config/scenario.hpp"
 #include "curesim/io/run_file.hpp"
@@ -107,6 +109,7 @@ fs::path ScratchDirectory() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  curesim::common::SetUpHeap();  // curesim's heap, so that the writes are timed as a run's
   int repeats = 15;
   std::string only;
   std::vector<std::string> scenarios;
