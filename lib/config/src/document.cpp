@@ -362,9 +362,9 @@ Node ParseDocument(const std::string& text, const TextSource& src, const Origin&
 // ScenarioToYaml.IsTheTextYamlCppWrites holds the two to the same text).
 namespace {
 
-// A word yaml-cpp writes plain in block and flow context alike: letters, digits and "_.+-",
-// starting with neither "-" nor "+" (a sign needs a digit after it: "-3", "-.inf" pass
-// below) and not one of YAML's null words, which it quotes.
+// A word yaml-cpp writes plain in block and flow context alike: letters, digits and "_.+-", a
+// leading sign followed by a digit or "." ("-3", "-.inf"), not one of YAML's null words (which
+// it quotes). Anything else goes to yaml-cpp.
 bool IsPlainWord(std::string_view text) {
   if (text.empty() || text == "null" || text == "Null" || text == "NULL") return false;
   const auto word_char = [](char c) {
