@@ -161,12 +161,61 @@ void DarkSubstep(const SubstepConstants& k, const T& u, CellRecursion<T>& c) {
   if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - c.m);
 }
 
-// Lane `lane` of a two-cell recursion, and back.
-CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c, int lane) {
+// A substep's factors, which do not depend on the state: the exposure E, e = exp(kappa E),
+// dE/deta, and e^-y, by which the carried e^(-a D) decays. T as in CellRecursion.
+template <typename T>
+struct SubstepFactors {
+  T exposure, growth, exposure_sensitivity, step_decay;
+};
+
+double SquareRoot(double x) { return std::sqrt(x); }
+Eigen::Array2d SquareRoot(const Eigen::Array2d& x) { return x.sqrt(); }
+double& LaneOf(double& x, int) { return x; }
+double& LaneOf(Eigen::Array2d& x, int lane) { return x[lane]; }
+double LaneOf(const double& x, int) { return x; }
+double LaneOf(const Eigen::Array2d& x, int lane) { return x[lane]; }
+constexpr int Lanes(double) { return 1; }
+constexpr int Lanes(const Eigen::Array2d&) { return 2; }
+
+// The factors of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
+// series of small_argument_exp.hpp (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults),
+// the library's exp and expm1 for a lane beyond them. Flattened: the series called out of line
+// return their arrays through memory.
+template <typename T>
+[[gnu::flatten]] SubstepFactors<T> Factors(double a, double h, double kappa, const T& g,
+                                           const T& eta, const T& bleach_decay) {
+  const T photon_flux = eta * g;
+  const T bleach_y = a * photon_flux * h;
+  T bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
+  SubstepFactors<T> f;
+  f.step_decay = plant::ExpOfSmall<T>(-bleach_y);
+  const T unbleached = SquareRoot(photon_flux) * bleach_decay * h;
+  f.exposure = unbleached * bleach_factor;
+  f.growth = plant::ExpOfSmall<T>(kappa * f.exposure);
+  for (int lane = 0; lane < Lanes(g); ++lane) {
+    const double y = LaneOf(bleach_y, lane);
+    if (y > plant::kSmallArgument) {
+      LaneOf(bleach_factor, lane) = plant::OneMinusExpOverY(y);
+      LaneOf(f.step_decay, lane) = std::exp(-y);
+      LaneOf(f.exposure, lane) = LaneOf(unbleached, lane) * LaneOf(bleach_factor, lane);
+      LaneOf(f.growth, lane) = plant::ExpOfSmall(kappa * LaneOf(f.exposure, lane));
+    }
+    const double kappa_e = kappa * LaneOf(f.exposure, lane);
+    if (kappa_e < -plant::kSmallArgument) LaneOf(f.growth, lane) = std::exp(kappa_e);
+  }
+  f.exposure_sensitivity = unbleached * (f.step_decay - 0.5 * bleach_factor) / eta;
+  return f;
+}
+
+// Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
+// twice per pair).
+[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
+                                                         int lane) {
   return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a02[lane], c.a20[lane],
           c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g0[lane],  c.g2[lane]};
 }
-void SetLane(const CellRecursion<double>& one, int lane, CellRecursion<Eigen::Array2d>& c) {
+[[gnu::always_inline]] inline void SetLane(const CellRecursion<double>& one, int lane,
+                                           CellRecursion<Eigen::Array2d>& c) {
   c.m[lane] = one.m;
   c.dose[lane] = one.dose;
   c.t[lane] = one.t;
@@ -195,22 +244,19 @@ void Store(const CellRecursion<double>& c, CellPrediction& p) {
 void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
                                  const CellsDrive& drive, double thermal_gain,
                                  bool with_gain_sensitivity, std::span<CellPrediction> out) const {
-  const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
-  const double dT_dT = 1.0 - loss;
-  // By chunks of cells: first every substep's factors, the exposure E, e = exp(kappa E) and
-  // dE/deta, which do not depend on the state, by the series of small_argument_exp.hpp in vector
-  // code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults), the
-  // library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h, so
-  // exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
-  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none. Then each cell's
-  // substeps in turn, its state and Jacobians in registers.
+  const SubstepConstants constants{a,    kappa_,     thermal_gain, h,
+                                   loss, 1.0 - loss, ambient_k_,   with_gain_sensitivity};
+  // By chunks of cells: first every substep's factors, which do not depend on the state, two
+  // cells at a time across the chunk (independent of one another, so the long series overlap);
+  // then each cell's substeps in turn, its state and Jacobians in registers. exp(-a D) is carried
+  // across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each interval starts it
+  // afresh from the corrected D. With the series for F(y), e^-y and exp(kappa E) the substep's
+  // four calls of the library (exp twice, expm1, exp of kappa E) become none.
   constexpr int kChunk = 32;
-  using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
   const Eigen::Index substeps = drive.unit_flux.cols();
-  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached;
   // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of
   // 10 ms plant steps has 5): their heap blocks, too large for malloc's per-thread cache, cost a
   // twentieth of the prediction.
@@ -226,73 +272,70 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   Eigen::Map<Eigen::ArrayXXd> exposure(factors, kChunk, substeps),
       growth(factors + factors_size, kChunk, substeps),
       exposure_sensitivity(factors + 2 * factors_size, kChunk, substeps);
+  const auto start_of = [&](std::size_t j) {
+    return CellRecursion<double>{x0[j][kMonomer],
+                                 x0[j][kDose],
+                                 x0[j][kTemperature],
+                                 1.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 1.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 0.0};
+  };
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
-    bleach_decay.resize(n);
+    std::array<double, kChunk> bleach_decay;
     for (std::size_t j = start; j < end; ++j) {
       const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
       bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
-    const Eigen::Map<const Eigen::ArrayXd> eta_chunk(eta.data() + start, n);
+    // Substep by substep, two cells at a time across the chunk (independent of one another, so
+    // that the series' long chains overlap), one where it is odd.
+    Eigen::Index k = 0;
     for (Eigen::Index s = 0; s < substeps; ++s) {
-      flux = drive.unit_flux.col(s).segment(start, n).array();
-      photon_flux = eta_chunk * flux;
-      bleach_y = a * photon_flux * h;
-      bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
-      step_decay = plant::ExpOfSmall<Chunk>(-bleach_y);
-      unbleached = photon_flux.sqrt() * bleach_decay * h;
-      auto e_s = exposure.col(s).head(n);
-      auto growth_s = growth.col(s).head(n);
-      e_s = unbleached * bleach_factor;
-      growth_s = plant::ExpOfSmall<Chunk>(kappa_ * e_s);
-      for (Eigen::Index k = 0; k < n; ++k) {
-        if (bleach_y[k] > plant::kSmallArgument) {
-          bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
-          step_decay[k] = std::exp(-bleach_y[k]);
-          e_s[k] = unbleached[k] * bleach_factor[k];
-          growth_s[k] = plant::ExpOfSmall(kappa_ * e_s[k]);
-        }
-        if (kappa_ * e_s[k] < -plant::kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
+      for (k = 0; k + 1 < n; k += 2) {
+        const std::size_t j = start + static_cast<std::size_t>(k);
+        Eigen::Map<Eigen::Array2d> decay(bleach_decay.data() + k);
+        const SubstepFactors<Eigen::Array2d> f =
+            Factors<Eigen::Array2d>(a, h, kappa_, drive.unit_flux.col(s).segment<2>(j).array(),
+                                    Eigen::Array2d(eta[j], eta[j + 1]), decay);
+        exposure.col(s).segment<2>(k) = f.exposure;
+        growth.col(s).segment<2>(k) = f.growth;
+        exposure_sensitivity.col(s).segment<2>(k) = f.exposure_sensitivity;
+        decay *= f.step_decay;  // by 1 exactly where dark (y = 0)
       }
-      exposure_sensitivity.col(s).head(n) =
-          unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
-      bleach_decay *= step_decay;  // by 1 exactly where dark (y = 0)
+      if (k < n) {
+        const std::size_t j = start + static_cast<std::size_t>(k);
+        const SubstepFactors<double> f =
+            Factors<double>(a, h, kappa_, drive.unit_flux(j, s), eta[j], bleach_decay[k]);
+        exposure(k, s) = f.exposure;
+        growth(k, s) = f.growth;
+        exposure_sensitivity(k, s) = f.exposure_sensitivity;
+        bleach_decay[k] *= f.step_decay;
+      }
     }
     // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
     // and dark for the other (only where the flux underflows) goes lane by lane.
-    const SubstepConstants constants{a,    kappa_, c_h,        h,
-                                     loss, dT_dT,  ambient_k_, with_gain_sensitivity};
-    const auto start_of = [&](std::size_t j) {
-      return CellRecursion<double>{x0[j][kMonomer],
-                                   x0[j][kDose],
-                                   x0[j][kTemperature],
-                                   1.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   1.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0};
-    };
-    Eigen::Index k = 0;
-    for (; k + 1 < n; k += 2) {
+    for (k = 0; k + 1 < n; k += 2) {
       const std::size_t j = start + static_cast<std::size_t>(k);
       CellRecursion<Eigen::Array2d> pair;
       for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
       const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
-      const Eigen::Array2d u = drive.conduction_k.segment(j, 2).array();
+      const Eigen::Array2d u = drive.conduction_k.segment<2>(j).array();
       for (Eigen::Index s = 0; s < substeps; ++s) {
-        const Eigen::Array2d g = drive.unit_flux.col(s).segment(j, 2).array();
+        const Eigen::Array2d g = drive.unit_flux.col(s).segment<2>(j).array();
         const bool lit0 = g[0] > 0.0, lit1 = g[1] > 0.0;
         if (lit0 && lit1) {
-          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment(k, 2),
-                                     exposure.col(s).segment(k, 2),
-                                     exposure_sensitivity.col(s).segment(k, 2), pair);
+          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment<2>(k),
+                                     exposure.col(s).segment<2>(k),
+                                     exposure_sensitivity.col(s).segment<2>(k), pair);
         } else if (!lit0 && !lit1) {
           DarkSubstep<Eigen::Array2d>(constants, u, pair);
         } else {
@@ -310,7 +353,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       }
       for (int lane = 0; lane < 2; ++lane) Store(Lane(pair, lane), out[j + lane]);
     }
-    for (; k < n; ++k) {
+    if (k < n) {
       const std::size_t j = start + static_cast<std::size_t>(k);
       CellRecursion<double> one = start_of(j);
       const double u = drive.conduction_k[j];
