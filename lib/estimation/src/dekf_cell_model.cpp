@@ -45,12 +45,6 @@ Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double pow
 
 void DekfCellModel::ConductionChange(const Eigen::VectorXd& field, double delta,
                                      double delta_across, Eigen::VectorXd& change) const {
-  if (!is_panel()) {
-    for (Eigen::Index j = 0; j < field.size(); ++j) {
-      change[j] = delta * plant::MirrorLaplacian(field, j);
-    }
-    return;
-  }
   // The plant's stencil and association (curing_plant.cpp), with mirror cells on every edge.
   const Eigen::Index nx = columns(), ny = rows();
   for (Eigen::Index i = 0; i < ny; ++i) {
@@ -75,11 +69,28 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   const double delta_across = diffusion_rate_across_ * substep_s;
   if ((delta == 0.0 && delta_across == 0.0) || n == 0) return u;
   Eigen::VectorXd field = t;
-  Eigen::VectorXd change(n);
-  for (int s = 0; s < substeps; ++s) {
-    ConductionChange(field, delta, delta_across, change);
-    field += change;
-    u += change;
+  if (!is_panel()) {
+    // In place, in one pass per substep: the left neighbour's value before the substep is
+    // carried, the right one's is not yet overwritten (mirror cells at the ends).
+    for (int s = 0; s < substeps; ++s) {
+      double left = field[0];
+      const auto step = [&](Eigen::Index j, double right) {
+        const double centre = field[j];
+        const double change = delta * (left - 2.0 * centre + right);
+        field[j] = centre + change;
+        u[j] += change;
+        left = centre;
+      };
+      for (Eigen::Index j = 0; j + 1 < n; ++j) step(j, field[j + 1]);
+      step(n - 1, field[n - 1]);
+    }
+  } else {
+    Eigen::VectorXd change(n);
+    for (int s = 0; s < substeps; ++s) {
+      ConductionChange(field, delta, delta_across, change);
+      field += change;
+      u += change;
+    }
   }
   if (substeps > 1) u /= substeps;
   return u;

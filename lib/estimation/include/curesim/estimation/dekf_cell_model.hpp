@@ -127,7 +127,7 @@ class DekfCellModel {
   double source_distance() const { return distance_m_; }
 
  private:
-  // One FTCS substep of conduction alone, delta L T (plus delta_y L_y T on a panel), into `change`.
+  // One FTCS substep of conduction alone on a panel, delta L_x T + delta_y L_y T, into `change`.
   void ConductionChange(const Eigen::VectorXd& field, double delta, double delta_across,
                         Eigen::VectorXd& change) const;
 
