@@ -36,11 +36,25 @@ DekfCellModel::DekfCellModel(const config::Scenario& s)
 }
 
 Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double position_m, double power_w) const {
-  return plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+  Eigen::VectorXd flux(x_.size());
+  UnitPhotonFlux(position_m, power_w, flux);
+  return flux;
 }
 
 Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w) const {
-  return plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
+  Eigen::VectorXd flux(x_.size() * y_.size());
+  UnitPhotonFlux(x_m, y_m, power_w, flux);
+  return flux;
+}
+
+void DekfCellModel::UnitPhotonFlux(double position_m, double power_w,
+                                   Eigen::Ref<Eigen::VectorXd> flux) const {
+  flux = plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+}
+
+void DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w,
+                                   Eigen::Ref<Eigen::VectorXd> flux) const {
+  flux = plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
 }
 
 void DekfCellModel::ConductionChange(const Eigen::VectorXd& field, double delta,

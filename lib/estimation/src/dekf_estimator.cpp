@@ -20,6 +20,7 @@ struct Interval {
   double substep_s = 0.0;          // h
   Eigen::MatrixXd unit_flux;       // N x substeps, row j: g_s of cell j
   Eigen::VectorXd mean_unit_flux;  // over the substeps, of each cell
+  double freeze_unit_flux = 0.0;   // freeze_irradiance of the full-power peak, as a unit flux
   Eigen::VectorXd conduction_k;    // u of each cell, per substep
   Eigen::Matrix3d process_noise;   // Q
   double absorption_noise = 0.0;   // q_eta^2 dt
@@ -77,21 +78,22 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
   in.substep_s = dt / in.substeps;
   const double x_prev = state.source_position_m;
   const double y_prev = state.source_position_y_m;
-  Eigen::MatrixXd by_substep(in.substeps, n);
+  in.unit_flux.resize(n, in.substeps);
   for (int s = 0; s < in.substeps; ++s) {
     const double fraction = (s + 0.5) / in.substeps;
     const double position = x_prev + fraction * (frame.source_position_m - x_prev);
     if (model.is_panel()) {
       const double position_y = y_prev + fraction * (frame.source_position_y_m - y_prev);
-      by_substep.row(s) =
-          model.UnitPhotonFlux(position, position_y, frame.last_input.power_w).transpose();
+      model.UnitPhotonFlux(position, position_y, frame.last_input.power_w, in.unit_flux.col(s));
     } else {
-      by_substep.row(s) = model.UnitPhotonFlux(position, frame.last_input.power_w).transpose();
+      model.UnitPhotonFlux(position, frame.last_input.power_w, in.unit_flux.col(s));
     }
   }
-  in.mean_unit_flux.resize(n);
-  for (Eigen::Index j = 0; j < n; ++j) in.mean_unit_flux[j] = by_substep.col(j).mean();
-  in.unit_flux = by_substep.transpose();
+  // The substeps summed in order, across the cells in vector code.
+  in.mean_unit_flux = in.unit_flux.col(0);
+  for (int s = 1; s < in.substeps; ++s) in.mean_unit_flux += in.unit_flux.col(s);
+  in.mean_unit_flux /= in.substeps;
+  in.freeze_unit_flux = model.UnitFluxAtPeakFraction(c.freeze_irradiance);
   in.process_noise.setZero();
   in.process_noise(kMonomer, kMonomer) = c.monomer_noise_std * c.monomer_noise_std * dt;
   in.process_noise(kTemperature, kTemperature) =
@@ -124,9 +126,8 @@ Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& 
 }
 
 // Step 2: the cell's mean unit-absorption irradiance over the interval is too low to tell eta.
-bool Frozen(const DekfCellModel& model, const Interval& in, Eigen::Index j,
-            double freeze_irradiance) {
-  return !(model.PeakFraction(in.mean_unit_flux[j]) >= freeze_irradiance);
+bool Frozen(const Interval& in, Eigen::Index j) {
+  return !(in.mean_unit_flux[j] >= in.freeze_unit_flux);
 }
 
 // Step 2, an active cell: eta's random walk leaves the cross-covariance psi- P unchanged, so the
@@ -186,12 +187,11 @@ DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& st
 
 // Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, appended to
 // `posts`.
-PanelEvidence UpdateCell(const DekfCellModel& model, const config::DekfConfig& c,
-                         const Interval& in, Eigen::Index j, const CellPrediction& pred,
-                         const DekfCell& cell, double pixel, bool panel,
+PanelEvidence UpdateCell(const config::DekfConfig& c, const Interval& in, Eigen::Index j,
+                         const CellPrediction& pred, const DekfCell& cell, double pixel, bool panel,
                          std::vector<DekfCell>& posts) {
   Prior prior = Predict(pred, cell, in, panel);
-  const bool frozen = Frozen(model, in, j, c.freeze_irradiance);
+  const bool frozen = Frozen(in, j);
   if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
   const AbsorptionCorrection eta =
@@ -479,7 +479,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
                          interval.conduction_k.segment(start, n)},
                         prior.panel[kThermalGain], panel, {predictions.data(), size});
     for (Eigen::Index j = start; j < start + n; ++j) {
-      const PanelEvidence e = UpdateCell(model_, config_, interval, j, predictions[j - start],
+      const PanelEvidence e = UpdateCell(config_, interval, j, predictions[j - start],
                                          prior.cells[j], pixels[j], panel, post.cells);
       if (panel) evidence[j] = e;
     }

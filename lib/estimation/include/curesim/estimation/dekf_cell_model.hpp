@@ -101,6 +101,10 @@ class DekfCellModel {
   Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;
   // The same at every cell of a panel, row by row, for a source at (`x_m`, `y_m`).
   Eigen::VectorXd UnitPhotonFlux(double x_m, double y_m, double power_w) const;
+  // The two into `flux` (one entry per cell), say a column of a cells x substeps table.
+  void UnitPhotonFlux(double position_m, double power_w, Eigen::Ref<Eigen::VectorXd> flux) const;
+  void UnitPhotonFlux(double x_m, double y_m, double power_w,
+                      Eigen::Ref<Eigen::VectorXd> flux) const;
 
   // u of every cell, per substep of `substep_s`, over an interval of `substeps` substeps that
   // starts at the temperatures `t` (zero without conduction): the plant's FTCS conduction term
@@ -116,6 +120,8 @@ class DekfCellModel {
 
   // Irradiance at `power_w`, unit eta, as a fraction of the full-power peak phi_max / (pi d0^2).
   double PeakFraction(double unit_flux) const { return unit_flux / peak_unit_flux_; }
+  // Its inverse: the unit flux at `fraction` of the full-power peak.
+  double UnitFluxAtPeakFraction(double fraction) const { return fraction * peak_unit_flux_; }
 
   // The centres of the cells along x (one row's) and of the rows across (one entry on a strip).
   const Eigen::VectorXd& cell_centres() const { return x_; }
