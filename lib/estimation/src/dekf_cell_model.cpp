@@ -186,11 +186,12 @@ void DarkSubstep(const SubstepConstants& k, const T& u, CellRecursion<T>& c) {
   if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - c.m);
 }
 
-// A substep's factors, which do not depend on the state: the exposure E, e = exp(kappa E),
-// dE/deta, and e^-y, by which the carried e^(-a D) decays. T as in CellRecursion.
+// A substep's factors, which do not depend on the state: the exposure E, dE/deta, and e^-y, by
+// which the carried e^(-a D) decays; e = exp(kappa E) follows from E (Growth). T as in
+// CellRecursion.
 template <typename T>
-struct SubstepFactors {
-  T exposure, growth, exposure_sensitivity, step_decay;
+struct SubstepExposure {
+  T exposure, exposure_sensitivity, step_decay;
 };
 
 double SquareRoot(double x) { return std::sqrt(x); }
@@ -202,34 +203,44 @@ double LaneOf(const Eigen::Array2d& x, int lane) { return x[lane]; }
 constexpr int Lanes(double) { return 1; }
 constexpr int Lanes(const Eigen::Array2d&) { return 2; }
 
-// The factors of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
-// series of small_argument_exp.hpp (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults),
-// the library's exp and expm1 for a lane beyond them. Flattened: the series called out of line
-// return their arrays through memory.
+// The exposure of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
+// series of small_argument_exp.hpp (y <= 0.01 per substep at the defaults), the library's exp and
+// expm1 for a lane beyond. Flattened: the series called out of line return their arrays through
+// memory.
 template <typename T>
-[[gnu::flatten]] SubstepFactors<T> Factors(double a, double h, double kappa, const T& g,
-                                           const T& eta, const T& bleach_decay) {
+[[gnu::flatten]] SubstepExposure<T> Exposure(double a, double h, const T& g, const T& eta,
+                                             const T& bleach_decay) {
   const T photon_flux = eta * g;
   const T bleach_y = a * photon_flux * h;
   T bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
-  SubstepFactors<T> f;
+  SubstepExposure<T> f;
   f.step_decay = plant::ExpOfSmall<T>(-bleach_y);
   const T unbleached = SquareRoot(photon_flux) * bleach_decay * h;
-  f.exposure = unbleached * bleach_factor;
-  f.growth = plant::ExpOfSmall<T>(kappa * f.exposure);
   for (int lane = 0; lane < Lanes(g); ++lane) {
     const double y = LaneOf(bleach_y, lane);
     if (y > plant::kSmallArgument) {
       LaneOf(bleach_factor, lane) = plant::OneMinusExpOverY(y);
       LaneOf(f.step_decay, lane) = std::exp(-y);
-      LaneOf(f.exposure, lane) = LaneOf(unbleached, lane) * LaneOf(bleach_factor, lane);
-      LaneOf(f.growth, lane) = plant::ExpOfSmall(kappa * LaneOf(f.exposure, lane));
     }
-    const double kappa_e = kappa * LaneOf(f.exposure, lane);
-    if (kappa_e < -plant::kSmallArgument) LaneOf(f.growth, lane) = std::exp(kappa_e);
   }
+  f.exposure = unbleached * bleach_factor;
   f.exposure_sensitivity = unbleached * (f.step_decay - 0.5 * bleach_factor) / eta;
   return f;
+}
+
+// e = exp(kappa E): the series for |kappa E| <= 1/16 (< 0.05 per substep at the defaults), the
+// library's exp for a lane beyond. A pass of its own after the exposures': chained behind them
+// in one, the two series' latencies added up and the cells overlapped less.
+template <typename T>
+[[gnu::flatten]] T Growth(double kappa, const T& exposure) {
+  const T kappa_e = kappa * exposure;
+  T growth = plant::ExpOfSmall<T>(kappa_e);
+  for (int lane = 0; lane < Lanes(exposure); ++lane) {
+    if (LaneOf(kappa_e, lane) < -plant::kSmallArgument) {
+      LaneOf(growth, lane) = std::exp(LaneOf(kappa_e, lane));
+    }
+  }
+  return growth;
 }
 
 // Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
@@ -328,23 +339,25 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       for (k = 0; k + 1 < n; k += 2) {
         const std::size_t j = start + static_cast<std::size_t>(k);
         Eigen::Map<Eigen::Array2d> decay(bleach_decay.data() + k);
-        const SubstepFactors<Eigen::Array2d> f =
-            Factors<Eigen::Array2d>(a, h, kappa_, drive.unit_flux.col(s).segment<2>(j).array(),
-                                    Eigen::Array2d(eta[j], eta[j + 1]), decay);
+        const SubstepExposure<Eigen::Array2d> f =
+            Exposure<Eigen::Array2d>(a, h, drive.unit_flux.col(s).segment<2>(j).array(),
+                                     Eigen::Array2d(eta[j], eta[j + 1]), decay);
         exposure.col(s).segment<2>(k) = f.exposure;
-        growth.col(s).segment<2>(k) = f.growth;
         exposure_sensitivity.col(s).segment<2>(k) = f.exposure_sensitivity;
         decay *= f.step_decay;  // by 1 exactly where dark (y = 0)
       }
       if (k < n) {
         const std::size_t j = start + static_cast<std::size_t>(k);
-        const SubstepFactors<double> f =
-            Factors<double>(a, h, kappa_, drive.unit_flux(j, s), eta[j], bleach_decay[k]);
+        const SubstepExposure<double> f =
+            Exposure<double>(a, h, drive.unit_flux(j, s), eta[j], bleach_decay[k]);
         exposure(k, s) = f.exposure;
-        growth(k, s) = f.growth;
         exposure_sensitivity(k, s) = f.exposure_sensitivity;
         bleach_decay[k] *= f.step_decay;
       }
+      for (k = 0; k + 1 < n; k += 2) {
+        growth.col(s).segment<2>(k) = Growth<Eigen::Array2d>(kappa_, exposure.col(s).segment<2>(k));
+      }
+      if (k < n) growth(k, s) = Growth<double>(kappa_, exposure(k, s));
     }
     // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
     // and dark for the other (only where the flux underflows) goes lane by lane.
