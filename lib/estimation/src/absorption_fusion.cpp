@@ -11,16 +11,16 @@ namespace curesim::estimation {
 
 Eigen::VectorXd TridiagonalInverseDiagonal(const Eigen::VectorXd& diagonal,
                                            const Eigen::VectorXd& off) {
-  // Schur complements from either end: (A^-1)_jj = 1 / (forward_j + backward_j - a_j).
+  // Schur complements from either end: (A^-1)_jj = 1 / (forward_j + backward_j - a_j). The two
+  // recurrences in one loop, so that their chains of divisions run side by side.
   const Eigen::Index n = diagonal.size();
   Eigen::VectorXd forward(n), backward(n);
   forward[0] = diagonal[0];
+  backward[n - 1] = diagonal[n - 1];
   for (Eigen::Index j = 1; j < n; ++j) {
     forward[j] = diagonal[j] - off[j - 1] * off[j - 1] / forward[j - 1];
-  }
-  backward[n - 1] = diagonal[n - 1];
-  for (Eigen::Index j = n - 2; j >= 0; --j) {
-    backward[j] = diagonal[j] - off[j] * off[j] / backward[j + 1];
+    const Eigen::Index b = n - 1 - j;
+    backward[b] = diagonal[b] - off[b] * off[b] / backward[b + 1];
   }
   return (forward + backward - diagonal).cwiseInverse();
 }
