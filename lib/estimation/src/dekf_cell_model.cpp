@@ -125,13 +125,13 @@ namespace {
 
 // A cell's state and Jacobians through the interval's substeps, T a double (one cell) or an
 // Eigen::Array2d (two cells at once, in vector code: the same operations lane by lane): x, A's
-// first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last entries (its
-// middle one stays 0).
+// entries other than its fixed ones (its middle row stays (0, 1, 0) and a_02 = dm/dT 0), b, and
+// g's last entry (dm/dc_h and dD/dc_h stay 0).
 template <typename T>
 struct CellRecursion {
   T m, dose, t;
-  T a00, a01, a02, a20, a21, a22;
-  T b0, b1, b2, g0, g2;
+  T a00, a01, a20, a21, a22;
+  T b0, b1, b2, g2;
 };
 
 // What a substep takes besides the recursion: the model's constants and the substep's factors.
@@ -144,7 +144,9 @@ struct SubstepConstants {
 // multiplied out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
 // products, a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files
 // hold them to it, bit for bit on the machine that wrote them); A's middle row enters as its
-// values 0 and 1.
+// values 0 and 1 where it meets a nonzero entry. The terms of the fixed zeros a_02, g_0 (and so
+// the products with A_s's zeros there) are left out: each is a signed zero added to a sum that is
+// nonzero or +0 (a_00 > 0, a_22 > 0; a_20 and g_2 are never -0), which it cannot change.
 template <typename T>
 void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u, const T& e,
                 const T& exposure, const T& exposure_sensitivity, CellRecursion<T>& c) {
@@ -157,21 +159,17 @@ void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u,
   const T bs_t = -k.c_h * bs_m;
   c.dose = c.dose + eta * g * k.h;
   c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - m_next);
-  const T n00 = e * c.a00 + a_md * 0.0, n01 = e * c.a01 + a_md * 1.0, n02 = e * c.a02 + a_md * 0.0;
-  c.a20 = a_tm * c.a00 + (a_td * 0.0 + k.dT_dT * c.a20);
-  c.a21 = a_tm * c.a01 + (a_td * 1.0 + k.dT_dT * c.a21);
-  c.a22 = a_tm * c.a02 + (a_td * 0.0 + k.dT_dT * c.a22);
-  c.a00 = n00;
+  const T n01 = e * c.a01 + a_md;
+  c.a20 = a_tm * c.a00 + k.dT_dT * c.a20;
+  c.a21 = a_tm * c.a01 + (a_td + k.dT_dT * c.a21);
+  c.a22 = k.dT_dT * c.a22;
+  c.a00 = e * c.a00;
   c.a01 = n01;
-  c.a02 = n02;
   const T n_b0 = (e * c.b0 + a_md * c.b1) + bs_m;
   c.b2 = (a_tm * c.b0 + (a_td * c.b1 + k.dT_dT * c.b2)) + bs_t;
   c.b1 = c.b1 + bs_d;
   c.b0 = n_b0;
-  if (k.with_gain_sensitivity) {
-    c.g2 = (a_tm * c.g0 + (a_td * 0.0 + k.dT_dT * c.g2)) + (c.m - m_next);
-    c.g0 = e * c.g0 + a_md * 0.0;
-  }
+  if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - m_next);
   c.m = m_next;
 }
 
@@ -247,8 +245,8 @@ template <typename T>
 // twice per pair).
 [[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
                                                          int lane) {
-  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a02[lane], c.a20[lane],
-          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g0[lane],  c.g2[lane]};
+  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a20[lane],
+          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g2[lane]};
 }
 [[gnu::always_inline]] inline void SetLane(const CellRecursion<double>& one, int lane,
                                            CellRecursion<Eigen::Array2d>& c) {
@@ -257,22 +255,20 @@ template <typename T>
   c.t[lane] = one.t;
   c.a00[lane] = one.a00;
   c.a01[lane] = one.a01;
-  c.a02[lane] = one.a02;
   c.a20[lane] = one.a20;
   c.a21[lane] = one.a21;
   c.a22[lane] = one.a22;
   c.b0[lane] = one.b0;
   c.b1[lane] = one.b1;
   c.b2[lane] = one.b2;
-  c.g0[lane] = one.g0;
   c.g2[lane] = one.g2;
 }
 
 void Store(const CellRecursion<double>& c, CellPrediction& p) {
   p.state = CellState(c.m, c.dose, c.t);
-  p.jacobian << c.a00, c.a01, c.a02, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
+  p.jacobian << c.a00, c.a01, 0.0, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
   p.sensitivity = Eigen::Vector3d(c.b0, c.b1, c.b2);
-  p.gain_sensitivity = Eigen::Vector3d(c.g0, 0.0, c.g2);
+  p.gain_sensitivity = Eigen::Vector3d(0.0, 0.0, c.g2);
 }
 
 }  // namespace
@@ -316,9 +312,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
                                  0.0,
                                  0.0,
                                  0.0,
-                                 0.0,
                                  1.0,
-                                 0.0,
                                  0.0,
                                  0.0,
                                  0.0,
