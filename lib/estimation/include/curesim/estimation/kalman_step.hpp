@@ -79,7 +79,11 @@ template <int N>
                                                     double* innovation_variance = nullptr) {
   const double s = p_prior(i, i) + r;
   if (innovation_variance != nullptr) *innovation_variance = s;
-  return p_prior.col(i) / s;
+  // Entry by entry: the time update has just stored the column by scalars, and a packet load of
+  // it stalled on store forwarding.
+  Vec<N> k;
+  for (int a = 0; a < N; ++a) k[a] = p_prior(a, i) / s;
+  return k;
 }
 
 template <int N>
