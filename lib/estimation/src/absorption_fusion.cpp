@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace curesim::estimation {
@@ -22,7 +23,8 @@ Eigen::VectorXd TridiagonalInverseDiagonal(const Eigen::VectorXd& diagonal,
     const Eigen::Index b = n - 1 - j;
     backward[b] = diagonal[b] - off[b] * off[b] / backward[b + 1];
   }
-  return (forward + backward - diagonal).cwiseInverse();
+  forward = (forward + backward - diagonal).cwiseInverse();  // coefficient-wise, in place
+  return forward;
 }
 
 namespace {
@@ -110,20 +112,20 @@ Eigen::VectorXd MinimiseTotalVariation(const Eigen::VectorXd& y, const Eigen::Ve
 
 }  // namespace
 
-FusedAbsorption FuseAbsorption(const Eigen::VectorXd& local, const Eigen::VectorXd& local_variance,
-                               double lambda) {
+FusedAbsorption FuseAbsorption(Eigen::Ref<const Eigen::VectorXd> local,
+                               Eigen::Ref<const Eigen::VectorXd> local_variance, double lambda) {
   const Eigen::Index n = local.size();
   if (local_variance.size() != n || n == 0) {
     throw std::logic_error("absorption fusion: estimates and variances differ in size");
   }
   if (lambda <= 0.0 || n == 1) return {local, local_variance};
 
-  const Eigen::VectorXd precision = local.array().square() / local_variance.array();
+  Eigen::VectorXd precision = local.array().square() / local_variance.array();
   const Eigen::VectorXd l = MinimiseTotalVariation(local.array().log(), precision, lambda);
 
   // The variance: the inverse of precision + lambda D^T W D, W = diag(1 / max(|d_j|, corner)):
   // the Gaussian majoriser of the prior at the solution (the reweighted least-squares matrix).
-  Eigen::VectorXd diagonal = precision, off(n - 1);
+  Eigen::VectorXd diagonal = std::move(precision), off(n - 1);
   for (Eigen::Index j = 0; j + 1 < n; ++j) {
     const double w = lambda / std::max(std::abs(l[j + 1] - l[j]), kFlatCorner);
     diagonal[j] += w;

@@ -68,9 +68,9 @@ struct FusedAbsorption {
 inline constexpr double kFlatCorner = 1.0e-3;
 
 // `local` and `local_variance` are the cells' own posteriors (eta > 0, variance > 0); lambda >= 0
-// (0 returns the input unchanged).
-FusedAbsorption FuseAbsorption(const Eigen::VectorXd& local, const Eigen::VectorXd& local_variance,
-                               double lambda);
+// (0 returns the input unchanged). By reference, so that a segment is not copied.
+FusedAbsorption FuseAbsorption(Eigen::Ref<const Eigen::VectorXd> local,
+                               Eigen::Ref<const Eigen::VectorXd> local_variance, double lambda);
 
 // The cells of a panel, `columns` along x by `rows` across, row by row (index i columns + j), and
 // which of them are fused (`member`, one flag per cell); the others are left as they are.
