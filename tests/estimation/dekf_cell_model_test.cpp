@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::estimation {
 namespace {
@@ -184,6 +185,33 @@ TEST(DekfCellModel, ConductionInputIsThePlantsFtcsTerm) {
   s.estimator.dekf.conduction = false;
   EXPECT_EQ(DekfCellModel(s).ConductionPerSubstep(state.temperature, 0.01).cwiseAbs().maxCoeff(),
             0.0);
+}
+
+// Over several substeps a strip's input is computed in place, in one pass per substep: it equals
+// the FTCS change of a separate field, substep by substep (MirrorLaplacian), summed and divided by
+// the substeps, bit for bit.
+TEST(DekfCellModel, StripConductionOverSubstepsIsTheSubsteppedFtcsBitForBit) {
+  const config::Scenario s;
+  const DekfCellModel model(s);
+  const Eigen::Index n = s.target.cells;
+  Eigen::VectorXd t(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    t[j] = 298.0 + 3.0 * std::exp(-std::pow((model.cell_centres()[j] - 0.3) / 0.05, 2)) +
+           (j % 3 == 0 ? 0.01 : -0.02);
+  }
+  const double h = 0.01;
+  const int substeps = 5;
+  const double delta = s.material.conductivity * s.target.cells * s.target.cells /
+                       (s.material.heat_capacity * s.target.length * s.target.length) * h;
+  Eigen::VectorXd field = t, expected = Eigen::VectorXd::Zero(n), change(n);
+  for (int k = 0; k < substeps; ++k) {
+    for (Eigen::Index j = 0; j < n; ++j) change[j] = delta * plant::MirrorLaplacian(field, j);
+    field += change;
+    expected += change;
+  }
+  expected /= substeps;
+  const Eigen::VectorXd u = model.ConductionPerSubstep(t, h, substeps);
+  for (Eigen::Index j = 0; j < n; ++j) EXPECT_EQ(u[j], expected[j]) << j;
 }
 
 TEST(DekfCellModel, PeakFractionIsOneUnderTheSourceAtFullPower) {
