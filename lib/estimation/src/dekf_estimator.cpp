@@ -237,7 +237,10 @@ void MarkPassed(const DekfCellModel& model, double x_previous, double x_a, doubl
   const Eigen::Index nx = model.columns();
   passed.resize(static_cast<std::size_t>(nx * model.rows()), false);
   if (!model.is_panel()) {
-    for (Eigen::Index j = 0; j < nx; ++j) passed[j] = x[j] <= x_a;
+    // The centres increase along x: those <= x_a are a head, found by bisection.
+    const auto head = std::upper_bound(x.begin(), x.end(), x_a) - x.begin();
+    std::fill(passed.begin(), passed.begin() + head, true);
+    std::fill(passed.begin() + head, passed.end(), false);
     return;
   }
   const double direction = first ? 1.0 : (x_a > x_previous ? 1.0 : (x_a < x_previous ? -1.0 : 0.0));
