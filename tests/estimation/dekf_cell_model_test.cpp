@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "curesim/plant/curing_plant.hpp"
 #include "curesim/plant/physics.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::estimation {
 namespace {
@@ -212,6 +214,21 @@ TEST(DekfCellModel, StripConductionOverSubstepsIsTheSubsteppedFtcsBitForBit) {
   expected /= substeps;
   const Eigen::VectorXd u = model.ConductionPerSubstep(t, h, substeps);
   for (Eigen::Index j = 0; j < n; ++j) EXPECT_EQ(u[j], expected[j]) << j;
+}
+
+// A substep's bleaching decay e^-y is taken as 1 - y F(y) from the series for F (exact in exact
+// arithmetic): over the series' range it is within 2 ulp of the library's exp(-y) (F within an
+// ulp, y F <= 1/16, the subtraction's rounding half an ulp).
+TEST(DekfCellModel, StepDecayFromTheBleachingFactorIsWithinTwoUlpOfExp) {
+  double worst_ulp = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double y = plant::kSmallArgument * k / 20000.0 * (k % 2 == 0 ? 1.0 : 1e-3);
+    const double decay = 1.0 - y * plant::OneMinusExpOverYOfSmall(y);
+    const double exact = std::exp(-y);
+    const double ulp = std::nextafter(exact, 2.0) - exact;
+    worst_ulp = std::max(worst_ulp, std::abs(decay - exact) / ulp);
+  }
+  EXPECT_LE(worst_ulp, 2.0);
 }
 
 TEST(DekfCellModel, PeakFractionIsOneUnderTheSourceAtFullPower) {

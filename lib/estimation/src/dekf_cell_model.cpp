@@ -202,9 +202,9 @@ constexpr int Lanes(double) { return 1; }
 constexpr int Lanes(const Eigen::Array2d&) { return 2; }
 
 // The exposure of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
-// series of small_argument_exp.hpp (y <= 0.01 per substep at the defaults), the library's exp and
-// expm1 for a lane beyond. Flattened: the series called out of line return their arrays through
-// memory.
+// series of small_argument_exp.hpp for F(y) (y <= 0.01 per substep at the defaults) and e^-y =
+// 1 - y F(y) (within 2 ulp of exp(-y) there, tested), the library's exp and expm1 for a lane
+// beyond. Flattened: the series called out of line return their arrays through memory.
 template <typename T>
 [[gnu::flatten]] SubstepExposure<T> Exposure(double a, double h, const T& g, const T& eta,
                                              const T& bleach_decay) {
@@ -212,7 +212,7 @@ template <typename T>
   const T bleach_y = a * photon_flux * h;
   T bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
   SubstepExposure<T> f;
-  f.step_decay = plant::ExpOfSmall<T>(-bleach_y);
+  f.step_decay = 1.0 - bleach_y * bleach_factor;
   const T unbleached = SquareRoot(photon_flux) * bleach_decay * h;
   for (int lane = 0; lane < Lanes(g); ++lane) {
     const double y = LaneOf(bleach_y, lane);
@@ -285,8 +285,8 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   // cells at a time across the chunk (independent of one another, so the long series overlap);
   // then each cell's substeps in turn, its state and Jacobians in registers. exp(-a D) is carried
   // across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each interval starts it
-  // afresh from the corrected D. With the series for F(y), e^-y and exp(kappa E) the substep's
-  // four calls of the library (exp twice, expm1, exp of kappa E) become none.
+  // afresh from the corrected D. With the series for F(y) and exp(kappa E) and e^-y = 1 - y F(y)
+  // the substep's four calls of the library (exp twice, expm1, exp of kappa E) become none.
   constexpr int kChunk = 32;
   const Eigen::Index substeps = drive.unit_flux.cols();
   // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of

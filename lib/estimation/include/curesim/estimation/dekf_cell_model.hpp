@@ -26,8 +26,8 @@
 // estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
 // The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
 // cells. Evaluation (docs/estimator.md section 2.2): e^(-a D) is carried across the substeps,
-// e^(-a D') = e^(-a D) e^-y, and F(y), e^-y, exp(kappa E) are Taylor series for arguments up to
-// 1/16 (small_argument_exp.hpp), the library's exp and expm1 beyond.
+// e^(-a D') = e^(-a D) e^-y, F(y) and exp(kappa E) are Taylor series for arguments up to 1/16
+// (small_argument_exp.hpp) and e^-y = 1 - y F(y), the library's exp and expm1 beyond.
 //
 // Jacobians of one substep (e = exp(kappa E)):
 //   dm'/dm = e,  dm'/dD = -a kappa E m',  dm'/deta = kappa m' dE/deta,
