@@ -200,6 +200,12 @@ double LaneOf(const double& x, int) { return x; }
 double LaneOf(const Eigen::Array2d& x, int lane) { return x[lane]; }
 constexpr int Lanes(double) { return 1; }
 constexpr int Lanes(const Eigen::Array2d&) { return 2; }
+// Whether a lane leaves the series' range: one packed comparison for the two lanes, so that the
+// usual case (none) costs no lane's extraction and branch.
+bool AnyAbove(double x, double bound) { return x > bound; }
+bool AnyAbove(const Eigen::Array2d& x, double bound) { return (x > bound).any(); }
+bool AnyBelow(double x, double bound) { return x < bound; }
+bool AnyBelow(const Eigen::Array2d& x, double bound) { return (x < bound).any(); }
 
 // The exposure of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
 // series of small_argument_exp.hpp for F(y) (y <= 0.01 per substep at the defaults) and e^-y =
@@ -214,11 +220,13 @@ template <typename T>
   SubstepExposure<T> f;
   f.step_decay = 1.0 - bleach_y * bleach_factor;
   const T unbleached = SquareRoot(photon_flux) * bleach_decay * h;
-  for (int lane = 0; lane < Lanes(g); ++lane) {
-    const double y = LaneOf(bleach_y, lane);
-    if (y > plant::kSmallArgument) {
-      LaneOf(bleach_factor, lane) = plant::OneMinusExpOverY(y);
-      LaneOf(f.step_decay, lane) = std::exp(-y);
+  if (AnyAbove(bleach_y, plant::kSmallArgument)) {
+    for (int lane = 0; lane < Lanes(g); ++lane) {
+      const double y = LaneOf(bleach_y, lane);
+      if (y > plant::kSmallArgument) {
+        LaneOf(bleach_factor, lane) = plant::OneMinusExpOverY(y);
+        LaneOf(f.step_decay, lane) = std::exp(-y);
+      }
     }
   }
   f.exposure = unbleached * bleach_factor;
@@ -233,9 +241,11 @@ template <typename T>
 [[gnu::flatten]] T Growth(double kappa, const T& exposure) {
   const T kappa_e = kappa * exposure;
   T growth = plant::ExpOfSmall<T>(kappa_e);
-  for (int lane = 0; lane < Lanes(exposure); ++lane) {
-    if (LaneOf(kappa_e, lane) < -plant::kSmallArgument) {
-      LaneOf(growth, lane) = std::exp(LaneOf(kappa_e, lane));
+  if (AnyBelow(kappa_e, -plant::kSmallArgument)) {
+    for (int lane = 0; lane < Lanes(exposure); ++lane) {
+      if (LaneOf(kappa_e, lane) < -plant::kSmallArgument) {
+        LaneOf(growth, lane) = std::exp(LaneOf(kappa_e, lane));
+      }
     }
   }
   return growth;
@@ -363,12 +373,13 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       const Eigen::Array2d u = drive.conduction_k.segment<2>(j).array();
       for (Eigen::Index s = 0; s < substeps; ++s) {
         const Eigen::Array2d g = drive.unit_flux.col(s).segment<2>(j).array();
-        const bool lit0 = g[0] > 0.0, lit1 = g[1] > 0.0;
-        if (lit0 && lit1) {
+        // One packed comparison for the two lanes.
+        const auto lit = g > 0.0;
+        if (lit.all()) {
           LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment<2>(k),
                                      exposure.col(s).segment<2>(k),
                                      exposure_sensitivity.col(s).segment<2>(k), pair);
-        } else if (!lit0 && !lit1) {
+        } else if (!lit.any()) {
           DarkSubstep<Eigen::Array2d>(constants, u, pair);
         } else {
           for (int lane = 0; lane < 2; ++lane) {
