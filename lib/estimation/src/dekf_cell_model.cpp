@@ -36,21 +36,29 @@ DekfCellModel::DekfCellModel(const config::Scenario& s)
 }
 
 Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double position_m, double power_w) const {
-  return plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+  Eigen::VectorXd flux(x_.size());
+  UnitPhotonFlux(position_m, power_w, flux);
+  return flux;
 }
 
 Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w) const {
-  return plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
+  Eigen::VectorXd flux(x_.size() * y_.size());
+  UnitPhotonFlux(x_m, y_m, power_w, flux);
+  return flux;
+}
+
+void DekfCellModel::UnitPhotonFlux(double position_m, double power_w,
+                                   Eigen::Ref<Eigen::VectorXd> flux) const {
+  flux = plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+}
+
+void DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w,
+                                   Eigen::Ref<Eigen::VectorXd> flux) const {
+  flux = plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
 }
 
 void DekfCellModel::ConductionChange(const Eigen::VectorXd& field, double delta,
                                      double delta_across, Eigen::VectorXd& change) const {
-  if (!is_panel()) {
-    for (Eigen::Index j = 0; j < field.size(); ++j) {
-      change[j] = delta * plant::MirrorLaplacian(field, j);
-    }
-    return;
-  }
   // The plant's stencil and association (curing_plant.cpp), with mirror cells on every edge.
   const Eigen::Index nx = columns(), ny = rows();
   for (Eigen::Index i = 0; i < ny; ++i) {
@@ -75,11 +83,28 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   const double delta_across = diffusion_rate_across_ * substep_s;
   if ((delta == 0.0 && delta_across == 0.0) || n == 0) return u;
   Eigen::VectorXd field = t;
-  Eigen::VectorXd change(n);
-  for (int s = 0; s < substeps; ++s) {
-    ConductionChange(field, delta, delta_across, change);
-    field += change;
-    u += change;
+  if (!is_panel()) {
+    // In place, in one pass per substep: the left neighbour's value before the substep is
+    // carried, the right one's is not yet overwritten (mirror cells at the ends).
+    for (int s = 0; s < substeps; ++s) {
+      double left = field[0];
+      const auto step = [&](Eigen::Index j, double right) {
+        const double centre = field[j];
+        const double change = delta * (left - 2.0 * centre + right);
+        field[j] = centre + change;
+        u[j] += change;
+        left = centre;
+      };
+      for (Eigen::Index j = 0; j + 1 < n; ++j) step(j, field[j + 1]);
+      step(n - 1, field[n - 1]);
+    }
+  } else {
+    Eigen::VectorXd change(n);
+    for (int s = 0; s < substeps; ++s) {
+      ConductionChange(field, delta, delta_across, change);
+      field += change;
+      u += change;
+    }
   }
   if (substeps > 1) u /= substeps;
   return u;
@@ -100,13 +125,13 @@ namespace {
 
 // A cell's state and Jacobians through the interval's substeps, T a double (one cell) or an
 // Eigen::Array2d (two cells at once, in vector code: the same operations lane by lane): x, A's
-// first and last rows (its middle row stays (0, 1, 0)), b, and g's first and last entries (its
-// middle one stays 0).
+// entries other than its fixed ones (its middle row stays (0, 1, 0) and a_02 = dm/dT 0), b, and
+// g's last entry (dm/dc_h and dD/dc_h stay 0).
 template <typename T>
 struct CellRecursion {
   T m, dose, t;
-  T a00, a01, a02, a20, a21, a22;
-  T b0, b1, b2, g0, g2;
+  T a00, a01, a20, a21, a22;
+  T b0, b1, b2, g2;
 };
 
 // What a substep takes besides the recursion: the model's constants and the substep's factors.
@@ -119,7 +144,9 @@ struct SubstepConstants {
 // multiplied out by rows without the zero terms. The sums keep the association of Eigen's 3 x 3
 // products, a0 + (a1 + a2), so that the results are exactly the dense products' (the golden files
 // hold them to it, bit for bit on the machine that wrote them); A's middle row enters as its
-// values 0 and 1.
+// values 0 and 1 where it meets a nonzero entry. The terms of the fixed zeros a_02, g_0 (and so
+// the products with A_s's zeros there) are left out: each is a signed zero added to a sum that is
+// nonzero or +0 (a_00 > 0, a_22 > 0; a_20 and g_2 are never -0), which it cannot change.
 template <typename T>
 void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u, const T& e,
                 const T& exposure, const T& exposure_sensitivity, CellRecursion<T>& c) {
@@ -132,21 +159,17 @@ void LitSubstep(const SubstepConstants& k, const T& g, const T& eta, const T& u,
   const T bs_t = -k.c_h * bs_m;
   c.dose = c.dose + eta * g * k.h;
   c.t = c.t + u - k.loss * (c.t - k.ambient) + k.c_h * (c.m - m_next);
-  const T n00 = e * c.a00 + a_md * 0.0, n01 = e * c.a01 + a_md * 1.0, n02 = e * c.a02 + a_md * 0.0;
-  c.a20 = a_tm * c.a00 + (a_td * 0.0 + k.dT_dT * c.a20);
-  c.a21 = a_tm * c.a01 + (a_td * 1.0 + k.dT_dT * c.a21);
-  c.a22 = a_tm * c.a02 + (a_td * 0.0 + k.dT_dT * c.a22);
-  c.a00 = n00;
+  const T n01 = e * c.a01 + a_md;
+  c.a20 = a_tm * c.a00 + k.dT_dT * c.a20;
+  c.a21 = a_tm * c.a01 + (a_td + k.dT_dT * c.a21);
+  c.a22 = k.dT_dT * c.a22;
+  c.a00 = e * c.a00;
   c.a01 = n01;
-  c.a02 = n02;
   const T n_b0 = (e * c.b0 + a_md * c.b1) + bs_m;
   c.b2 = (a_tm * c.b0 + (a_td * c.b1 + k.dT_dT * c.b2)) + bs_t;
   c.b1 = c.b1 + bs_d;
   c.b0 = n_b0;
-  if (k.with_gain_sensitivity) {
-    c.g2 = (a_tm * c.g0 + (a_td * 0.0 + k.dT_dT * c.g2)) + (c.m - m_next);
-    c.g0 = e * c.g0 + a_md * 0.0;
-  }
+  if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - m_next);
   c.m = m_next;
 }
 
@@ -161,33 +184,101 @@ void DarkSubstep(const SubstepConstants& k, const T& u, CellRecursion<T>& c) {
   if (k.with_gain_sensitivity) c.g2 = k.dT_dT * c.g2 + (c.m - c.m);
 }
 
-// Lane `lane` of a two-cell recursion, and back.
-CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c, int lane) {
-  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a02[lane], c.a20[lane],
-          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g0[lane],  c.g2[lane]};
+// A substep's factors, which do not depend on the state: the exposure E, dE/deta, and e^-y, by
+// which the carried e^(-a D) decays; e = exp(kappa E) follows from E (Growth). T as in
+// CellRecursion.
+template <typename T>
+struct SubstepExposure {
+  T exposure, exposure_sensitivity, step_decay;
+};
+
+double SquareRoot(double x) { return std::sqrt(x); }
+Eigen::Array2d SquareRoot(const Eigen::Array2d& x) { return x.sqrt(); }
+double& LaneOf(double& x, int) { return x; }
+double& LaneOf(Eigen::Array2d& x, int lane) { return x[lane]; }
+double LaneOf(const double& x, int) { return x; }
+double LaneOf(const Eigen::Array2d& x, int lane) { return x[lane]; }
+constexpr int Lanes(double) { return 1; }
+constexpr int Lanes(const Eigen::Array2d&) { return 2; }
+// Whether a lane leaves the series' range: one packed comparison for the two lanes, so that the
+// usual case (none) costs no lane's extraction and branch.
+bool AnyAbove(double x, double bound) { return x > bound; }
+bool AnyAbove(const Eigen::Array2d& x, double bound) { return (x > bound).any(); }
+bool AnyBelow(double x, double bound) { return x < bound; }
+bool AnyBelow(const Eigen::Array2d& x, double bound) { return (x < bound).any(); }
+
+// The exposure of substep s at the unit flux g, from e^(-a D) at its start (`bleach_decay`): the
+// series of small_argument_exp.hpp for F(y) (y <= 0.01 per substep at the defaults) and e^-y =
+// 1 - y F(y) (within 2 ulp of exp(-y) there, tested), the library's exp and expm1 for a lane
+// beyond. Flattened: the series called out of line return their arrays through memory.
+template <typename T>
+[[gnu::flatten]] SubstepExposure<T> Exposure(double a, double h, const T& g, const T& eta,
+                                             const T& bleach_decay) {
+  const T photon_flux = eta * g;
+  const T bleach_y = a * photon_flux * h;
+  T bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
+  SubstepExposure<T> f;
+  f.step_decay = 1.0 - bleach_y * bleach_factor;
+  const T unbleached = SquareRoot(photon_flux) * bleach_decay * h;
+  if (AnyAbove(bleach_y, plant::kSmallArgument)) {
+    for (int lane = 0; lane < Lanes(g); ++lane) {
+      const double y = LaneOf(bleach_y, lane);
+      if (y > plant::kSmallArgument) {
+        LaneOf(bleach_factor, lane) = plant::OneMinusExpOverY(y);
+        LaneOf(f.step_decay, lane) = std::exp(-y);
+      }
+    }
+  }
+  f.exposure = unbleached * bleach_factor;
+  f.exposure_sensitivity = unbleached * (f.step_decay - 0.5 * bleach_factor) / eta;
+  return f;
 }
-void SetLane(const CellRecursion<double>& one, int lane, CellRecursion<Eigen::Array2d>& c) {
+
+// e = exp(kappa E): the series for |kappa E| <= 1/16 (< 0.05 per substep at the defaults), the
+// library's exp for a lane beyond. A pass of its own after the exposures': chained behind them
+// in one, the two series' latencies added up and the cells overlapped less.
+template <typename T>
+[[gnu::flatten]] T Growth(double kappa, const T& exposure) {
+  const T kappa_e = kappa * exposure;
+  T growth = plant::ExpOfSmall<T>(kappa_e);
+  if (AnyBelow(kappa_e, -plant::kSmallArgument)) {
+    for (int lane = 0; lane < Lanes(exposure); ++lane) {
+      if (LaneOf(kappa_e, lane) < -plant::kSmallArgument) {
+        LaneOf(growth, lane) = std::exp(LaneOf(kappa_e, lane));
+      }
+    }
+  }
+  return growth;
+}
+
+// Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
+// twice per pair).
+[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
+                                                         int lane) {
+  return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a20[lane],
+          c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g2[lane]};
+}
+[[gnu::always_inline]] inline void SetLane(const CellRecursion<double>& one, int lane,
+                                           CellRecursion<Eigen::Array2d>& c) {
   c.m[lane] = one.m;
   c.dose[lane] = one.dose;
   c.t[lane] = one.t;
   c.a00[lane] = one.a00;
   c.a01[lane] = one.a01;
-  c.a02[lane] = one.a02;
   c.a20[lane] = one.a20;
   c.a21[lane] = one.a21;
   c.a22[lane] = one.a22;
   c.b0[lane] = one.b0;
   c.b1[lane] = one.b1;
   c.b2[lane] = one.b2;
-  c.g0[lane] = one.g0;
   c.g2[lane] = one.g2;
 }
 
 void Store(const CellRecursion<double>& c, CellPrediction& p) {
   p.state = CellState(c.m, c.dose, c.t);
-  p.jacobian << c.a00, c.a01, c.a02, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
+  p.jacobian << c.a00, c.a01, 0.0, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
   p.sensitivity = Eigen::Vector3d(c.b0, c.b1, c.b2);
-  p.gain_sensitivity = Eigen::Vector3d(c.g0, 0.0, c.g2);
+  p.gain_sensitivity = Eigen::Vector3d(0.0, 0.0, c.g2);
 }
 
 }  // namespace
@@ -195,22 +286,19 @@ void Store(const CellRecursion<double>& c, CellPrediction& p) {
 void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
                                  const CellsDrive& drive, double thermal_gain,
                                  bool with_gain_sensitivity, std::span<CellPrediction> out) const {
-  const double c_h = thermal_gain;
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
-  const double dT_dT = 1.0 - loss;
-  // By chunks of cells: first every substep's factors, the exposure E, e = exp(kappa E) and
-  // dE/deta, which do not depend on the state, by the series of small_argument_exp.hpp in vector
-  // code across the chunk (y <= 0.01 and |kappa E| < 0.05 per substep at the defaults), the
-  // library's exp and expm1 beyond. exp(-a D) is carried across the substeps: D' = D + ip h, so
-  // exp(-a D') = exp(-a D) e^-y; each interval starts it afresh from the corrected D. The
-  // substep's four calls (exp twice, expm1, exp of kappa E) thus become none. Then each cell's
-  // substeps in turn, its state and Jacobians in registers.
+  const SubstepConstants constants{a,    kappa_,     thermal_gain, h,
+                                   loss, 1.0 - loss, ambient_k_,   with_gain_sensitivity};
+  // By chunks of cells: first every substep's factors, which do not depend on the state, two
+  // cells at a time across the chunk (independent of one another, so the long series overlap);
+  // then each cell's substeps in turn, its state and Jacobians in registers. exp(-a D) is carried
+  // across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each interval starts it
+  // afresh from the corrected D. With the series for F(y) and exp(kappa E) and e^-y = 1 - y F(y)
+  // the substep's four calls of the library (exp twice, expm1, exp of kappa E) become none.
   constexpr int kChunk = 32;
-  using Chunk = Eigen::Array<double, Eigen::Dynamic, 1, 0, kChunk, 1>;
   const Eigen::Index substeps = drive.unit_flux.cols();
-  Chunk bleach_decay, flux, photon_flux, bleach_y, bleach_factor, step_decay, unbleached;
   // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of
   // 10 ms plant steps has 5): their heap blocks, too large for malloc's per-thread cache, cost a
   // twentieth of the prediction.
@@ -226,74 +314,72 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   Eigen::Map<Eigen::ArrayXXd> exposure(factors, kChunk, substeps),
       growth(factors + factors_size, kChunk, substeps),
       exposure_sensitivity(factors + 2 * factors_size, kChunk, substeps);
+  const auto start_of = [&](std::size_t j) {
+    return CellRecursion<double>{x0[j][kMonomer],
+                                 x0[j][kDose],
+                                 x0[j][kTemperature],
+                                 1.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 1.0,
+                                 0.0,
+                                 0.0,
+                                 0.0,
+                                 0.0};
+  };
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
-    bleach_decay.resize(n);
+    std::array<double, kChunk> bleach_decay;
     for (std::size_t j = start; j < end; ++j) {
       const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
       bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
-    const Eigen::Map<const Eigen::ArrayXd> eta_chunk(eta.data() + start, n);
+    // Substep by substep, two cells at a time across the chunk (independent of one another, so
+    // that the series' long chains overlap), one where it is odd.
+    Eigen::Index k = 0;
     for (Eigen::Index s = 0; s < substeps; ++s) {
-      flux = drive.unit_flux.col(s).segment(start, n).array();
-      photon_flux = eta_chunk * flux;
-      bleach_y = a * photon_flux * h;
-      bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
-      step_decay = plant::ExpOfSmall<Chunk>(-bleach_y);
-      unbleached = photon_flux.sqrt() * bleach_decay * h;
-      auto e_s = exposure.col(s).head(n);
-      auto growth_s = growth.col(s).head(n);
-      e_s = unbleached * bleach_factor;
-      growth_s = plant::ExpOfSmall<Chunk>(kappa_ * e_s);
-      for (Eigen::Index k = 0; k < n; ++k) {
-        if (bleach_y[k] > plant::kSmallArgument) {
-          bleach_factor[k] = plant::OneMinusExpOverY(bleach_y[k]);
-          step_decay[k] = std::exp(-bleach_y[k]);
-          e_s[k] = unbleached[k] * bleach_factor[k];
-          growth_s[k] = plant::ExpOfSmall(kappa_ * e_s[k]);
-        }
-        if (kappa_ * e_s[k] < -plant::kSmallArgument) growth_s[k] = std::exp(kappa_ * e_s[k]);
+      for (k = 0; k + 1 < n; k += 2) {
+        const std::size_t j = start + static_cast<std::size_t>(k);
+        Eigen::Map<Eigen::Array2d> decay(bleach_decay.data() + k);
+        const SubstepExposure<Eigen::Array2d> f =
+            Exposure<Eigen::Array2d>(a, h, drive.unit_flux.col(s).segment<2>(j).array(),
+                                     Eigen::Array2d(eta[j], eta[j + 1]), decay);
+        exposure.col(s).segment<2>(k) = f.exposure;
+        exposure_sensitivity.col(s).segment<2>(k) = f.exposure_sensitivity;
+        decay *= f.step_decay;  // by 1 exactly where dark (y = 0)
       }
-      exposure_sensitivity.col(s).head(n) =
-          unbleached * (step_decay - 0.5 * bleach_factor) / eta_chunk;
-      bleach_decay *= step_decay;  // by 1 exactly where dark (y = 0)
+      if (k < n) {
+        const std::size_t j = start + static_cast<std::size_t>(k);
+        const SubstepExposure<double> f =
+            Exposure<double>(a, h, drive.unit_flux(j, s), eta[j], bleach_decay[k]);
+        exposure(k, s) = f.exposure;
+        exposure_sensitivity(k, s) = f.exposure_sensitivity;
+        bleach_decay[k] *= f.step_decay;
+      }
+      for (k = 0; k + 1 < n; k += 2) {
+        growth.col(s).segment<2>(k) = Growth<Eigen::Array2d>(kappa_, exposure.col(s).segment<2>(k));
+      }
+      if (k < n) growth(k, s) = Growth<double>(kappa_, exposure(k, s));
     }
     // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
     // and dark for the other (only where the flux underflows) goes lane by lane.
-    const SubstepConstants constants{a,    kappa_, c_h,        h,
-                                     loss, dT_dT,  ambient_k_, with_gain_sensitivity};
-    const auto start_of = [&](std::size_t j) {
-      return CellRecursion<double>{x0[j][kMonomer],
-                                   x0[j][kDose],
-                                   x0[j][kTemperature],
-                                   1.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   1.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0,
-                                   0.0};
-    };
-    Eigen::Index k = 0;
-    for (; k + 1 < n; k += 2) {
+    for (k = 0; k + 1 < n; k += 2) {
       const std::size_t j = start + static_cast<std::size_t>(k);
       CellRecursion<Eigen::Array2d> pair;
       for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
       const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
-      const Eigen::Array2d u = drive.conduction_k.segment(j, 2).array();
+      const Eigen::Array2d u = drive.conduction_k.segment<2>(j).array();
       for (Eigen::Index s = 0; s < substeps; ++s) {
-        const Eigen::Array2d g = drive.unit_flux.col(s).segment(j, 2).array();
-        const bool lit0 = g[0] > 0.0, lit1 = g[1] > 0.0;
-        if (lit0 && lit1) {
-          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment(k, 2),
-                                     exposure.col(s).segment(k, 2),
-                                     exposure_sensitivity.col(s).segment(k, 2), pair);
-        } else if (!lit0 && !lit1) {
+        const Eigen::Array2d g = drive.unit_flux.col(s).segment<2>(j).array();
+        // One packed comparison for the two lanes.
+        const auto lit = g > 0.0;
+        if (lit.all()) {
+          LitSubstep<Eigen::Array2d>(constants, g, eta_pair, u, growth.col(s).segment<2>(k),
+                                     exposure.col(s).segment<2>(k),
+                                     exposure_sensitivity.col(s).segment<2>(k), pair);
+        } else if (!lit.any()) {
           DarkSubstep<Eigen::Array2d>(constants, u, pair);
         } else {
           for (int lane = 0; lane < 2; ++lane) {
@@ -310,7 +396,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       }
       for (int lane = 0; lane < 2; ++lane) Store(Lane(pair, lane), out[j + lane]);
     }
-    for (; k < n; ++k) {
+    if (k < n) {
       const std::size_t j = start + static_cast<std::size_t>(k);
       CellRecursion<double> one = start_of(j);
       const double u = drive.conduction_k[j];

@@ -26,8 +26,8 @@
 // estimates run low while its eta is learnt) cancel instead of reading as heat from the neighbours.
 // The cell is thus decoupled from the others, which keeps the filter's cost linear in the number of
 // cells. Evaluation (docs/estimator.md section 2.2): e^(-a D) is carried across the substeps,
-// e^(-a D') = e^(-a D) e^-y, and F(y), e^-y, exp(kappa E) are Taylor series for arguments up to
-// 1/16 (small_argument_exp.hpp), the library's exp and expm1 beyond.
+// e^(-a D') = e^(-a D) e^-y, F(y) and exp(kappa E) are Taylor series for arguments up to 1/16
+// (small_argument_exp.hpp) and e^-y = 1 - y F(y), the library's exp and expm1 beyond.
 //
 // Jacobians of one substep (e = exp(kappa E)):
 //   dm'/dm = e,  dm'/dD = -a kappa E m',  dm'/deta = kappa m' dE/deta,
@@ -101,6 +101,10 @@ class DekfCellModel {
   Eigen::VectorXd UnitPhotonFlux(double position_m, double power_w) const;
   // The same at every cell of a panel, row by row, for a source at (`x_m`, `y_m`).
   Eigen::VectorXd UnitPhotonFlux(double x_m, double y_m, double power_w) const;
+  // The two into `flux` (one entry per cell), say a column of a cells x substeps table.
+  void UnitPhotonFlux(double position_m, double power_w, Eigen::Ref<Eigen::VectorXd> flux) const;
+  void UnitPhotonFlux(double x_m, double y_m, double power_w,
+                      Eigen::Ref<Eigen::VectorXd> flux) const;
 
   // u of every cell, per substep of `substep_s`, over an interval of `substeps` substeps that
   // starts at the temperatures `t` (zero without conduction): the plant's FTCS conduction term
@@ -116,6 +120,8 @@ class DekfCellModel {
 
   // Irradiance at `power_w`, unit eta, as a fraction of the full-power peak phi_max / (pi d0^2).
   double PeakFraction(double unit_flux) const { return unit_flux / peak_unit_flux_; }
+  // Its inverse: the unit flux at `fraction` of the full-power peak.
+  double UnitFluxAtPeakFraction(double fraction) const { return fraction * peak_unit_flux_; }
 
   // The centres of the cells along x (one row's) and of the rows across (one entry on a strip).
   const Eigen::VectorXd& cell_centres() const { return x_; }
@@ -127,7 +133,7 @@ class DekfCellModel {
   double source_distance() const { return distance_m_; }
 
  private:
-  // One FTCS substep of conduction alone, delta L T (plus delta_y L_y T on a panel), into `change`.
+  // One FTCS substep of conduction alone on a panel, delta L_x T + delta_y L_y T, into `change`.
   void ConductionChange(const Eigen::VectorXd& field, double delta, double delta_across,
                         Eigen::VectorXd& change) const;
 
