@@ -58,5 +58,19 @@ TEST(NormalMatrix, IsSymmetricWithEachEntrySummedInOrder) {
 }
 #endif
 
+TEST(NormalMatrix, KernelsAgreeExactly) {
+  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  std::mt19937 rng(13);
+  for (const Eigen::Index rows : {0, 1, 5, 100, 257}) {
+    for (Eigen::Index cols = 0; cols <= 57; ++cols) {
+      const Eigen::MatrixXd g = SpreadMatrix(rows, cols, rng);
+      EXPECT_TRUE((NormalMatrix(g, NormalKernel::kAvx2).array() ==
+                   NormalMatrix(g, NormalKernel::kSse2).array())
+                      .all())
+          << rows << " x " << cols;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace curesim::control

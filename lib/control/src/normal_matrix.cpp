@@ -4,72 +4,88 @@
 namespace curesim::control {
 namespace {
 
-// Two doubles, one SSE2 register.
-using Pair = double __attribute__((vector_size(16)));
+// Four doubles: one AVX register, or two SSE2 registers where the compiler targets SSE2 alone.
+using Quad = double __attribute__((vector_size(32)));
+constexpr Eigen::Index kQuad = 4;
 
-Pair LoadPair(const double* p) {
-  Pair x;
-  __builtin_memcpy(&x, p, sizeof x);
-  return x;
-}
-
-// Rows i0 .. i0 + 2 P - 1 and columns j0 .. j0 + Q - 1 of G'G, each entry summed over k in order;
-// `gt` is G' (n x m, column k the row k of G).
-template <int P, int Q>
-void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index i0, Eigen::Index j0, Eigen::MatrixXd& h) {
-  const Eigen::Index n = gt.rows();
-  Pair sum[P][Q] = {};
+// Rows i0 .. i0 + 4 P - 1 and columns j0 .. j0 + 3 of G'G, each entry summed over k in order;
+// `gt` is G' with its rows padded by zeros to a multiple of 4 (column k the row k of G). Only
+// the rows below n are stored.
+template <int P>
+inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                      Eigen::Index i0, Eigen::Index j0,
+                                                      Eigen::MatrixXd& h) {
+  const Eigen::Index stride = gt.rows();
+  Quad sum[P][kQuad] = {};
   const double* a = gt.data() + i0;
   const double* b = gt.data() + j0;
-  for (Eigen::Index k = 0; k < gt.cols(); ++k, a += n, b += n) {
-    Pair x[P];
-    for (int p = 0; p < P; ++p) x[p] = LoadPair(a + 2 * p);
-    for (int q = 0; q < Q; ++q) {
-      const Pair y = {b[q], b[q]};
+  for (Eigen::Index k = 0; k < gt.cols(); ++k, a += stride, b += stride) {
+    Quad x[P];
+    for (int p = 0; p < P; ++p) __builtin_memcpy(&x[p], a + kQuad * p, sizeof x[p]);
+    for (int q = 0; q < kQuad; ++q) {
+      const Quad y = {b[q], b[q], b[q], b[q]};
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
-  for (int q = 0; q < Q; ++q) {
+  for (int q = 0; q < kQuad && j0 + q < n; ++q) {
     for (int p = 0; p < P; ++p) {
-      h(i0 + 2 * p, j0 + q) = sum[p][q][0];
-      h(i0 + 2 * p + 1, j0 + q) = sum[p][q][1];
+      for (int lane = 0; lane < kQuad && i0 + kQuad * p + lane < n; ++lane) {
+        h(i0 + kQuad * p + lane, j0 + q) = sum[p][q][lane];
+      }
     }
   }
 }
 
-// Entry (i, j), summed over k in order.
-double NormalEntry(const Eigen::MatrixXd& gt, Eigen::Index i, Eigen::Index j) {
-  double sum = 0.0;
-  for (Eigen::Index k = 0; k < gt.cols(); ++k) sum += gt(i, k) * gt(j, k);
-  return sum;
+// The lower triangle of G'G by tiles of 4 P x 4 (then 4 x 4 at the bottom), mirrored. P = 2 with
+// AVX's sixteen registers of four (eight accumulators), P = 1 on SSE2 alone, where eight
+// accumulators of four would fill all sixteen registers of two. The tiling changes no entry: each
+// is the same sum over k in order.
+template <int P>
+inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                       Eigen::MatrixXd& h) {
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kQuad) {
+    Eigen::Index i0 = j0;
+    for (; i0 + kQuad * P <= n; i0 += kQuad * P) NormalTile<P>(gt, n, i0, j0, h);
+    for (; i0 < n; i0 += kQuad) NormalTile<1>(gt, n, i0, j0, h);
+  }
+  for (Eigen::Index j = 1; j < n; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) h(i, j) = h(j, i);
+  }
+}
+
+__attribute__((target("avx2"))) void NormalTilesAvx2(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                     Eigen::MatrixXd& h) {
+  NormalTiles<2>(gt, n, h);
+}
+
+void NormalTilesSse2(const Eigen::MatrixXd& gt, Eigen::Index n, Eigen::MatrixXd& h) {
+  NormalTiles<1>(gt, n, h);
 }
 
 }  // namespace
 
-Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g) {
+bool HasAvx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel) {
   const Eigen::Index n = g.cols();
-  const Eigen::MatrixXd gt = g.transpose();
+  const Eigen::Index padded = (n + kQuad - 1) / kQuad * kQuad;
+  Eigen::MatrixXd gt(padded, g.rows());
+  gt.topRows(n) = g.transpose();
+  gt.bottomRows(padded - n).setZero();
   Eigen::MatrixXd h(n, n);
-  const Eigen::Index tiled = n / 4 * 4;
-  for (Eigen::Index j0 = 0; j0 < tiled; j0 += 4) {
-    // The lower part of the block column, from its diagonal tile down.
-    Eigen::Index i0 = j0;
-    for (; i0 + 4 <= n; i0 += 4) NormalTile<2, 4>(gt, i0, j0, h);
-    for (; i0 + 2 <= n; i0 += 2) NormalTile<1, 4>(gt, i0, j0, h);
-    if (i0 < n) {
-      for (Eigen::Index j = j0; j < j0 + 4; ++j) h(n - 1, j) = NormalEntry(gt, n - 1, j);
-    }
-    // Its upper part, the mirror of rows j0 .. j0 + 3 left of the diagonal tile.
-    if (j0 > 0) h.block(0, j0, j0, 4) = h.block(j0, 0, 4, j0).transpose();
+  if (kernel == NormalKernel::kAvx2) {
+    NormalTilesAvx2(gt, n, h);
+  } else {
+    NormalTilesSse2(gt, n, h);
   }
-  // The corner past the last whole tile (n mod 4 columns): its lower triangle entry by entry, and
-  // the mirror of the rows below the tiles.
-  for (Eigen::Index j = tiled; j < n; ++j) {
-    for (Eigen::Index i = j; i < n; ++i) h(j, i) = h(i, j) = NormalEntry(gt, i, j);
-  }
-  if (tiled < n)
-    h.block(0, tiled, tiled, n - tiled) = h.block(tiled, 0, n - tiled, tiled).transpose();
   return h;
+}
+
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g) {
+  return NormalMatrix(g, HasAvx2() ? NormalKernel::kAvx2 : NormalKernel::kSse2);
 }
 
 }  // namespace curesim::control

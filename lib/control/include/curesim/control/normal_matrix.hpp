@@ -1,15 +1,22 @@
 #pragma once
 // The normal matrix H = G' G of a least-squares fit (G: m rows of data x n variables), as the
-// whole-scan plan forms it (scan_plan.hpp), at about half the cost of the dense product: the lower
-// triangle in register tiles of 4 x 4 (two SSE2 pairs of rows by four columns), mirrored. Every
-// entry is summed over k = 0 .. m - 1 in order, so H is exactly symmetric; it differs from Eigen's
-// g.transpose() * g only by the order of summation (round-off, at most about m eps of the entry
-// for the non-negative G of the plan).
+// whole-scan plan forms it (scan_plan.hpp), at about a quarter of the cost of the dense product:
+// the lower triangle in register tiles of 8 x 4 (two AVX registers of four rows by four columns;
+// 4 x 4 on a processor without AVX2, two SSE2 pairs each), mirrored. Every entry is summed over
+// k = 0 .. m - 1 in order, whatever the kernel, so H is exactly symmetric and the same on every
+// processor; it differs from Eigen's g.transpose() * g only by the order of summation (round-off,
+// at most about m eps of the entry for the non-negative G of the plan).
 
 #include <Eigen/Dense>
 
 namespace curesim::control {
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g);
+
+// The kernel NormalMatrix takes: AVX2 where the processor has it (no FMA: each product rounded
+// before its sum, as on SSE2), else SSE2. Exposed so that a test can compare the two.
+enum class NormalKernel { kAvx2, kSse2 };
+bool HasAvx2();
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel);
 
 }  // namespace curesim::control
