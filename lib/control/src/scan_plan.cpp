@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "curesim/common/text.hpp"
-#include "curesim/control/normal_matrix.hpp"
+#include "curesim/control/normal_matrix.hpp"  // NormalMatrix, HasAvx2
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
 #include "curesim/plant/small_argument_exp.hpp"
@@ -29,6 +29,77 @@ double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
   const Eigen::Index num_segments = plan.density.size();
   while (s + 1 < num_segments && at >= plan.breaks(s + 1) - plant::kArrivalTolerance_m) ++s;
   return num_segments == 0 ? 0.0 : plan.density(s);
+}
+
+// A column of a table as an array of m entries.
+Eigen::Map<const Eigen::ArrayXd> Column(const double* data, Eigen::Index m) {
+  return Eigen::Map<const Eigen::ArrayXd>(data, m);
+}
+
+// The bleaching factors beta = exp(-a (dose before + d / 2)) of Exposures, per fitted cell. From
+// one variable to the next, beta changes by the factor exp(-a (d_before + d) / 2): where that
+// exponent is small (the cells the variable hardly reaches, most of them) beta is carried as a
+// running product of the factor's Taylor polynomial, else it is the exp of its whole exponent (the
+// first variable too), which also ends the product's drift of rounding.
+struct BleachingWorkspace {
+  explicit BleachingWorkspace(Eigen::Index m)
+      : beta(Eigen::ArrayXd::Ones(m)),
+        half_increment_before(Eigen::ArrayXd::Zero(m)),
+        factor_exponent(m) {}
+  Eigen::ArrayXd beta;
+  Eigen::ArrayXd half_increment_before;
+  Eigen::ArrayXd factor_exponent;
+  bool first_variable = true;
+};
+
+// One variable of Exposures: its bleaching factors from its dose d on each cell, the dose added to
+// `dose`, and its column sqrt(eta) shape beta. Plain loops, so that the first and the last
+// vectorise (with AVX registers in the AVX2 variant; no FMA, so the same numbers).
+inline __attribute__((always_inline)) void BleachedColumnLoops(
+    Eigen::Index m, double a, bool first_variable, const double* d, const double* shape,
+    const double* root_eta, double* beta, double* half_before, double* exponent, double* dose,
+    double* column) {
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const double half = 0.5 * d[r];
+    exponent[r] = a * (half_before[r] + half);
+    beta[r] *= plant::ExpOfSmall(-exponent[r]);
+    half_before[r] = half;
+  }
+  for (Eigen::Index r = 0; r < m; ++r) {
+    if (first_variable || exponent[r] > kSmallBleachExponent) {
+      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
+    }
+  }
+  for (Eigen::Index r = 0; r < m; ++r) {
+    dose[r] += d[r];
+    column[r] = root_eta[r] * shape[r] * beta[r];
+  }
+}
+
+__attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
+                                                        bool first_variable, const double* d,
+                                                        const double* shape, const double* root_eta,
+                                                        double* beta, double* half_before,
+                                                        double* exponent, double* dose,
+                                                        double* column) {
+  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                      column);
+}
+
+void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const double* d,
+                        const double* shape, const double* root_eta, double* beta,
+                        double* half_before, double* exponent, double* dose, double* column) {
+  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                      column);
+}
+
+void BleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
+                    const double* root_eta, BleachingWorkspace& w, double* dose, double* column) {
+  static const bool avx2 = HasAvx2();
+  (avx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(m, a, w.first_variable, d, shape, root_eta,
+                                                   w.beta.data(), w.half_increment_before.data(),
+                                                   w.factor_exponent.data(), dose, column);
+  w.first_variable = false;
 }
 
 }  // namespace
@@ -241,68 +312,47 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  Eigen::ArrayXd increment(m);                         // the variable's dose d on each cell
-  Eigen::ArrayXd bleaching = Eigen::ArrayXd::Ones(m);  // beta = exp(-a (dose before + d / 2))
-  // From one variable to the next, beta changes by the factor exp(-a (d_before + d) / 2): where
-  // that exponent is small (the cells the variable hardly reaches, most of them) beta is carried
-  // as a running product of the factor's Taylor polynomial, else it is the exp of its whole
-  // exponent (the first variable too), which also ends the product's drift of rounding.
-  Eigen::ArrayXd half_increment_before = Eigen::ArrayXd::Zero(m);
-  Eigen::ArrayXd factor_exponent(m);
-  bool first_variable = true;
-  const auto bleach = [&] {
-    // Plain loops on the arrays' data: the first, without calls, vectorises.
-    double* beta = bleaching.data();
-    double* exponent = factor_exponent.data();
-    double* half_before = half_increment_before.data();
-    const double* d = increment.data();
-    const double* before = dose_so_far.data();
-    for (Eigen::Index r = 0; r < m; ++r) {
-      const double half = 0.5 * d[r];
-      exponent[r] = a * (half_before[r] + half);
-      beta[r] *= plant::ExpOfSmall(-exponent[r]);
-      half_before[r] = half;
-    }
-    for (Eigen::Index r = 0; r < m; ++r) {
-      if (first_variable || exponent[r] > kSmallBleachExponent) {
-        beta[r] = std::exp(-a * (before[r] + 0.5 * d[r]));
-      }
-    }
-    dose_so_far += increment;
-    first_variable = false;
+  Eigen::ArrayXd increment(m);  // the variable's dose d on each cell
+  Eigen::ArrayXd shape(m);      // its exposure per unit of the variable, before sqrt(eta) beta
+  BleachingWorkspace bleaching(m);
+  const auto add_variable = [&](int var) {
+    BleachedColumn(m, a, increment.data(), shape.data(), root_eta.data(), bleaching,
+                   dose_so_far.data(), g.col(var).data());
   };
   Eigen::ArrayXd kernel(m);
   // Start dwell.
   if (layout.start_var >= 0) {
     kernel = d0 * d0 / ((xj - p).square() + d0 * d0);
     increment = eta * u_max * previous.Start() * kernel * kernel;
-    bleach();
-    g.col(layout.start_var) = root_eta * kernel * bleaching;
+    shape = kernel;
+    add_variable(layout.start_var);
   }
-  // Segments; the first is cut at p.
-  Eigen::ArrayXd atan_lo(m), square_lo(m);
+  // Segments; the first is cut at p, the others start where the one before ends.
+  Eigen::ArrayXd atan_at_p(m), square_at_p(m);
   for (Eigen::Index r = 0; r < m; ++r) {
-    atan_lo(r) = d0 * std::atan((p - xj(r)) / d0);
-    square_lo(r) = SquareIntegral(p - xj(r), d0);
+    atan_at_p(r) = d0 * std::atan((p - xj(r)) / d0);
+    square_at_p(r) = SquareIntegral(p - xj(r), d0);
   }
+  const double* atan_lo = atan_at_p.data();
+  const double* square_lo = square_at_p.data();
   for (int s = 0; s < layout.num_segments; ++s) {
     const int gi = layout.first + s + 1;  // grid node at the segment's end
     const double rho = previous.Density(layout.first + s);
     const double u = std::min(u_max, rho * st.velocity_max);
-    const auto atan_hi = atan_.col(gi).segment(r0, m).array();
-    const auto square_hi = square_.col(gi).segment(r0, m).array();
-    increment = eta * u * rho * (square_hi - square_lo);
-    bleach();
-    g.col(layout.seg_var0 + s) = root_eta * (atan_hi - atan_lo) * bleaching;
+    const double* atan_hi = atan_.col(gi).data() + r0;
+    const double* square_hi = square_.col(gi).data() + r0;
+    increment = eta * u * rho * (Column(square_hi, m) - Column(square_lo, m));
+    shape = Column(atan_hi, m) - Column(atan_lo, m);
+    add_variable(layout.seg_var0 + s);
     atan_lo = atan_hi;
     square_lo = square_hi;
   }
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
   increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;
-  bleach();
-  Eigen::VectorXd end_column = (root_eta * kernel * bleaching).matrix();
-  g.col(layout.end_var) = end_column;
+  shape = kernel;
+  add_variable(layout.end_var);
+  Eigen::VectorXd end_column = g.col(layout.end_var);
   Eigen::VectorXd target(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     target(r) = std::max(0.0, need(fit_cells_[static_cast<std::size_t>(r0 + r)])) -
