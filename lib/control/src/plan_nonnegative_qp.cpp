@@ -32,6 +32,37 @@ class FreeSetFactor {
     return true;
   }
 
+  // Adds the variables `joining`, in order, to an empty P: the factor that Add, one after the
+  // other, gives, each entry by the same operations (L_kc = (H_ck - sum_(t<c) L_ct L_kt, t
+  // ascending) / L_cc, the pivot H_kk - |L_k,<k|^2), but column by column over all the rows at
+  // once, so that the rows' divisions and products overlap instead of forming one chain of
+  // substitutions per row. False where Add would fail.
+  bool AddAll(const Eigen::MatrixXd& h, const std::vector<Eigen::Index>& joining) {
+    const auto k_all = static_cast<Eigen::Index>(joining.size());
+    for (Eigen::Index c = 0; c < k_all; ++c) {
+      const Eigen::Index j = joining[static_cast<std::size_t>(c)];
+      // Row c is complete: its pivot as Add computes it, on a contiguous copy.
+      auto row = work_.head(c);
+      for (Eigen::Index t = 0; t < c; ++t) row(t) = l_(c, t);
+      const double pivot = h(j, j) - row.squaredNorm();
+      if (!(pivot > 1e-14 * h(j, j))) return false;
+      l_(c, c) = std::sqrt(pivot);
+      order_.push_back(j);
+      // Column c below the diagonal, for every row still to join.
+      double* __restrict column = l_.col(c).data();
+      for (Eigen::Index k = c + 1; k < k_all; ++k)
+        column[k] = h(j, joining[static_cast<std::size_t>(k)]);
+      for (Eigen::Index t = 0; t < c; ++t) {
+        const double* __restrict column_t = l_.col(t).data();
+        const double l_ct = l_(c, t);
+        for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] -= column_t[k] * l_ct;
+      }
+      const double diagonal = l_(c, c);
+      for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
+    }
+    return true;
+  }
+
   // Removes variable j from P.
   void Remove(Eigen::Index j) {
     const auto k = static_cast<Eigen::Index>(order_.size());
@@ -112,16 +143,15 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   std::vector<bool> free(static_cast<std::size_t>(n), false);
   FreeSetFactor factor(n);
   if (warm_start.size() == n) {
+    std::vector<Eigen::Index> joining;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = warm_start(i);
-      if (std::isfinite(w) && w > 0.0) {
-        if (!factor.Add(h, i)) {
-          out.v.setZero();  // not converged, at the feasible v = 0
-          return out;
-        }
-        out.v(i) = w;
-        free[static_cast<std::size_t>(i)] = true;
-      }
+      if (std::isfinite(w) && w > 0.0) joining.push_back(i);
+    }
+    if (!factor.AddAll(h, joining)) return out;  // not converged, at the feasible v = 0
+    for (const Eigen::Index i : joining) {
+      out.v(i) = warm_start(i);
+      free[static_cast<std::size_t>(i)] = true;
     }
   }
   const double scale = std::max(f.cwiseAbs().maxCoeff(), 1e-300);
