@@ -64,11 +64,6 @@ void NormalTilesSse2(const Eigen::MatrixXd& gt, Eigen::Index n, Eigen::MatrixXd&
 
 }  // namespace
 
-bool HasAvx2() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2;
-}
-
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel) {
   const Eigen::Index n = g.cols();
   const Eigen::Index padded = (n + kQuad - 1) / kQuad * kQuad;

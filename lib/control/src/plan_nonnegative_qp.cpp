@@ -6,8 +6,37 @@
 #include <stdexcept>
 #include <vector>
 
+#include "curesim/control/cpu_features.hpp"
+
 namespace curesim::control {
 namespace {
+
+// Rows c + 1 .. k_all - 1 of column c of L, less sum_(t<c) L_ct L_kt, t ascending: a plain loop
+// that vectorises across the rows (in AVX registers where the processor has AVX2; no FMA, so the
+// same numbers).
+inline __attribute__((always_inline)) void SubtractEarlierColumnsLoops(Eigen::MatrixXd& l,
+                                                                       Eigen::Index c,
+                                                                       Eigen::Index k_all) {
+  double* __restrict column = l.col(c).data();
+  for (Eigen::Index t = 0; t < c; ++t) {
+    const double* __restrict column_t = l.col(t).data();
+    const double l_ct = l(c, t);
+    for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] -= column_t[k] * l_ct;
+  }
+}
+
+__attribute__((target("avx2"))) void SubtractEarlierColumnsAvx2(Eigen::MatrixXd& l, Eigen::Index c,
+                                                                Eigen::Index k_all) {
+  SubtractEarlierColumnsLoops(l, c, k_all);
+}
+
+void SubtractEarlierColumns(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  if (HasAvx2()) {
+    SubtractEarlierColumnsAvx2(l, c, k_all);
+  } else {
+    SubtractEarlierColumnsLoops(l, c, k_all);
+  }
+}
 
 // The Cholesky factor H_PP = L L' of the free set P, its rows in the order the variables joined P
 // (a variable joins as a new last row, a bordered factorisation; one that leaves is deleted and the
@@ -52,11 +81,7 @@ class FreeSetFactor {
       double* __restrict column = l_.col(c).data();
       for (Eigen::Index k = c + 1; k < k_all; ++k)
         column[k] = h(j, joining[static_cast<std::size_t>(k)]);
-      for (Eigen::Index t = 0; t < c; ++t) {
-        const double* __restrict column_t = l_.col(t).data();
-        const double l_ct = l_(c, t);
-        for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] -= column_t[k] * l_ct;
-      }
+      SubtractEarlierColumns(l_, c, k_all);
       const double diagonal = l_(c, c);
       for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
     }

@@ -9,7 +9,8 @@
 #include <utility>
 
 #include "curesim/common/text.hpp"
-#include "curesim/control/normal_matrix.hpp"  // NormalMatrix, HasAvx2
+#include "curesim/control/cpu_features.hpp"
+#include "curesim/control/normal_matrix.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
 #include "curesim/plant/small_argument_exp.hpp"

@@ -9,14 +9,15 @@
 
 #include <Eigen/Dense>
 
+#include "curesim/control/cpu_features.hpp"
+
 namespace curesim::control {
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g);
 
-// The kernel NormalMatrix takes: AVX2 where the processor has it (no FMA: each product rounded
-// before its sum, as on SSE2), else SSE2. Exposed so that a test can compare the two.
+// The kernel NormalMatrix takes: AVX2 where the processor has it (HasAvx2), else SSE2. Exposed
+// so that a test can compare the two.
 enum class NormalKernel { kAvx2, kSse2 };
-bool HasAvx2();
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel);
 
 }  // namespace curesim::control

@@ -1,0 +1,13 @@
+#pragma once
+// Whether the processor has AVX2, for the plan's kernels that run in AVX registers where it has
+// (NormalMatrix, ScanPlanner's exposures, the NNLS factor). They are compiled without FMA, so
+// each product is rounded before its sum as on SSE2, and the numbers are the same either way.
+
+namespace curesim::control {
+
+inline bool HasAvx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
+}  // namespace curesim::control
