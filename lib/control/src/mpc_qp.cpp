@@ -4,8 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
 
 namespace curesim::control {
 namespace {
@@ -57,8 +55,9 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   const Eigen::ArrayXd b_xx = b_x.square();
   Eigen::ArrayXXd weighted_sums(f, hp);  // column i: 2 q_i S_(i-l+1), for i >= l
   Eigen::ArrayXd k(f);
+  Eigen::ArrayXd gradient(f);
   for (int l = 0; l < hu; ++l) {
-    Eigen::ArrayXd gradient = Eigen::ArrayXd::Zero(f);
+    gradient.setZero();
     for (int i = l; i < hp; ++i) {
       weighted_sums.col(i) = q.col(i) * sums.col(i - l).array();
       gradient += weighted_sums.col(i) * e.col(i);
@@ -99,11 +98,12 @@ void SetBox(const MpcQpSpec& spec, int hu, const SourceInput& previous,
 void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_lower,
                   const SourceInput& input_upper, QpProblem& qp) {
   const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
-  std::vector<std::pair<Eigen::VectorXd, double>> rows;
+  // At most two rows per step and channel; the matrix is cut to the rows kept.
+  Eigen::MatrixXd matrix(std::max<Eigen::Index>(0, 4 * (hu - 1)), n);
+  Eigen::VectorXd bound(matrix.rows());
+  Eigen::Index kept = 0;
   for (int i = 1; i < hu; ++i) {
     for (Eigen::Index c = 0; c < 2; ++c) {
-      Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
-      for (int l = 0; l <= i; ++l) sum(2 * l + c) = 1.0;
       double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
       for (int l = 0; l <= i; ++l) {
         box_max += qp.upper(2 * l + c);
@@ -111,17 +111,18 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
       }
       const double upper_room = input_upper(c) - previous(c);
       const double lower_room = previous(c) - input_lower(c);
-      if (std::isfinite(upper_room) && !(box_max <= upper_room)) rows.emplace_back(sum, upper_room);
-      if (std::isfinite(lower_room) && !(-box_min <= lower_room))
-        rows.emplace_back(-sum, lower_room);
+      // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
+      const auto add_row = [&](double sign, double room) {
+        matrix.row(kept).setConstant(sign * 0.0);
+        for (int l = 0; l <= i; ++l) matrix(kept, 2 * l + c) = sign;
+        bound(kept++) = room;
+      };
+      if (std::isfinite(upper_room) && !(box_max <= upper_room)) add_row(1.0, upper_room);
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) add_row(-1.0, lower_room);
     }
   }
-  qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), n);
-  qp.inequality_bound.resize(static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r].first.transpose();
-    qp.inequality_bound(static_cast<Eigen::Index>(r)) = rows[r].second;
-  }
+  qp.inequality_matrix = matrix.topRows(kept);
+  qp.inequality_bound = bound.head(kept);
 }
 
 }  // namespace
