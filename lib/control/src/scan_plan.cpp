@@ -96,10 +96,9 @@ void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const dou
 
 void BleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
                     const double* root_eta, BleachingWorkspace& w, double* dose, double* column) {
-  static const bool avx2 = HasAvx2();
-  (avx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(m, a, w.first_variable, d, shape, root_eta,
-                                                   w.beta.data(), w.half_increment_before.data(),
-                                                   w.factor_exponent.data(), dose, column);
+  (HasAvx2() ? BleachedColumnAvx2 : BleachedColumnSse2)(
+      m, a, w.first_variable, d, shape, root_eta, w.beta.data(), w.half_increment_before.data(),
+      w.factor_exponent.data(), dose, column);
   w.first_variable = false;
 }
 
