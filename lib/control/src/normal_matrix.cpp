@@ -4,49 +4,52 @@
 namespace curesim::control {
 namespace {
 
-// Four doubles: one AVX register, or two SSE2 registers where the compiler targets SSE2 alone.
+// Two doubles, one SSE2 register; four, one AVX register.
+using Pair = double __attribute__((vector_size(16)));
 using Quad = double __attribute__((vector_size(32)));
-constexpr Eigen::Index kQuad = 4;
+constexpr Eigen::Index kTileColumns = 4;
+constexpr Eigen::Index kRowPadding = 4;  // `gt`'s rows, a multiple of every tile's height
 
-// Rows i0 .. i0 + 4 P - 1 and columns j0 .. j0 + 3 of G'G, each entry summed over k in order;
-// `gt` is G' with its rows padded by zeros to a multiple of 4 (column k the row k of G). Only
-// the rows below n are stored.
-template <int P>
+// Rows i0 .. i0 + L P - 1 (L the lanes of Vector) and columns j0 .. j0 + 3 of G'G, each entry
+// summed over k in order; `gt` is G' with its rows padded by zeros to a multiple of 4 (column k
+// the row k of G). Only the entries of rows and columns below n are stored.
+template <typename Vector, int P>
 inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                       Eigen::Index i0, Eigen::Index j0,
                                                       Eigen::MatrixXd& h) {
+  constexpr int kLanes = sizeof(Vector) / sizeof(double);
   const Eigen::Index stride = gt.rows();
-  Quad sum[P][kQuad] = {};
+  Vector sum[P][kTileColumns] = {};
   const double* a = gt.data() + i0;
   const double* b = gt.data() + j0;
   for (Eigen::Index k = 0; k < gt.cols(); ++k, a += stride, b += stride) {
-    Quad x[P];
-    for (int p = 0; p < P; ++p) __builtin_memcpy(&x[p], a + kQuad * p, sizeof x[p]);
-    for (int q = 0; q < kQuad; ++q) {
-      const Quad y = {b[q], b[q], b[q], b[q]};
+    Vector x[P];
+    for (int p = 0; p < P; ++p) __builtin_memcpy(&x[p], a + kLanes * p, sizeof x[p]);
+    for (int q = 0; q < kTileColumns; ++q) {
+      const double y = b[q];  // broadcast to every lane
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
-  for (int q = 0; q < kQuad && j0 + q < n; ++q) {
+  for (int q = 0; q < kTileColumns && j0 + q < n; ++q) {
     for (int p = 0; p < P; ++p) {
-      for (int lane = 0; lane < kQuad && i0 + kQuad * p + lane < n; ++lane) {
-        h(i0 + kQuad * p + lane, j0 + q) = sum[p][q][lane];
+      for (int lane = 0; lane < kLanes && i0 + kLanes * p + lane < n; ++lane) {
+        h(i0 + kLanes * p + lane, j0 + q) = sum[p][q][lane];
       }
     }
   }
 }
 
-// The lower triangle of G'G by tiles of 4 P x 4 (then 4 x 4 at the bottom), mirrored. P = 2 with
-// AVX's sixteen registers of four (eight accumulators), P = 1 on SSE2 alone, where eight
-// accumulators of four would fill all sixteen registers of two. The tiling changes no entry: each
-// is the same sum over k in order.
-template <int P>
+// The lower triangle of G'G by tiles of 2 L x 4 (two registers of L rows by four columns: eight
+// accumulators), then L x 4 at the bottom, mirrored. The tiling changes no entry: each is the same
+// sum over k in order.
+template <typename Vector>
 inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                        Eigen::MatrixXd& h) {
-  for (Eigen::Index j0 = 0; j0 < n; j0 += kQuad) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kTileColumns) {
     Eigen::Index i0 = j0;
-    for (; i0 + kQuad * P <= n; i0 += kQuad * P) NormalTile<P>(gt, n, i0, j0, h);
-    for (; i0 < n; i0 += kQuad) NormalTile<1>(gt, n, i0, j0, h);
+    for (; i0 + 2 * kLanes <= n; i0 += 2 * kLanes) NormalTile<Vector, 2>(gt, n, i0, j0, h);
+    for (; i0 < n; i0 += kLanes) NormalTile<Vector, 1>(gt, n, i0, j0, h);
   }
   for (Eigen::Index j = 1; j < n; ++j) {
     for (Eigen::Index i = 0; i < j; ++i) h(i, j) = h(j, i);
@@ -55,18 +58,18 @@ inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt
 
 __attribute__((target("avx2"))) void NormalTilesAvx2(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                      Eigen::MatrixXd& h) {
-  NormalTiles<2>(gt, n, h);
+  NormalTiles<Quad>(gt, n, h);
 }
 
 void NormalTilesSse2(const Eigen::MatrixXd& gt, Eigen::Index n, Eigen::MatrixXd& h) {
-  NormalTiles<1>(gt, n, h);
+  NormalTiles<Pair>(gt, n, h);
 }
 
 }  // namespace
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel) {
   const Eigen::Index n = g.cols();
-  const Eigen::Index padded = (n + kQuad - 1) / kQuad * kQuad;
+  const Eigen::Index padded = (n + kRowPadding - 1) / kRowPadding * kRowPadding;
   Eigen::MatrixXd gt(padded, g.rows());
   gt.topRows(n) = g.transpose();
   gt.bottomRows(padded - n).setZero();
