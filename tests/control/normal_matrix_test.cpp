@@ -64,9 +64,9 @@ TEST(NormalMatrix, KernelsAgreeExactly) {
   for (const Eigen::Index rows : {0, 1, 5, 100, 257}) {
     for (Eigen::Index cols = 0; cols <= 57; ++cols) {
       const Eigen::MatrixXd g = SpreadMatrix(rows, cols, rng);
-      EXPECT_TRUE((NormalMatrix(g, NormalKernel::kAvx2).array() ==
-                   NormalMatrix(g, NormalKernel::kSse2).array())
-                      .all())
+      EXPECT_TRUE(
+          (NormalMatrix(g, SimdPath::kAvx2).array() == NormalMatrix(g, SimdPath::kSse2).array())
+              .all())
           << rows << " x " << cols;
     }
   }

@@ -6,14 +6,13 @@
 #include <stdexcept>
 #include <vector>
 
-#include "curesim/control/cpu_features.hpp"
+#include "curesim/control/plan_kernels.hpp"
 
 namespace curesim::control {
 namespace {
 
-// Rows c + 1 .. k_all - 1 of column c of L, less sum_(t<c) L_ct L_kt, t ascending: a plain loop
-// that vectorises across the rows (in AVX registers where the processor has AVX2; no FMA, so the
-// same numbers).
+// SubtractEarlierColumns as a plain loop that vectorises across the rows (in AVX registers in the
+// AVX2 variant).
 inline __attribute__((always_inline)) void SubtractEarlierColumnsLoops(Eigen::MatrixXd& l,
                                                                        Eigen::Index c,
                                                                        Eigen::Index k_all) {
@@ -30,13 +29,17 @@ __attribute__((target("avx2"))) void SubtractEarlierColumnsAvx2(Eigen::MatrixXd&
   SubtractEarlierColumnsLoops(l, c, k_all);
 }
 
-void SubtractEarlierColumns(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
-  if (HasAvx2()) {
+}  // namespace
+
+void SubtractEarlierColumns(SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  if (path == SimdPath::kAvx2) {
     SubtractEarlierColumnsAvx2(l, c, k_all);
   } else {
     SubtractEarlierColumnsLoops(l, c, k_all);
   }
 }
+
+namespace {
 
 // The Cholesky factor H_PP = L L' of the free set P, its rows in the order the variables joined P
 // (a variable joins as a new last row, a bordered factorisation; one that leaves is deleted and the
@@ -81,7 +84,7 @@ class FreeSetFactor {
       double* __restrict column = l_.col(c).data();
       for (Eigen::Index k = c + 1; k < k_all; ++k)
         column[k] = h(j, joining[static_cast<std::size_t>(k)]);
-      SubtractEarlierColumns(l_, c, k_all);
+      SubtractEarlierColumns(FastestSimdPath(), l_, c, k_all);
       const double diagonal = l_(c, c);
       for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
     }

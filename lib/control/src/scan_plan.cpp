@@ -9,13 +9,62 @@
 #include <utility>
 
 #include "curesim/common/text.hpp"
-#include "curesim/control/cpu_features.hpp"
 #include "curesim/control/normal_matrix.hpp"
+#include "curesim/control/plan_kernels.hpp"
 #include "curesim/control/plan_nonnegative_qp.hpp"
 #include "curesim/plant/physics.hpp"
 #include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::control {
+namespace {
+
+// BleachedColumn as plain loops, so that the first and the last vectorise (in AVX registers in the
+// AVX2 variant).
+inline __attribute__((always_inline)) void BleachedColumnLoops(
+    Eigen::Index m, double a, bool first_variable, const double* d, const double* shape,
+    const double* root_eta, double* beta, double* half_before, double* exponent, double* dose,
+    double* column) {
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const double half = 0.5 * d[r];
+    exponent[r] = a * (half_before[r] + half);
+    beta[r] *= plant::ExpOfSmall(-exponent[r]);
+    half_before[r] = half;
+  }
+  for (Eigen::Index r = 0; r < m; ++r) {
+    if (first_variable || exponent[r] > kSmallBleachExponent) {
+      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
+    }
+  }
+  for (Eigen::Index r = 0; r < m; ++r) {
+    dose[r] += d[r];
+    column[r] = root_eta[r] * shape[r] * beta[r];
+  }
+}
+
+__attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
+                                                        bool first_variable, const double* d,
+                                                        const double* shape, const double* root_eta,
+                                                        double* beta, double* half_before,
+                                                        double* exponent, double* dose,
+                                                        double* column) {
+  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                      column);
+}
+
+}  // namespace
+
+void BleachedColumn(SimdPath path, Eigen::Index m, double a, bool first_variable, const double* d,
+                    const double* shape, const double* root_eta, double* beta, double* half_before,
+                    double* exponent, double* dose, double* column) {
+  if (path == SimdPath::kAvx2) {
+    BleachedColumnAvx2(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                       column);
+  } else {
+    BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                        column);
+  }
+}
+
 namespace {
 
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
@@ -54,51 +103,12 @@ struct BleachingWorkspace {
 };
 
 // One variable of Exposures: its bleaching factors from its dose d on each cell, the dose added to
-// `dose`, and its column sqrt(eta) shape beta. Plain loops, so that the first and the last
-// vectorise (with AVX registers in the AVX2 variant; no FMA, so the same numbers).
-inline __attribute__((always_inline)) void BleachedColumnLoops(
-    Eigen::Index m, double a, bool first_variable, const double* d, const double* shape,
-    const double* root_eta, double* beta, double* half_before, double* exponent, double* dose,
-    double* column) {
-  for (Eigen::Index r = 0; r < m; ++r) {
-    const double half = 0.5 * d[r];
-    exponent[r] = a * (half_before[r] + half);
-    beta[r] *= plant::ExpOfSmall(-exponent[r]);
-    half_before[r] = half;
-  }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    if (first_variable || exponent[r] > kSmallBleachExponent) {
-      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
-    }
-  }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    dose[r] += d[r];
-    column[r] = root_eta[r] * shape[r] * beta[r];
-  }
-}
-
-__attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
-                                                        bool first_variable, const double* d,
-                                                        const double* shape, const double* root_eta,
-                                                        double* beta, double* half_before,
-                                                        double* exponent, double* dose,
-                                                        double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
-}
-
-void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const double* d,
-                        const double* shape, const double* root_eta, double* beta,
-                        double* half_before, double* exponent, double* dose, double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
-}
-
-void BleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
-                    const double* root_eta, BleachingWorkspace& w, double* dose, double* column) {
-  (HasAvx2() ? BleachedColumnAvx2 : BleachedColumnSse2)(
-      m, a, w.first_variable, d, shape, root_eta, w.beta.data(), w.half_increment_before.data(),
-      w.factor_exponent.data(), dose, column);
+// `dose`, and its column sqrt(eta) shape beta (plan_kernels.hpp).
+void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
+                       const double* root_eta, BleachingWorkspace& w, double* dose,
+                       double* column) {
+  BleachedColumn(FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.beta.data(),
+                 w.half_increment_before.data(), w.factor_exponent.data(), dose, column);
   w.first_variable = false;
 }
 
@@ -316,8 +326,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   Eigen::ArrayXd shape(m);      // its exposure per unit of the variable, before sqrt(eta) beta
   BleachingWorkspace bleaching(m);
   const auto add_variable = [&](int var) {
-    BleachedColumn(m, a, increment.data(), shape.data(), root_eta.data(), bleaching,
-                   dose_so_far.data(), g.col(var).data());
+    AddBleachedColumn(m, a, increment.data(), shape.data(), root_eta.data(), bleaching,
+                      dose_so_far.data(), g.col(var).data());
   };
   Eigen::ArrayXd kernel(m);
   // Start dwell.

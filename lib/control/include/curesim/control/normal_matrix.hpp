@@ -15,9 +15,7 @@ namespace curesim::control {
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g);
 
-// The kernel NormalMatrix takes: AVX2 where the processor has it (HasAvx2), else SSE2. Exposed
-// so that a test can compare the two.
-enum class NormalKernel { kAvx2, kSse2 };
-Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, NormalKernel kernel);
+// NormalMatrix on the path `path` (the one above takes FastestSimdPath()).
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, SimdPath path);
 
 }  // namespace curesim::control

@@ -1,0 +1,81 @@
+// The plan's AVX2 kernels against their SSE2 paths: the same numbers, bit for bit (no FMA).
+#include "curesim/control/plan_kernels.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "curesim/control/scan_plan.hpp"
+
+namespace curesim::control {
+namespace {
+
+// Bleaching exponents a (half_before + d / 2) on both sides of kSmallBleachExponent, so that both
+// the running product and the exp are taken, over sizes with and without a remainder of the
+// vector width.
+TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
+  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double a = 0.7;
+  for (const Eigen::Index m : {0, 1, 3, 4, 5, 8, 13, 100, 101}) {
+    std::vector<double> shape(m), root_eta(m);
+    for (Eigen::Index r = 0; r < m; ++r) {
+      shape[r] = uniform(rng);
+      root_eta[r] = std::sqrt(uniform(rng));
+    }
+    struct Lane {
+      std::vector<double> beta, half_before, exponent, dose, column;
+    };
+    const auto start = [m] {
+      return Lane{std::vector<double>(m, 1.0), std::vector<double>(m, 0.0),
+                  std::vector<double>(m, 0.0), std::vector<double>(m, 0.0),
+                  std::vector<double>(m, 0.0)};
+    };
+    Lane avx2 = start(), sse2 = start();
+    for (int variable = 0; variable < 12; ++variable) {
+      std::vector<double> d(m);
+      for (Eigen::Index r = 0; r < m; ++r) {
+        d[r] = 0.05 * uniform(rng) * std::exp(-6.0 * uniform(rng));
+      }
+      const bool first = variable == 0;
+      BleachedColumn(SimdPath::kAvx2, m, a, first, d.data(), shape.data(), root_eta.data(),
+                     avx2.beta.data(), avx2.half_before.data(), avx2.exponent.data(),
+                     avx2.dose.data(), avx2.column.data());
+      BleachedColumn(SimdPath::kSse2, m, a, first, d.data(), shape.data(), root_eta.data(),
+                     sse2.beta.data(), sse2.half_before.data(), sse2.exponent.data(),
+                     sse2.dose.data(), sse2.column.data());
+      EXPECT_EQ(avx2.beta, sse2.beta) << m << " cells, variable " << variable;
+      EXPECT_EQ(avx2.half_before, sse2.half_before) << m << " cells, variable " << variable;
+      EXPECT_EQ(avx2.exponent, sse2.exponent) << m << " cells, variable " << variable;
+      EXPECT_EQ(avx2.dose, sse2.dose) << m << " cells, variable " << variable;
+      EXPECT_EQ(avx2.column, sse2.column) << m << " cells, variable " << variable;
+    }
+  }
+}
+
+// Every column c of a factor of k_all rows, as SolveNonNegativeQp's warm start forms it.
+TEST(PlanKernels, SubtractEarlierColumnsPathsAgreeExactly) {
+  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (const Eigen::Index k_all : {1, 2, 3, 5, 8, 9, 17, 53}) {
+    Eigen::MatrixXd l(k_all, k_all);
+    for (Eigen::Index i = 0; i < l.size(); ++i) {
+      l.data()[i] = uniform(rng) * std::exp(-4.0 * std::abs(uniform(rng)));
+    }
+    for (Eigen::Index c = 0; c < k_all; ++c) {
+      Eigen::MatrixXd avx2 = l, sse2 = l;
+      SubtractEarlierColumns(SimdPath::kAvx2, avx2, c, k_all);
+      SubtractEarlierColumns(SimdPath::kSse2, sse2, c, k_all);
+      EXPECT_TRUE((avx2.array() == sse2.array()).all()) << k_all << " rows, column " << c;
+      // Only column c below its diagonal changes.
+      EXPECT_TRUE((avx2.leftCols(c).array() == l.leftCols(c).array()).all());
+      EXPECT_TRUE((avx2.col(c).head(c + 1).array() == l.col(c).head(c + 1).array()).all());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace curesim::control
