@@ -94,11 +94,6 @@ TEST(CondensedPrediction, MatchesABruteForceDenseConstruction) {
         Condense(linear, c.monomer, c.previous_input, kPredictionHorizon, kControlHorizon);
     const DensePrediction d =
         BruteForce(linear, c.previous_input, kPredictionHorizon, kControlHorizon);
-    const Eigen::Index n = 140;
-    for (int i = 0; i < kPredictionHorizon; ++i) {
-      const Eigen::MatrixXd gamma_i = d.gamma.middleRows(i * n, n);
-      EXPECT_LE((gamma_i.diagonal() - p.transition.col(i)).lpNorm<Eigen::Infinity>(), 1e-14);
-    }
     const Eigen::VectorXd free = d.gamma * c.monomer + d.offset;
     EXPECT_LE((free - p.free_response.reshaped()).lpNorm<Eigen::Infinity>(), 1e-13);
     const Eigen::MatrixXd xi = p.DenseSensitivity();
@@ -135,9 +130,13 @@ TEST(CondensedPrediction, IsThePapersFormWhenLinearisedAtThePreviousInput) {
   const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
   const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
   // No affine term: M_pred = gamma m(k) + xi z.
-  EXPECT_LE((p.free_response - (p.transition.array().colwise() * c.monomer.array()).matrix())
-                .lpNorm<Eigen::Infinity>(),
-            1e-15);
+  Eigen::VectorXd power = linear.a;  // the diagonal of A^(i+1)
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_LE((p.free_response.col(i) - power.cwiseProduct(c.monomer)).lpNorm<Eigen::Infinity>(),
+              1e-15)
+        << "step " << i;
+    power = power.cwiseProduct(linear.a);
+  }
   // xi's first column of blocks: B, (A + I) B, ... (Eq. 26).
   const Eigen::MatrixXd xi = p.DenseSensitivity();
   const Eigen::MatrixXd a_plus_i_b = (linear.a.array() + 1.0).matrix().asDiagonal() * linear.b;

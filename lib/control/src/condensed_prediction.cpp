@@ -64,15 +64,11 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
 
   // gamma m(k) + c by the recursion f_i = a o f_(i-1) + B d, f_(-1) = m(k).
   const Eigen::VectorXd offset = model.b * (previous_input - model.input_point);
-  p.transition.resize(n, hp);
   p.free_response.resize(n, hp);
-  Eigen::VectorXd power = model.a;
   Eigen::VectorXd state = monomer;
   for (int i = 0; i < hp; ++i) {
     state = model.a.cwiseProduct(state) + offset;
     p.free_response.col(i) = state;
-    p.transition.col(i) = power;
-    if (i + 1 < hp) power = power.cwiseProduct(model.a);
   }
 
   // S_n = sum_{p<n} a^p on the footprint, columns n = 1 .. H_p.

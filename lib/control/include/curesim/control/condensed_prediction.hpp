@@ -29,8 +29,6 @@ struct CondensedPrediction {
   int prediction_horizon = 0;                        // H_p
   int control_horizon = 0;                           // H_u
   SourceInput previous_input = SourceInput::Zero();  // U(k-1)
-  // N x H_p; column i is the diagonal of A^(i+1) (gamma of Eq. 25).
-  Eigen::MatrixXd transition;
   // N x H_p; column i is the prediction of m(k+1+i) at z = 0: gamma m(k) + c.
   Eigen::MatrixXd free_response;
   // The footprint F: the only rows in which xi is non-zero, ascending.
