@@ -152,8 +152,8 @@ TEST(CondensedPrediction, StoresOnlyTheFootprintRows) {
   const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
   const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
   EXPECT_EQ(p.rows, linear.footprint);
-  ASSERT_EQ(p.sensitivity.size(), 8u);
-  for (const auto& block : p.sensitivity) {
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::MatrixXd block = p.Sensitivity(i);
     EXPECT_EQ(block.rows(), static_cast<Eigen::Index>(p.rows.size()));
     EXPECT_EQ(block.cols(), 12);
   }
@@ -181,8 +181,26 @@ TEST(CondensedPrediction, TheBlocksAreTheProductsOfTheirFootprintFactors) {
       const Eigen::MatrixXd expected =
           l <= i ? Eigen::MatrixXd(p.footprint_sums.col(i - l).asDiagonal() * p.footprint_b)
                  : Eigen::MatrixXd::Zero(f, 2);
-      EXPECT_EQ(p.sensitivity[static_cast<std::size_t>(i)].middleCols(2 * l, 2), expected)
-          << "block " << i << ", " << l;
+      EXPECT_EQ(p.Sensitivity(i).middleCols(2 * l, 2), expected) << "block " << i << ", " << l;
+    }
+  }
+}
+
+// The product with a block, without forming it, is the product with the formed block exactly.
+TEST(CondensedPrediction, SensitivityTimesIsTheProductWithTheBlockExactly) {
+  const ReducedCureModel model = DefaultModel();
+  testing::TestRandom random(16);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Case c = RandomCase(random, trial % 2 == 0);
+    const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
+    const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::VectorXd formed = p.Sensitivity(i) * c.z;
+      Eigen::VectorXd product;
+      p.SensitivityTimes(i, c.z, product);
+      ASSERT_EQ(product.size(), formed.size());
+      EXPECT_TRUE((product.array() == formed.array()).all())
+          << "trial " << trial << ", block " << i;
     }
   }
 }

@@ -5,6 +5,29 @@
 
 namespace curesim::control {
 
+Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
+  const auto f = static_cast<Eigen::Index>(rows.size());
+  Eigen::MatrixXd block = Eigen::MatrixXd::Zero(f, num_variables());
+  for (int l = 0; l <= i && l < control_horizon; ++l) {
+    block.middleCols(2 * l, 2) = footprint_sums.col(i - l).asDiagonal() * footprint_b;
+  }
+  return block;
+}
+
+void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
+                                           Eigen::VectorXd& product) const {
+  // Column by column from 0, as the product sums them; the blocks beyond l = i add zeros (times a
+  // finite z), which leave every partial sum as it is (started at +0, it is never -0).
+  product.setZero(static_cast<Eigen::Index>(rows.size()));
+  const auto b_u = footprint_b.col(0).array();
+  const auto b_x = footprint_b.col(1).array();
+  for (int l = 0; l <= i && l < control_horizon; ++l) {
+    const auto s = footprint_sums.col(i - l).array();
+    product.array() += (s * b_u) * z(2 * l);
+    product.array() += (s * b_x) * z(2 * l + 1);
+  }
+}
+
 Eigen::MatrixXd CondensedPrediction::Predict(const Eigen::VectorXd& z) const {
   if (z.size() != num_variables()) {
     throw std::invalid_argument("CondensedPrediction::Predict: z has " + std::to_string(z.size()) +
@@ -12,7 +35,7 @@ Eigen::MatrixXd CondensedPrediction::Predict(const Eigen::VectorXd& z) const {
   }
   Eigen::MatrixXd prediction = free_response;
   for (int i = 0; i < prediction_horizon; ++i) {
-    const Eigen::VectorXd delta = sensitivity[i] * z;
+    const Eigen::VectorXd delta = Sensitivity(i) * z;
     for (std::size_t r = 0; r < rows.size(); ++r) prediction(rows[r], i) += delta(r);
   }
   return prediction;
@@ -22,8 +45,9 @@ Eigen::MatrixXd CondensedPrediction::DenseSensitivity() const {
   const Eigen::Index n = num_cells();
   Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(n * prediction_horizon, num_variables());
   for (int i = 0; i < prediction_horizon; ++i) {
+    const Eigen::MatrixXd block = Sensitivity(i);
     for (std::size_t r = 0; r < rows.size(); ++r) {
-      xi.row(i * n + rows[r]) = sensitivity[i].row(r);
+      xi.row(i * n + rows[r]) = block.row(static_cast<Eigen::Index>(r));
     }
   }
   return xi;
@@ -83,12 +107,6 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
   sums.col(0).setOnes();
   for (int k = 1; k < hp; ++k) sums.col(k) = (1.0 + a_f.array() * sums.col(k - 1).array()).matrix();
 
-  p.sensitivity.assign(hp, Eigen::MatrixXd::Zero(f, 2 * hu));
-  for (int i = 0; i < hp; ++i) {
-    for (int l = 0; l <= i && l < hu; ++l) {
-      p.sensitivity[i].middleCols(2 * l, 2) = sums.col(i - l).asDiagonal() * b_f;
-    }
-  }
   p.footprint_b = std::move(b_f);
   p.footprint_sums = std::move(sums);
   return p;

@@ -411,7 +411,7 @@ MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
   spec.reference = prediction.free_response;
   Eigen::VectorXd along_plan(static_cast<Eigen::Index>(prediction.rows.size()));
   for (int i = 0; i < hp; ++i) {
-    along_plan.noalias() = prediction.sensitivity[i] * z_plan;
+    prediction.SensitivityTimes(i, z_plan, along_plan);
     for (std::size_t r = 0; r < prediction.rows.size(); ++r) {
       const Eigen::Index j = prediction.rows[r];
       const double predicted =

@@ -15,8 +15,8 @@
 //   (Eq. 26: S_1 B = B, S_2 B = (A + I) B, ...),   c block i = S_(i+1) o (B d).
 // c vanishes when the model is linearised about the previous input (U0 = U(k-1), the paper's case).
 //
-// Cost: A is diagonal and B is zero outside the footprint F, so xi is stored as H_p blocks of
-// |F| x 2 H_u and everything is O(N H_p + |F| H_p H_u); no N x N matrix is ever formed.
+// Cost: A is diagonal and B is zero outside the footprint F, so xi is stored as the factors of its
+// blocks on F and everything is O(N H_p + |F| H_p H_u); no N x N matrix is ever formed.
 
 #include <Eigen/Dense>
 #include <vector>
@@ -33,16 +33,20 @@ struct CondensedPrediction {
   Eigen::MatrixXd free_response;
   // The footprint F: the only rows in which xi is non-zero, ascending.
   std::vector<Eigen::Index> rows;
-  // H_p matrices of |F| x 2 H_u: sensitivity[i] is the block row i of xi restricted to F.
-  std::vector<Eigen::MatrixXd> sensitivity;
-  // The factors of those blocks, block (i, l) = diag(S_(i-l+1)) B_F (l <= i): B on F (|F| x 2) and
-  // S_1 .. S_(H_p) on F (|F| x H_p, column n the S_(n+1)).
+  // The factors of xi's blocks on F, block (i, l) = diag(S_(i-l+1)) B_F (l <= i): B on F (|F| x 2)
+  // and S_1 .. S_(H_p) on F (|F| x H_p, column n the S_(n+1)).
   Eigen::MatrixXd footprint_b;
   Eigen::MatrixXd footprint_sums;
 
   Eigen::Index num_cells() const { return free_response.rows(); }
   Eigen::Index num_variables() const { return 2 * control_horizon; }
 
+  // Block row i of xi restricted to F (|F| x 2 H_u), formed from the factors.
+  Eigen::MatrixXd Sensitivity(int i) const;
+  // Sensitivity(i) * z on F into `product` (|F|), without forming the block: for a finite z, each
+  // entry the same products summed over the columns in order from 0, as Eigen's product with the
+  // block sums them, so the same numbers.
+  void SensitivityTimes(int i, const Eigen::VectorXd& z, Eigen::VectorXd& product) const;
   // N x H_p predictions m(k+1 .. k+H_p) for the increments `z` (2 H_u); the stacked M_pred of
   // Eq. 24 is its column-major vectorisation.
   Eigen::MatrixXd Predict(const Eigen::VectorXd& z) const;
