@@ -29,14 +29,15 @@ __attribute__((target("avx2"))) void SubtractEarlierColumnsAvx2(Eigen::MatrixXd&
   SubtractEarlierColumnsLoops(l, c, k_all);
 }
 
+void SubtractEarlierColumnsSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  SubtractEarlierColumnsLoops(l, c, k_all);
+}
+
 }  // namespace
 
+// Only the choice of the kernel, so that it inlines into its caller here.
 void SubtractEarlierColumns(SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
-  if (path == SimdPath::kAvx2) {
-    SubtractEarlierColumnsAvx2(l, c, k_all);
-  } else {
-    SubtractEarlierColumnsLoops(l, c, k_all);
-  }
+  (path == SimdPath::kAvx2 ? SubtractEarlierColumnsAvx2 : SubtractEarlierColumnsSse2)(l, c, k_all);
 }
 
 namespace {

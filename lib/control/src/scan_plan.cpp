@@ -51,18 +51,21 @@ __attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a
                       column);
 }
 
+void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const double* d,
+                        const double* shape, const double* root_eta, double* beta,
+                        double* half_before, double* exponent, double* dose, double* column) {
+  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
+                      column);
+}
+
 }  // namespace
 
+// Only the choice of the kernel, so that it inlines into its caller here.
 void BleachedColumn(SimdPath path, Eigen::Index m, double a, bool first_variable, const double* d,
                     const double* shape, const double* root_eta, double* beta, double* half_before,
                     double* exponent, double* dose, double* column) {
-  if (path == SimdPath::kAvx2) {
-    BleachedColumnAvx2(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                       column);
-  } else {
-    BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                        column);
-  }
+  (path == SimdPath::kAvx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(
+      m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose, column);
 }
 
 namespace {
