@@ -59,8 +59,16 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   for (int l = 0; l < hu; ++l) {
     gradient.setZero();
     for (int i = l; i < hp; ++i) {
-      weighted_sums.col(i) = q.col(i) * sums.col(i - l).array();
-      gradient += weighted_sums.col(i) * e.col(i);
+      // One pass for both (a plain loop; the same operations as two array expressions).
+      const double* __restrict q_i = &q(0, i);
+      const double* __restrict s_il = &sums(0, i - l);
+      const double* __restrict e_i = &e(0, i);
+      double* __restrict w_i = &weighted_sums(0, i);
+      double* __restrict g = gradient.data();
+      for (Eigen::Index r = 0; r < f; ++r) {
+        w_i[r] = q_i[r] * s_il[r];
+        g[r] += w_i[r] * e_i[r];
+      }
     }
     qp.gradient(2 * l) += (b_u * gradient).sum();
     qp.gradient(2 * l + 1) += (b_x * gradient).sum();
