@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include "curesim/control/qp_solver.hpp"
@@ -233,6 +234,36 @@ TEST(MpcQp, RejectsMisshapenSpecsAndNegativeWeights) {
   bad = s.spec;
   bad.increment_weight(1) = -1.0;
   EXPECT_THROW(BuildMpcQp(s.prediction, bad), std::invalid_argument);
+}
+
+// The AVX2 and SSE2 paths of H's sums on the footprint, exactly, and both the sums in order.
+TEST(MpcQp, CostCouplingPathsAgreeExactly) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> uniform(0.0, 2.0);
+  for (const Eigen::Index f : {1, 3, 4, 7, 24, 33}) {
+    const int hp = 8;
+    Eigen::ArrayXXd weighted(f, hp);
+    Eigen::MatrixXd sums(f, hp);
+    for (Eigen::Index i = 0; i < weighted.size(); ++i) {
+      weighted.data()[i] = uniform(rng) * std::exp(-6.0 * uniform(rng));
+      sums.data()[i] = uniform(rng) * std::exp(-6.0 * uniform(rng));
+    }
+    for (int l = 0; l < 6; ++l) {
+      for (int lp = 0; lp <= l; ++lp) {
+        Eigen::ArrayXd sse2(f);
+        CostCoupling(SimdPath::kSse2, l, lp, weighted, sums, sse2);
+        for (Eigen::Index r = 0; r < f; ++r) {
+          double sum = weighted(r, l) * sums(r, l - lp);
+          for (int i = l + 1; i < hp; ++i) sum += weighted(r, i) * sums(r, i - lp);
+          EXPECT_EQ(sse2(r), sum) << f << " cells, l " << l << ", l' " << lp << ", cell " << r;
+        }
+        if (!HasAvx2()) continue;
+        Eigen::ArrayXd avx2(f);
+        CostCoupling(SimdPath::kAvx2, l, lp, weighted, sums, avx2);
+        EXPECT_TRUE((avx2 == sse2).all()) << f << " cells, l " << l << ", l' " << lp;
+      }
+    }
+  }
 }
 
 }  // namespace

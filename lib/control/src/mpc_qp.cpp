@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "curesim/control/cpu_features.hpp"
+
 namespace curesim::control {
 namespace {
 
@@ -15,6 +17,37 @@ void CheckSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Ei
                                 ", expected " + std::to_string(rows) + " x " +
                                 std::to_string(cols));
   }
+}
+
+// K_ll' of AddCost on the footprint, k = sum_{i=l}^{H_p-1} w_i o S_(i-l'+1), i ascending, from the
+// weighted sums w_i = 2 q_i S_(i-l+1): plain loops that vectorise across the cells (in AVX
+// registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void CouplingLoops(int l, int lp,
+                                                         const Eigen::ArrayXXd& weighted,
+                                                         const Eigen::MatrixXd& sums,
+                                                         Eigen::ArrayXd& k) {
+  const Eigen::Index f = k.size();
+  double* __restrict out = k.data();
+  {
+    const double* __restrict w = &weighted(0, l);
+    const double* __restrict s = &sums(0, l - lp);
+    for (Eigen::Index r = 0; r < f; ++r) out[r] = w[r] * s[r];
+  }
+  for (Eigen::Index i = l + 1; i < weighted.cols(); ++i) {
+    const double* __restrict w = &weighted(0, i);
+    const double* __restrict s = &sums(0, i - lp);
+    for (Eigen::Index r = 0; r < f; ++r) out[r] += w[r] * s[r];
+  }
+}
+
+__attribute__((target("avx2"))) void CouplingAvx2(int l, int lp, const Eigen::ArrayXXd& weighted,
+                                                  const Eigen::MatrixXd& sums, Eigen::ArrayXd& k) {
+  CouplingLoops(l, lp, weighted, sums, k);
+}
+
+void CouplingSse2(int l, int lp, const Eigen::ArrayXXd& weighted, const Eigen::MatrixXd& sums,
+                  Eigen::ArrayXd& k) {
+  CouplingLoops(l, lp, weighted, sums, k);
 }
 
 // H, g and c of the header: R on the diagonal, then the footprint's sum_i X_i' Q_i X_i.
@@ -73,8 +106,7 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
     qp.gradient(2 * l) += (b_u * gradient).sum();
     qp.gradient(2 * l + 1) += (b_x * gradient).sum();
     for (int lp = 0; lp <= l; ++lp) {
-      k = weighted_sums.col(l) * sums.col(l - lp).array();
-      for (int i = l + 1; i < hp; ++i) k += weighted_sums.col(i) * sums.col(i - lp).array();
+      CostCoupling(FastestSimdPath(), l, lp, weighted_sums, sums, k);
       const double h_ux = (b_ux * k).sum();
       qp.hessian(2 * l, 2 * lp) += (b_uu * k).sum();
       qp.hessian(2 * l + 1, 2 * lp) += h_ux;
@@ -134,6 +166,11 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
 }
 
 }  // namespace
+
+void CostCoupling(SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
+                  const Eigen::MatrixXd& sums, Eigen::ArrayXd& k) {
+  (path == SimdPath::kAvx2 ? CouplingAvx2 : CouplingSse2)(l, lp, weighted, sums, k);
+}
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
   const Eigen::Index n_cells = prediction.num_cells();
