@@ -94,11 +94,6 @@ TEST(CondensedPrediction, MatchesABruteForceDenseConstruction) {
         Condense(linear, c.monomer, c.previous_input, kPredictionHorizon, kControlHorizon);
     const DensePrediction d =
         BruteForce(linear, c.previous_input, kPredictionHorizon, kControlHorizon);
-    const Eigen::Index n = 140;
-    for (int i = 0; i < kPredictionHorizon; ++i) {
-      const Eigen::MatrixXd gamma_i = d.gamma.middleRows(i * n, n);
-      EXPECT_LE((gamma_i.diagonal() - p.transition.col(i)).lpNorm<Eigen::Infinity>(), 1e-14);
-    }
     const Eigen::VectorXd free = d.gamma * c.monomer + d.offset;
     EXPECT_LE((free - p.free_response.reshaped()).lpNorm<Eigen::Infinity>(), 1e-13);
     const Eigen::MatrixXd xi = p.DenseSensitivity();
@@ -135,9 +130,13 @@ TEST(CondensedPrediction, IsThePapersFormWhenLinearisedAtThePreviousInput) {
   const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
   const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
   // No affine term: M_pred = gamma m(k) + xi z.
-  EXPECT_LE((p.free_response - (p.transition.array().colwise() * c.monomer.array()).matrix())
-                .lpNorm<Eigen::Infinity>(),
-            1e-15);
+  Eigen::VectorXd power = linear.a;  // the diagonal of A^(i+1)
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_LE((p.free_response.col(i) - power.cwiseProduct(c.monomer)).lpNorm<Eigen::Infinity>(),
+              1e-15)
+        << "step " << i;
+    power = power.cwiseProduct(linear.a);
+  }
   // xi's first column of blocks: B, (A + I) B, ... (Eq. 26).
   const Eigen::MatrixXd xi = p.DenseSensitivity();
   const Eigen::MatrixXd a_plus_i_b = (linear.a.array() + 1.0).matrix().asDiagonal() * linear.b;
@@ -153,8 +152,8 @@ TEST(CondensedPrediction, StoresOnlyTheFootprintRows) {
   const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
   const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
   EXPECT_EQ(p.rows, linear.footprint);
-  ASSERT_EQ(p.sensitivity.size(), 8u);
-  for (const auto& block : p.sensitivity) {
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::MatrixXd block = p.Sensitivity(i);
     EXPECT_EQ(block.rows(), static_cast<Eigen::Index>(p.rows.size()));
     EXPECT_EQ(block.cols(), 12);
   }
@@ -182,8 +181,26 @@ TEST(CondensedPrediction, TheBlocksAreTheProductsOfTheirFootprintFactors) {
       const Eigen::MatrixXd expected =
           l <= i ? Eigen::MatrixXd(p.footprint_sums.col(i - l).asDiagonal() * p.footprint_b)
                  : Eigen::MatrixXd::Zero(f, 2);
-      EXPECT_EQ(p.sensitivity[static_cast<std::size_t>(i)].middleCols(2 * l, 2), expected)
-          << "block " << i << ", " << l;
+      EXPECT_EQ(p.Sensitivity(i).middleCols(2 * l, 2), expected) << "block " << i << ", " << l;
+    }
+  }
+}
+
+// The product with a block, without forming it, is the product with the formed block exactly.
+TEST(CondensedPrediction, SensitivityTimesIsTheProductWithTheBlockExactly) {
+  const ReducedCureModel model = DefaultModel();
+  testing::TestRandom random(16);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Case c = RandomCase(random, trial % 2 == 0);
+    const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
+    const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::VectorXd formed = p.Sensitivity(i) * c.z;
+      Eigen::VectorXd product;
+      p.SensitivityTimes(i, c.z, product);
+      ASSERT_EQ(product.size(), formed.size());
+      EXPECT_TRUE((product.array() == formed.array()).all())
+          << "trial " << trial << ", block " << i;
     }
   }
 }

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
+
+#include "curesim/control/cpu_features.hpp"
 
 namespace curesim::control {
 namespace {
@@ -17,6 +17,37 @@ void CheckSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Ei
                                 ", expected " + std::to_string(rows) + " x " +
                                 std::to_string(cols));
   }
+}
+
+// K_ll' of AddCost on the footprint, k = sum_{i=l}^{H_p-1} w_i o S_(i-l'+1), i ascending, from the
+// weighted sums w_i = 2 q_i S_(i-l+1): plain loops that vectorise across the cells (in AVX
+// registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void CouplingLoops(int l, int lp,
+                                                         const Eigen::ArrayXXd& weighted,
+                                                         const Eigen::MatrixXd& sums,
+                                                         Eigen::ArrayXd& k) {
+  const Eigen::Index f = k.size();
+  double* __restrict out = k.data();
+  {
+    const double* __restrict w = &weighted(0, l);
+    const double* __restrict s = &sums(0, l - lp);
+    for (Eigen::Index r = 0; r < f; ++r) out[r] = w[r] * s[r];
+  }
+  for (Eigen::Index i = l + 1; i < weighted.cols(); ++i) {
+    const double* __restrict w = &weighted(0, i);
+    const double* __restrict s = &sums(0, i - lp);
+    for (Eigen::Index r = 0; r < f; ++r) out[r] += w[r] * s[r];
+  }
+}
+
+__attribute__((target("avx2"))) void CouplingAvx2(int l, int lp, const Eigen::ArrayXXd& weighted,
+                                                  const Eigen::MatrixXd& sums, Eigen::ArrayXd& k) {
+  CouplingLoops(l, lp, weighted, sums, k);
+}
+
+void CouplingSse2(int l, int lp, const Eigen::ArrayXXd& weighted, const Eigen::MatrixXd& sums,
+                  Eigen::ArrayXd& k) {
+  CouplingLoops(l, lp, weighted, sums, k);
 }
 
 // H, g and c of the header: R on the diagonal, then the footprint's sum_i X_i' Q_i X_i.
@@ -57,17 +88,25 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   const Eigen::ArrayXd b_xx = b_x.square();
   Eigen::ArrayXXd weighted_sums(f, hp);  // column i: 2 q_i S_(i-l+1), for i >= l
   Eigen::ArrayXd k(f);
+  Eigen::ArrayXd gradient(f);
   for (int l = 0; l < hu; ++l) {
-    Eigen::ArrayXd gradient = Eigen::ArrayXd::Zero(f);
+    gradient.setZero();
     for (int i = l; i < hp; ++i) {
-      weighted_sums.col(i) = q.col(i) * sums.col(i - l).array();
-      gradient += weighted_sums.col(i) * e.col(i);
+      // One pass for both (a plain loop; the same operations as two array expressions).
+      const double* __restrict q_i = &q(0, i);
+      const double* __restrict s_il = &sums(0, i - l);
+      const double* __restrict e_i = &e(0, i);
+      double* __restrict w_i = &weighted_sums(0, i);
+      double* __restrict g = gradient.data();
+      for (Eigen::Index r = 0; r < f; ++r) {
+        w_i[r] = q_i[r] * s_il[r];
+        g[r] += w_i[r] * e_i[r];
+      }
     }
     qp.gradient(2 * l) += (b_u * gradient).sum();
     qp.gradient(2 * l + 1) += (b_x * gradient).sum();
     for (int lp = 0; lp <= l; ++lp) {
-      k = weighted_sums.col(l) * sums.col(l - lp).array();
-      for (int i = l + 1; i < hp; ++i) k += weighted_sums.col(i) * sums.col(i - lp).array();
+      CostCoupling(FastestSimdPath(), l, lp, weighted_sums, sums, k);
       const double h_ux = (b_ux * k).sum();
       qp.hessian(2 * l, 2 * lp) += (b_uu * k).sum();
       qp.hessian(2 * l + 1, 2 * lp) += h_ux;
@@ -99,11 +138,12 @@ void SetBox(const MpcQpSpec& spec, int hu, const SourceInput& previous,
 void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_lower,
                   const SourceInput& input_upper, QpProblem& qp) {
   const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
-  std::vector<std::pair<Eigen::VectorXd, double>> rows;
+  // At most two rows per step and channel; the matrix is cut to the rows kept.
+  Eigen::MatrixXd matrix(std::max<Eigen::Index>(0, 4 * (hu - 1)), n);
+  Eigen::VectorXd bound(matrix.rows());
+  Eigen::Index kept = 0;
   for (int i = 1; i < hu; ++i) {
     for (Eigen::Index c = 0; c < 2; ++c) {
-      Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
-      for (int l = 0; l <= i; ++l) sum(2 * l + c) = 1.0;
       double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
       for (int l = 0; l <= i; ++l) {
         box_max += qp.upper(2 * l + c);
@@ -111,20 +151,26 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
       }
       const double upper_room = input_upper(c) - previous(c);
       const double lower_room = previous(c) - input_lower(c);
-      if (std::isfinite(upper_room) && !(box_max <= upper_room)) rows.emplace_back(sum, upper_room);
-      if (std::isfinite(lower_room) && !(-box_min <= lower_room))
-        rows.emplace_back(-sum, lower_room);
+      // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
+      const auto add_row = [&](double sign, double room) {
+        matrix.row(kept).setConstant(sign * 0.0);
+        for (int l = 0; l <= i; ++l) matrix(kept, 2 * l + c) = sign;
+        bound(kept++) = room;
+      };
+      if (std::isfinite(upper_room) && !(box_max <= upper_room)) add_row(1.0, upper_room);
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) add_row(-1.0, lower_room);
     }
   }
-  qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), n);
-  qp.inequality_bound.resize(static_cast<Eigen::Index>(rows.size()));
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r].first.transpose();
-    qp.inequality_bound(static_cast<Eigen::Index>(r)) = rows[r].second;
-  }
+  qp.inequality_matrix = matrix.topRows(kept);
+  qp.inequality_bound = bound.head(kept);
 }
 
 }  // namespace
+
+void CostCoupling(SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
+                  const Eigen::MatrixXd& sums, Eigen::ArrayXd& k) {
+  (path == SimdPath::kAvx2 ? CouplingAvx2 : CouplingSse2)(l, lp, weighted, sums, k);
+}
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
   const Eigen::Index n_cells = prediction.num_cells();

@@ -1,75 +1,125 @@
 // G' G from its lower triangle in register tiles (see the header).
 #include "curesim/control/normal_matrix.hpp"
 
+#include <immintrin.h>
+
 namespace curesim::control {
 namespace {
 
-// Two doubles, one SSE2 register.
+// Two doubles, one SSE2 register; four, one AVX register.
 using Pair = double __attribute__((vector_size(16)));
+using Quad = double __attribute__((vector_size(32)));
+constexpr Eigen::Index kTileColumns = 4;
+constexpr Eigen::Index kRowPadding = 4;  // `gt`'s rows, a multiple of every tile's height
 
-Pair LoadPair(const double* p) {
-  Pair x;
-  __builtin_memcpy(&x, p, sizeof x);
-  return x;
-}
-
-// Rows i0 .. i0 + 2 P - 1 and columns j0 .. j0 + Q - 1 of G'G, each entry summed over k in order;
-// `gt` is G' (n x m, column k the row k of G).
-template <int P, int Q>
-void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index i0, Eigen::Index j0, Eigen::MatrixXd& h) {
-  const Eigen::Index n = gt.rows();
-  Pair sum[P][Q] = {};
+// Rows i0 .. i0 + L P - 1 (L the lanes of Vector) and columns j0 .. j0 + 3 of G'G, each entry
+// summed over k in order; `gt` is G' with its rows padded by zeros to a multiple of 4 (column k
+// the row k of G). Only the entries of rows and columns below n are stored.
+template <typename Vector, int P>
+inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                      Eigen::Index i0, Eigen::Index j0,
+                                                      Eigen::MatrixXd& h) {
+  constexpr int kLanes = sizeof(Vector) / sizeof(double);
+  const Eigen::Index stride = gt.rows();
+  Vector sum[P][kTileColumns] = {};
   const double* a = gt.data() + i0;
   const double* b = gt.data() + j0;
-  for (Eigen::Index k = 0; k < gt.cols(); ++k, a += n, b += n) {
-    Pair x[P];
-    for (int p = 0; p < P; ++p) x[p] = LoadPair(a + 2 * p);
-    for (int q = 0; q < Q; ++q) {
-      const Pair y = {b[q], b[q]};
+  for (Eigen::Index k = 0; k < gt.cols(); ++k, a += stride, b += stride) {
+    Vector x[P];
+    for (int p = 0; p < P; ++p) __builtin_memcpy(&x[p], a + kLanes * p, sizeof x[p]);
+    for (int q = 0; q < kTileColumns; ++q) {
+      const double y = b[q];  // broadcast to every lane
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
-  for (int q = 0; q < Q; ++q) {
+  for (int q = 0; q < kTileColumns && j0 + q < n; ++q) {
     for (int p = 0; p < P; ++p) {
-      h(i0 + 2 * p, j0 + q) = sum[p][q][0];
-      h(i0 + 2 * p + 1, j0 + q) = sum[p][q][1];
+      for (int lane = 0; lane < kLanes && i0 + kLanes * p + lane < n; ++lane) {
+        h(i0 + kLanes * p + lane, j0 + q) = sum[p][q][lane];
+      }
     }
   }
 }
 
-// Entry (i, j), summed over k in order.
-double NormalEntry(const Eigen::MatrixXd& gt, Eigen::Index i, Eigen::Index j) {
-  double sum = 0.0;
-  for (Eigen::Index k = 0; k < gt.cols(); ++k) sum += gt(i, k) * gt(j, k);
-  return sum;
+// The lower triangle of G'G by tiles of 2 L x 4 (two registers of L rows by four columns: eight
+// accumulators), then L x 4 at the bottom, mirrored. The tiling changes no entry: each is the same
+// sum over k in order.
+template <typename Vector>
+inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                       Eigen::MatrixXd& h) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kTileColumns) {
+    Eigen::Index i0 = j0;
+    for (; i0 + 2 * kLanes <= n; i0 += 2 * kLanes) NormalTile<Vector, 2>(gt, n, i0, j0, h);
+    for (; i0 < n; i0 += kLanes) NormalTile<Vector, 1>(gt, n, i0, j0, h);
+  }
+  for (Eigen::Index j = 1; j < n; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) h(i, j) = h(j, i);
+  }
+}
+
+// G' into the top rows of `gt` by blocks of 4 x 4 transposed in AVX registers (a copy: the same
+// numbers as Eigen's transpose, at a third of its cost), the rest of G entry by entry.
+__attribute__((target("avx2"))) void TransposeAvx2(const Eigen::MatrixXd& g, Eigen::MatrixXd& gt) {
+  const Eigen::Index m = g.rows();
+  const Eigen::Index n = g.cols();
+  const Eigen::Index blocked_m = m / 4 * 4;
+  const Eigen::Index blocked_n = n / 4 * 4;
+  for (Eigen::Index j = 0; j < blocked_n; j += 4) {
+    for (Eigen::Index k = 0; k < blocked_m; k += 4) {
+      // Columns j .. j + 3 of G on rows k .. k + 3, one register each ...
+      const __m256d c0 = _mm256_loadu_pd(&g(k, j));
+      const __m256d c1 = _mm256_loadu_pd(&g(k, j + 1));
+      const __m256d c2 = _mm256_loadu_pd(&g(k, j + 2));
+      const __m256d c3 = _mm256_loadu_pd(&g(k, j + 3));
+      const __m256d t0 = _mm256_unpacklo_pd(c0, c1);
+      const __m256d t1 = _mm256_unpackhi_pd(c0, c1);
+      const __m256d t2 = _mm256_unpacklo_pd(c2, c3);
+      const __m256d t3 = _mm256_unpackhi_pd(c2, c3);
+      // ... into rows k .. k + 3 of G, the columns of G'.
+      _mm256_storeu_pd(&gt(j, k), _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_storeu_pd(&gt(j, k + 1), _mm256_permute2f128_pd(t1, t3, 0x20));
+      _mm256_storeu_pd(&gt(j, k + 2), _mm256_permute2f128_pd(t0, t2, 0x31));
+      _mm256_storeu_pd(&gt(j, k + 3), _mm256_permute2f128_pd(t1, t3, 0x31));
+    }
+    for (Eigen::Index k = blocked_m; k < m; ++k) {
+      for (Eigen::Index i = j; i < j + 4; ++i) gt(i, k) = g(k, i);
+    }
+  }
+  for (Eigen::Index k = 0; k < m; ++k) {
+    for (Eigen::Index i = blocked_n; i < n; ++i) gt(i, k) = g(k, i);
+  }
+}
+
+__attribute__((target("avx2"))) void NormalTilesAvx2(const Eigen::MatrixXd& gt, Eigen::Index n,
+                                                     Eigen::MatrixXd& h) {
+  NormalTiles<Quad>(gt, n, h);
+}
+
+void NormalTilesSse2(const Eigen::MatrixXd& gt, Eigen::Index n, Eigen::MatrixXd& h) {
+  NormalTiles<Pair>(gt, n, h);
 }
 
 }  // namespace
 
-Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g) {
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, SimdPath path) {
   const Eigen::Index n = g.cols();
-  const Eigen::MatrixXd gt = g.transpose();
+  const Eigen::Index padded = (n + kRowPadding - 1) / kRowPadding * kRowPadding;
+  Eigen::MatrixXd gt(padded, g.rows());
+  gt.bottomRows(padded - n).setZero();
   Eigen::MatrixXd h(n, n);
-  const Eigen::Index tiled = n / 4 * 4;
-  for (Eigen::Index j0 = 0; j0 < tiled; j0 += 4) {
-    // The lower part of the block column, from its diagonal tile down.
-    Eigen::Index i0 = j0;
-    for (; i0 + 4 <= n; i0 += 4) NormalTile<2, 4>(gt, i0, j0, h);
-    for (; i0 + 2 <= n; i0 += 2) NormalTile<1, 4>(gt, i0, j0, h);
-    if (i0 < n) {
-      for (Eigen::Index j = j0; j < j0 + 4; ++j) h(n - 1, j) = NormalEntry(gt, n - 1, j);
-    }
-    // Its upper part, the mirror of rows j0 .. j0 + 3 left of the diagonal tile.
-    if (j0 > 0) h.block(0, j0, j0, 4) = h.block(j0, 0, 4, j0).transpose();
+  if (path == SimdPath::kAvx2) {
+    TransposeAvx2(g, gt);
+    NormalTilesAvx2(gt, n, h);
+  } else {
+    gt.topRows(n) = g.transpose();
+    NormalTilesSse2(gt, n, h);
   }
-  // The corner past the last whole tile (n mod 4 columns): its lower triangle entry by entry, and
-  // the mirror of the rows below the tiles.
-  for (Eigen::Index j = tiled; j < n; ++j) {
-    for (Eigen::Index i = j; i < n; ++i) h(j, i) = h(i, j) = NormalEntry(gt, i, j);
-  }
-  if (tiled < n)
-    h.block(0, tiled, tiled, n - tiled) = h.block(tiled, 0, n - tiled, tiled).transpose();
   return h;
+}
+
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g) {
+  return NormalMatrix(g, FastestSimdPath());
 }
 
 }  // namespace curesim::control
