@@ -107,6 +107,29 @@ TEST(KalmanStep, CellCovariancePredictionEqualsTheGeneralForm) {
   }
 }
 
+// The cell pattern's A V equals the general product value for value (V of one and two columns,
+// with zeros among its entries as the filter's first frames have them).
+TEST(KalmanStep, CellJacobianProductEqualsTheGeneralForm) {
+  for (int k = 0; k < 50; ++k) {
+    const double s = 0.1 * k;
+    Mat<3> a;
+    a << 0.9 + 0.01 * s, -0.3 * s, 0.0,  //
+        0.0, 1.0, 0.0,                   //
+        0.7 - s, 0.2 * s * s, 0.99;
+    Eigen::Matrix<double, 3, 2> v;
+    v << -0.4 * s, 1.3, (k % 3 == 0) ? 0.0 : 2.0 - s, -0.6,  //
+        0.5 * s - 1.0, (k % 2 == 0) ? 0.0 : 7.0;
+    const Eigen::Matrix<double, 3, 2> general = a * v;
+    const Eigen::Matrix<double, 3, 2> cell = ApplyCellJacobian<2>(a, v);
+    const Vec<3> general_column = a * Vec<3>(v.col(1));
+    const Vec<3> cell_column = ApplyCellJacobian<1>(a, Vec<3>(v.col(1)));
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 2; ++j) EXPECT_EQ(cell(i, j), general(i, j)) << k << i << j;
+      EXPECT_EQ(cell_column[i], general_column[i]) << k << i;
+    }
+  }
+}
+
 // With the lamp off each cell's temperature channel is the scalar system
 // T(k+1) = a T(k) + (known inputs) + w, y = T + v: its gain must reach the scalar DARE's. The
 // DEKF's gain is read back from its posterior covariance, K = S H^T / r.

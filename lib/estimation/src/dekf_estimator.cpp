@@ -110,7 +110,7 @@ Interval PrepareInterval(const DekfCellModel& model, const config::DekfConfig& c
 Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& in, bool panel) {
   Prior prior;
   prior.state = pred.state;
-  prior.sensitivity = pred.jacobian * cell.sensitivity + pred.sensitivity;
+  prior.sensitivity = ApplyCellJacobian<1>(pred.jacobian, cell.sensitivity) + pred.sensitivity;
   prior.covariance = PredictCellCovariance(cell.covariance, pred.jacobian, in.process_noise);
   prior.absorption_variance = cell.absorption_variance;
   if (!panel) {
@@ -119,7 +119,7 @@ Prior Predict(const CellPrediction& pred, const DekfCell& cell, const Interval& 
   }
   const PanelSensitivity& phi = cell.panel_sensitivity;
   prior.panel_sensitivity.topRows<3>() =
-      pred.jacobian * phi.topRows<3>() + pred.sensitivity * phi.row(3);
+      ApplyCellJacobian<2>(pred.jacobian, phi.topRows<3>()) + pred.sensitivity * phi.row(3);
   prior.panel_sensitivity.block<3, 1>(0, kThermalGain) += pred.gain_sensitivity;
   prior.panel_sensitivity.row(3) = phi.row(3);
   return prior;

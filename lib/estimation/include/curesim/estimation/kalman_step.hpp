@@ -50,6 +50,24 @@ inline Mat<3> PredictCellCovariance(const Mat<3>& p, const Mat<3>& a, const Mat<
   return Symmetrised<3>(apat_q);
 }
 
+// A V for the same pattern of A and V of C columns (the DEKF's psi, 3 x 1, and Phi's state rows,
+// 3 x 2): row 0 a00 v0 + a01 v1, row 1 v1, row 2 in the association of Eigen's 3 x 3 products,
+// a20 v0 + (a21 v1 + a22 v2). The terms left out are A's fixed zeros and ones times V: a product
+// 0 v is a zero and 1 v is v, and adding a zero to a sum changes at most the sign of a zero
+// result, which no later step (sums, products, comparisons) can turn into a nonzero difference.
+// Value for value the general product's (tested).
+template <int C>
+Eigen::Matrix<double, 3, C> ApplyCellJacobian(const Mat<3>& a,
+                                              const Eigen::Matrix<double, 3, C>& v) {
+  Eigen::Matrix<double, 3, C> out;
+  for (int j = 0; j < C; ++j) {
+    out(0, j) = a(0, 0) * v(0, j) + a(0, 1) * v(1, j);
+    out(1, j) = v(1, j);
+    out(2, j) = a(2, 0) * v(0, j) + (a(2, 1) * v(1, j) + a(2, 2) * v(2, j));
+  }
+  return out;
+}
+
 // Gain of a scalar measurement y = H x + v with variance r, from the prior covariance.
 template <int N>
 Vec<N> ScalarGain(const Mat<N>& p_prior, const Eigen::Matrix<double, 1, N>& h, double r,
