@@ -185,14 +185,19 @@ DekfCell Couple(double absorption, const Prior& prior, const StateCorrection& st
   return {x, eta.absorption, state.sensitivity, state.covariance, eta.variance, phi};
 }
 
-// Steps 1-5 (and 1', 3' when `panel`) of cell j from its prediction at the prior G, appended to
-// `posts`.
-PanelEvidence UpdateCell(const config::DekfConfig& c, const Interval& in, Eigen::Index j,
-                         const CellPrediction& pred, const DekfCell& cell, double pixel, bool panel,
-                         std::vector<DekfCell>& posts) {
+// Steps 1 and 2 (and 1' when `panel`) of cell j from its prediction at the prior G.
+Prior PrepareCell(const Interval& in, Eigen::Index j, const CellPrediction& pred,
+                  const DekfCell& cell, bool panel) {
   Prior prior = Predict(pred, cell, in, panel);
+  if (!Frozen(in, j) && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
+  return prior;
+}
+
+// Steps 3-5 (and 3' when `panel`) of cell j from its prior, appended to `posts`.
+PanelEvidence CorrectCell(const config::DekfConfig& c, const Interval& in, Eigen::Index j,
+                          const Prior& prior, const DekfCell& cell, double pixel, bool panel,
+                          std::vector<DekfCell>& posts) {
   const bool frozen = Frozen(in, j);
-  if (!frozen && in.absorption_noise > 0.0) WalkAbsorption(in.absorption_noise, prior);
   const StateCorrection state = CorrectState(prior, pixel, in.pixel_variance);
   const AbsorptionCorrection eta =
       frozen ? AbsorptionCorrection{cell.absorption, prior.absorption_variance, 0.0}
@@ -470,6 +475,7 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
   std::array<CellState, kBlock> x;
   std::array<double, kBlock> eta;
   std::array<CellPrediction, kBlock> predictions;
+  std::array<Prior, kBlock> priors;
   for (Eigen::Index start = 0; start < cells_; start += kBlock) {
     const Eigen::Index n = std::min<Eigen::Index>(kBlock, cells_ - start);
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -481,9 +487,15 @@ DekfState DekfEstimator::Update(const DekfState& prior, const signals::Measureme
                         {interval.unit_flux.middleRows(start, n), interval.substep_s,
                          interval.conduction_k.segment(start, n)},
                         prior.panel[kThermalGain], panel, {predictions.data(), size});
+    // Steps 1-2 of the block's cells, then their corrections: each cell's steps are a chain of
+    // divisions and products, and in two loops the cells' chains overlap (one loop's body was
+    // too long for the processor to start the next cell while one waited).
+    for (Eigen::Index j = 0; j < n; ++j) {
+      priors[j] = PrepareCell(interval, start + j, predictions[j], prior.cells[start + j], panel);
+    }
     for (Eigen::Index j = start; j < start + n; ++j) {
-      const PanelEvidence e = UpdateCell(config_, interval, j, predictions[j - start],
-                                         prior.cells[j], pixels[j], panel, post.cells);
+      const PanelEvidence e = CorrectCell(config_, interval, j, priors[j - start], prior.cells[j],
+                                          pixels[j], panel, post.cells);
       if (panel) evidence[j] = e;
     }
   }
