@@ -83,22 +83,20 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   const double delta_across = diffusion_rate_across_ * substep_s;
   if ((delta == 0.0 && delta_across == 0.0) || n == 0) return u;
   Eigen::VectorXd field = t;
-  if (!is_panel()) {
-    // In place, in one pass per substep: the left neighbour's value before the substep is
-    // carried, the right one's is not yet overwritten (mirror cells at the ends).
+  if (!is_panel() && n > 1) {
+    // The interior cells in vector code, their neighbours as shifted segments; the ends with
+    // their mirror cells.
+    Eigen::VectorXd change(n);
+    const Eigen::Index inner = n - 2;
     for (int s = 0; s < substeps; ++s) {
-      double left = field[0];
-      const auto step = [&](Eigen::Index j, double right) {
-        const double centre = field[j];
-        const double change = delta * (left - 2.0 * centre + right);
-        field[j] = centre + change;
-        u[j] += change;
-        left = centre;
-      };
-      for (Eigen::Index j = 0; j + 1 < n; ++j) step(j, field[j + 1]);
-      step(n - 1, field[n - 1]);
+      change[0] = delta * (field[0] - 2.0 * field[0] + field[1]);
+      change.segment(1, inner) =
+          delta * ((field.head(inner) - 2.0 * field.segment(1, inner)) + field.tail(inner));
+      change[n - 1] = delta * (field[n - 2] - 2.0 * field[n - 1] + field[n - 1]);
+      field += change;
+      u += change;
     }
-  } else {
+  } else {  // a panel (or a strip of one cell)
     Eigen::VectorXd change(n);
     for (int s = 0; s < substeps; ++s) {
       ConductionChange(field, delta, delta_across, change);
