@@ -126,6 +126,7 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
 // states, lit, dark for part of the interval (the lamp switched off after two substeps, so that a
 // pair of cells is lit and dark in one substep) and dark throughout, with and without the thermal
 // gain's sensitivity; 5 substeps (a frame's) and 20 (more than PredictCells keeps on the stack).
+// On a processor with AVX2 this holds PredictCells' four-lane factors to the one-cell path.
 class PredictCellsIsEachCellsPredict : public ::testing::TestWithParam<int> {};
 
 TEST_P(PredictCellsIsEachCellsPredict, ForSubsteps) {

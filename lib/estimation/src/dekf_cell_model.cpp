@@ -1,6 +1,8 @@
 // The DEKF's per-cell reduced model and its Jacobians (see the header for the equations).
 #include "curesim/estimation/dekf_cell_model.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,6 +11,10 @@
 
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
+// The series' instantiations for four AVX lanes are inlined into FourLaneFactors (flattened), so
+// the ABI of an out-of-line AVX vector return, which GCC warns of (at the template and where
+// this file ends), never applies: the warning is off for this file.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::estimation {
@@ -249,6 +255,58 @@ template <typename T>
   return growth;
 }
 
+// The same two passes four cells at a time, in AVX where the processor has it (chosen at run
+// time): the operations of Exposure and Growth lane by lane, without FMA, so that the results are
+// theirs bit for bit (sqrt and division are correctly rounded at any width). Returns the number
+// of cells done, a multiple of four; the caller does the rest two at a time.
+using FourLanes = __m256d;
+
+[[gnu::target("avx2"), gnu::flatten]] Eigen::Index FourLaneFactors(
+    double a, double h, double kappa, const double* g, const double* eta, Eigen::Index n,
+    double* bleach_decay, double* exposure, double* exposure_sensitivity, double* growth) {
+  const FourLanes small = _mm256_set1_pd(plant::kSmallArgument);
+  const FourLanes minus_small = _mm256_set1_pd(-plant::kSmallArgument);
+  Eigen::Index k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const FourLanes eta4 = _mm256_loadu_pd(eta + k);
+    const FourLanes photon_flux = eta4 * _mm256_loadu_pd(g + k);
+    const FourLanes bleach_y = a * photon_flux * h;
+    FourLanes bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
+    FourLanes step_decay = 1.0 - bleach_y * bleach_factor;
+    const FourLanes unbleached =
+        _mm256_sqrt_pd(photon_flux) * _mm256_loadu_pd(bleach_decay + k) * h;
+    if (_mm256_movemask_pd(_mm256_cmp_pd(bleach_y, small, _CMP_GT_OQ)) != 0) {
+      for (int lane = 0; lane < 4; ++lane) {
+        const double y = bleach_y[lane];
+        if (y > plant::kSmallArgument) {
+          bleach_factor[lane] = plant::OneMinusExpOverY(y);
+          step_decay[lane] = std::exp(-y);
+        }
+      }
+    }
+    _mm256_storeu_pd(exposure + k, unbleached * bleach_factor);
+    _mm256_storeu_pd(exposure_sensitivity + k,
+                     unbleached * (step_decay - 0.5 * bleach_factor) / eta4);
+    _mm256_storeu_pd(bleach_decay + k, _mm256_loadu_pd(bleach_decay + k) * step_decay);
+  }
+  for (Eigen::Index c = 0; c < k; c += 4) {
+    const FourLanes kappa_e = kappa * _mm256_loadu_pd(exposure + c);
+    FourLanes e = plant::ExpOfSmall(kappa_e);
+    if (_mm256_movemask_pd(_mm256_cmp_pd(kappa_e, minus_small, _CMP_LT_OQ)) != 0) {
+      for (int lane = 0; lane < 4; ++lane) {
+        if (kappa_e[lane] < -plant::kSmallArgument) e[lane] = std::exp(kappa_e[lane]);
+      }
+    }
+    _mm256_storeu_pd(growth + c, e);
+  }
+  return k;
+}
+
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
 // Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
 // twice per pair).
 [[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
@@ -326,6 +384,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
                                  0.0,
                                  0.0};
   };
+  const bool avx2 = HasAvx2();
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
@@ -334,11 +393,17 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
       bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
-    // Substep by substep, two cells at a time across the chunk (independent of one another, so
-    // that the series' long chains overlap), one where it is odd.
+    // Substep by substep, four cells at a time across the chunk where the processor has AVX, then
+    // two (independent of one another, so that the series' long chains overlap), one where it is
+    // odd.
     Eigen::Index k = 0;
     for (Eigen::Index s = 0; s < substeps; ++s) {
-      for (k = 0; k + 1 < n; k += 2) {
+      const Eigen::Index four_lane =
+          avx2 ? FourLaneFactors(a, h, kappa_, drive.unit_flux.col(s).data() + start,
+                                 eta.data() + start, n, bleach_decay.data(), &exposure(0, s),
+                                 &exposure_sensitivity(0, s), &growth(0, s))
+               : 0;
+      for (k = four_lane; k + 1 < n; k += 2) {
         const std::size_t j = start + static_cast<std::size_t>(k);
         Eigen::Map<Eigen::Array2d> decay(bleach_decay.data() + k);
         const SubstepExposure<Eigen::Array2d> f =
@@ -356,7 +421,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
         exposure_sensitivity(k, s) = f.exposure_sensitivity;
         bleach_decay[k] *= f.step_decay;
       }
-      for (k = 0; k + 1 < n; k += 2) {
+      for (k = four_lane; k + 1 < n; k += 2) {
         growth.col(s).segment<2>(k) = Growth<Eigen::Array2d>(kappa_, exposure.col(s).segment<2>(k));
       }
       if (k < n) growth(k, s) = Growth<double>(kappa_, exposure(k, s));
