@@ -167,6 +167,42 @@ TEST_P(PredictCellsIsEachCellsPredict, ForSubsteps) {
 
 INSTANTIATE_TEST_SUITE_P(DekfCellModel, PredictCellsIsEachCellsPredict, ::testing::Values(5, 20));
 
+// The same with every cell lit through every substep (the usual case), which on a processor with
+// AVX2 takes the four-lane recursion, and one cell's flux high enough that its y leaves the
+// series' range (the library's exp and expm1 in one lane).
+TEST(DekfCellModel, PredictCellsOfCellsLitThroughoutIsEachCellsPredict) {
+  const config::Scenario s;
+  const DekfCellModel model(s);
+  const int substeps = 5;
+  const Eigen::Index n = 41;
+  std::vector<CellState> x(n);
+  std::vector<double> eta(n);
+  Eigen::VectorXd conduction(n);
+  Eigen::MatrixXd flux(n, substeps);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    x[j] = CellState(1.0 - 0.02 * j, 0.002 * j, 298.0 + 0.1 * j);
+    eta[j] = 0.6 + 0.02 * j;
+    conduction[j] = 1e-4 * (j - 20);
+    for (int k = 0; k < substeps; ++k) {
+      flux(j, k) = model.UnitPhotonFlux(0.7 + 0.002 * k, 300.0)[50 + j];
+    }
+  }
+  flux.row(5) *= 1e3;
+  std::vector<CellPrediction> all(n);
+  model.PredictCells(x, eta, {flux, 0.01, conduction}, model.thermal_gain(), true, all);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
+    const CellPrediction one =
+        model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]}, model.thermal_gain(), true);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_EQ(all[j].state[r], one.state[r]) << j;
+      EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
+      EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+    }
+  }
+}
+
 // The conduction input is the plant's FTCS term, insulated ends included: with the lamp off and no
 // losses, one plant step changes T by exactly that.
 TEST(DekfCellModel, ConductionInputIsThePlantsFtcsTerm) {

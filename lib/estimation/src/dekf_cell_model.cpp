@@ -259,7 +259,9 @@ template <typename T>
 // time): the operations of Exposure and Growth lane by lane, without FMA, so that the results are
 // theirs bit for bit (sqrt and division are correctly rounded at any width). Returns the number
 // of cells done, a multiple of four; the caller does the rest two at a time.
-using FourLanes = __m256d;
+// (GCC's vector of four doubles: __m256d's, without its may_alias, which a template argument
+// drops.)
+using FourLanes = double __attribute__((vector_size(32)));
 
 [[gnu::target("avx2"), gnu::flatten]] Eigen::Index FourLaneFactors(
     double a, double h, double kappa, const double* g, const double* eta, Eigen::Index n,
@@ -307,10 +309,10 @@ bool HasAvx2() {
   return has;
 }
 
-// Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
-// twice per pair).
-[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
-                                                         int lane) {
+// Lane `lane` of a two- or four-cell recursion, and back (inlined: out of line they went through
+// memory, twice per pair).
+template <typename T>
+[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<T>& c, int lane) {
   return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a20[lane],
           c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g2[lane]};
 }
@@ -335,6 +337,48 @@ void Store(const CellRecursion<double>& c, CellPrediction& p) {
   p.jacobian << c.a00, c.a01, 0.0, 0.0, 1.0, 0.0, c.a20, c.a21, c.a22;
   p.sensitivity = Eigen::Vector3d(c.b0, c.b1, c.b2);
   p.gain_sensitivity = Eigen::Vector3d(0.0, 0.0, c.g2);
+}
+
+// The substeps of four cells at once in AVX (chosen at run time, as FourLaneFactors), for four
+// cells lit through every substep, the usual case: LitSubstep lane by lane, without FMA, so the
+// two-cell recursion's results bit for bit. Returns false, having written nothing, where a
+// substep is dark for one of them. g, the factors and their column strides as PredictCells'.
+[[gnu::target("avx2"), gnu::flatten]] bool FourLaneRecursion(
+    const SubstepConstants& constants, const CellState* x0, const double* eta, const double* u,
+    const double* g, Eigen::Index g_stride, const double* growth, const double* exposure,
+    const double* exposure_sensitivity, Eigen::Index factor_stride, Eigen::Index substeps,
+    CellPrediction* out) {
+  const FourLanes zero = _mm256_setzero_pd();
+  for (Eigen::Index s = 0; s < substeps; ++s) {
+    if (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(g + s * g_stride), zero, _CMP_GT_OQ)) !=
+        0xF) {
+      return false;
+    }
+  }
+  const FourLanes one = _mm256_set1_pd(1.0);
+  CellRecursion<FourLanes> c{
+      _mm256_set_pd(x0[3][kMonomer], x0[2][kMonomer], x0[1][kMonomer], x0[0][kMonomer]),
+      _mm256_set_pd(x0[3][kDose], x0[2][kDose], x0[1][kDose], x0[0][kDose]),
+      _mm256_set_pd(x0[3][kTemperature], x0[2][kTemperature], x0[1][kTemperature],
+                    x0[0][kTemperature]),
+      one,
+      zero,
+      zero,
+      zero,
+      one,
+      zero,
+      zero,
+      zero,
+      zero};
+  const FourLanes eta4 = _mm256_loadu_pd(eta), u4 = _mm256_loadu_pd(u);
+  for (Eigen::Index s = 0; s < substeps; ++s) {
+    const Eigen::Index f = s * factor_stride;
+    LitSubstep<FourLanes>(constants, _mm256_loadu_pd(g + s * g_stride), eta4, u4,
+                          _mm256_loadu_pd(growth + f), _mm256_loadu_pd(exposure + f),
+                          _mm256_loadu_pd(exposure_sensitivity + f), c);
+  }
+  for (int lane = 0; lane < 4; ++lane) Store(Lane(c, lane), out[lane]);
+  return true;
 }
 
 }  // namespace
@@ -426,10 +470,19 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       }
       if (k < n) growth(k, s) = Growth<double>(kappa_, exposure(k, s));
     }
-    // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
-    // and dark for the other (only where the flux underflows) goes lane by lane.
+    // Then the cells four at a time where the processor has AVX and they are lit throughout,
+    // else two at a time, one where a chunk is odd; a substep lit for one of two cells and dark
+    // for the other (only where the flux underflows) goes lane by lane.
     for (k = 0; k + 1 < n; k += 2) {
       const std::size_t j = start + static_cast<std::size_t>(k);
+      if (avx2 && k + 3 < n &&
+          FourLaneRecursion(constants, &x0[j], &eta[j], drive.conduction_k.data() + j,
+                            drive.unit_flux.data() + j, drive.unit_flux.outerStride(),
+                            &growth(k, 0), &exposure(k, 0), &exposure_sensitivity(k, 0), kChunk,
+                            substeps, &out[j])) {
+        k += 2;  // and 2 more by the loop
+        continue;
+      }
       CellRecursion<Eigen::Array2d> pair;
       for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
       const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
