@@ -391,12 +391,13 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   const double loss = loss_rate_ * h;
   const SubstepConstants constants{a,    kappa_,     thermal_gain, h,
                                    loss, 1.0 - loss, ambient_k_,   with_gain_sensitivity};
-  // By chunks of cells: first every substep's factors, which do not depend on the state, two
-  // cells at a time across the chunk (independent of one another, so the long series overlap);
-  // then each cell's substeps in turn, its state and Jacobians in registers. exp(-a D) is carried
-  // across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each interval starts it
-  // afresh from the corrected D. With the series for F(y) and exp(kappa E) and e^-y = 1 - y F(y)
-  // the substep's four calls of the library (exp twice, expm1, exp of kappa E) become none.
+  // By chunks of cells: first every substep's factors, which do not depend on the state, four
+  // or two cells at a time across the chunk (independent of one another, so the long series
+  // overlap); then the cells' substeps, four or two at a time, states and Jacobians in registers.
+  // exp(-a D) is carried across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each
+  // interval starts it afresh from the corrected D. With the series for F(y) and exp(kappa E) and
+  // e^-y = 1 - y F(y) the substep's four calls of the library (exp twice, expm1, exp of kappa E)
+  // become none.
   constexpr int kChunk = 32;
   const Eigen::Index substeps = drive.unit_flux.cols();
   // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of
