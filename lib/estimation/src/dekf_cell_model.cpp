@@ -1,6 +1,8 @@
 // The DEKF's per-cell reduced model and its Jacobians (see the header for the equations).
 #include "curesim/estimation/dekf_cell_model.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,6 +11,10 @@
 
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
+// The series' instantiations for four AVX lanes are inlined into FourLaneFactors (flattened), so
+// the ABI of an out-of-line AVX vector return, which GCC warns of (at the template and where
+// this file ends), never applies: the warning is off for this file.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::estimation {
@@ -83,22 +89,20 @@ Eigen::VectorXd DekfCellModel::ConductionPerSubstep(const Eigen::VectorXd& t, do
   const double delta_across = diffusion_rate_across_ * substep_s;
   if ((delta == 0.0 && delta_across == 0.0) || n == 0) return u;
   Eigen::VectorXd field = t;
-  if (!is_panel()) {
-    // In place, in one pass per substep: the left neighbour's value before the substep is
-    // carried, the right one's is not yet overwritten (mirror cells at the ends).
+  if (!is_panel() && n > 1) {
+    // The interior cells in vector code, their neighbours as shifted segments; the ends with
+    // their mirror cells.
+    Eigen::VectorXd change(n);
+    const Eigen::Index inner = n - 2;
     for (int s = 0; s < substeps; ++s) {
-      double left = field[0];
-      const auto step = [&](Eigen::Index j, double right) {
-        const double centre = field[j];
-        const double change = delta * (left - 2.0 * centre + right);
-        field[j] = centre + change;
-        u[j] += change;
-        left = centre;
-      };
-      for (Eigen::Index j = 0; j + 1 < n; ++j) step(j, field[j + 1]);
-      step(n - 1, field[n - 1]);
+      change[0] = delta * (field[0] - 2.0 * field[0] + field[1]);
+      change.segment(1, inner) =
+          delta * ((field.head(inner) - 2.0 * field.segment(1, inner)) + field.tail(inner));
+      change[n - 1] = delta * (field[n - 2] - 2.0 * field[n - 1] + field[n - 1]);
+      field += change;
+      u += change;
     }
-  } else {
+  } else {  // a panel (or a strip of one cell)
     Eigen::VectorXd change(n);
     for (int s = 0; s < substeps; ++s) {
       ConductionChange(field, delta, delta_across, change);
@@ -251,10 +255,64 @@ template <typename T>
   return growth;
 }
 
-// Lane `lane` of a two-cell recursion, and back (inlined: out of line they went through memory,
-// twice per pair).
-[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<Eigen::Array2d>& c,
-                                                         int lane) {
+// The same two passes four cells at a time, in AVX where the processor has it (chosen at run
+// time): the operations of Exposure and Growth lane by lane, without FMA, so that the results are
+// theirs bit for bit (sqrt and division are correctly rounded at any width). Returns the number
+// of cells done, a multiple of four; the caller does the rest two at a time.
+// (GCC's vector of four doubles: __m256d's, without its may_alias, which a template argument
+// drops.)
+using FourLanes = double __attribute__((vector_size(32)));
+
+[[gnu::target("avx2"), gnu::flatten]] Eigen::Index FourLaneFactors(
+    double a, double h, double kappa, const double* g, const double* eta, Eigen::Index n,
+    double* bleach_decay, double* exposure, double* exposure_sensitivity, double* growth) {
+  const FourLanes small = _mm256_set1_pd(plant::kSmallArgument);
+  const FourLanes minus_small = _mm256_set1_pd(-plant::kSmallArgument);
+  Eigen::Index k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const FourLanes eta4 = _mm256_loadu_pd(eta + k);
+    const FourLanes photon_flux = eta4 * _mm256_loadu_pd(g + k);
+    const FourLanes bleach_y = a * photon_flux * h;
+    FourLanes bleach_factor = plant::OneMinusExpOverYOfSmall(bleach_y);
+    FourLanes step_decay = 1.0 - bleach_y * bleach_factor;
+    const FourLanes unbleached =
+        _mm256_sqrt_pd(photon_flux) * _mm256_loadu_pd(bleach_decay + k) * h;
+    if (_mm256_movemask_pd(_mm256_cmp_pd(bleach_y, small, _CMP_GT_OQ)) != 0) {
+      for (int lane = 0; lane < 4; ++lane) {
+        const double y = bleach_y[lane];
+        if (y > plant::kSmallArgument) {
+          bleach_factor[lane] = plant::OneMinusExpOverY(y);
+          step_decay[lane] = std::exp(-y);
+        }
+      }
+    }
+    _mm256_storeu_pd(exposure + k, unbleached * bleach_factor);
+    _mm256_storeu_pd(exposure_sensitivity + k,
+                     unbleached * (step_decay - 0.5 * bleach_factor) / eta4);
+    _mm256_storeu_pd(bleach_decay + k, _mm256_loadu_pd(bleach_decay + k) * step_decay);
+  }
+  for (Eigen::Index c = 0; c < k; c += 4) {
+    const FourLanes kappa_e = kappa * _mm256_loadu_pd(exposure + c);
+    FourLanes e = plant::ExpOfSmall(kappa_e);
+    if (_mm256_movemask_pd(_mm256_cmp_pd(kappa_e, minus_small, _CMP_LT_OQ)) != 0) {
+      for (int lane = 0; lane < 4; ++lane) {
+        if (kappa_e[lane] < -plant::kSmallArgument) e[lane] = std::exp(kappa_e[lane]);
+      }
+    }
+    _mm256_storeu_pd(growth + c, e);
+  }
+  return k;
+}
+
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+// Lane `lane` of a two- or four-cell recursion, and back (inlined: out of line they went through
+// memory, twice per pair).
+template <typename T>
+[[gnu::always_inline]] inline CellRecursion<double> Lane(const CellRecursion<T>& c, int lane) {
   return {c.m[lane],   c.dose[lane], c.t[lane],  c.a00[lane], c.a01[lane], c.a20[lane],
           c.a21[lane], c.a22[lane],  c.b0[lane], c.b1[lane],  c.b2[lane],  c.g2[lane]};
 }
@@ -281,6 +339,48 @@ void Store(const CellRecursion<double>& c, CellPrediction& p) {
   p.gain_sensitivity = Eigen::Vector3d(0.0, 0.0, c.g2);
 }
 
+// The substeps of four cells at once in AVX (chosen at run time, as FourLaneFactors), for four
+// cells lit through every substep, the usual case: LitSubstep lane by lane, without FMA, so the
+// two-cell recursion's results bit for bit. Returns false, having written nothing, where a
+// substep is dark for one of them. g, the factors and their column strides as PredictCells'.
+[[gnu::target("avx2"), gnu::flatten]] bool FourLaneRecursion(
+    const SubstepConstants& constants, const CellState* x0, const double* eta, const double* u,
+    const double* g, Eigen::Index g_stride, const double* growth, const double* exposure,
+    const double* exposure_sensitivity, Eigen::Index factor_stride, Eigen::Index substeps,
+    CellPrediction* out) {
+  const FourLanes zero = _mm256_setzero_pd();
+  for (Eigen::Index s = 0; s < substeps; ++s) {
+    if (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(g + s * g_stride), zero, _CMP_GT_OQ)) !=
+        0xF) {
+      return false;
+    }
+  }
+  const FourLanes one = _mm256_set1_pd(1.0);
+  CellRecursion<FourLanes> c{
+      _mm256_set_pd(x0[3][kMonomer], x0[2][kMonomer], x0[1][kMonomer], x0[0][kMonomer]),
+      _mm256_set_pd(x0[3][kDose], x0[2][kDose], x0[1][kDose], x0[0][kDose]),
+      _mm256_set_pd(x0[3][kTemperature], x0[2][kTemperature], x0[1][kTemperature],
+                    x0[0][kTemperature]),
+      one,
+      zero,
+      zero,
+      zero,
+      one,
+      zero,
+      zero,
+      zero,
+      zero};
+  const FourLanes eta4 = _mm256_loadu_pd(eta), u4 = _mm256_loadu_pd(u);
+  for (Eigen::Index s = 0; s < substeps; ++s) {
+    const Eigen::Index f = s * factor_stride;
+    LitSubstep<FourLanes>(constants, _mm256_loadu_pd(g + s * g_stride), eta4, u4,
+                          _mm256_loadu_pd(growth + f), _mm256_loadu_pd(exposure + f),
+                          _mm256_loadu_pd(exposure_sensitivity + f), c);
+  }
+  for (int lane = 0; lane < 4; ++lane) Store(Lane(c, lane), out[lane]);
+  return true;
+}
+
 }  // namespace
 
 void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
@@ -291,12 +391,13 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
   const double loss = loss_rate_ * h;
   const SubstepConstants constants{a,    kappa_,     thermal_gain, h,
                                    loss, 1.0 - loss, ambient_k_,   with_gain_sensitivity};
-  // By chunks of cells: first every substep's factors, which do not depend on the state, two
-  // cells at a time across the chunk (independent of one another, so the long series overlap);
-  // then each cell's substeps in turn, its state and Jacobians in registers. exp(-a D) is carried
-  // across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each interval starts it
-  // afresh from the corrected D. With the series for F(y) and exp(kappa E) and e^-y = 1 - y F(y)
-  // the substep's four calls of the library (exp twice, expm1, exp of kappa E) become none.
+  // By chunks of cells: first every substep's factors, which do not depend on the state, four
+  // or two cells at a time across the chunk (independent of one another, so the long series
+  // overlap); then the cells' substeps, four or two at a time, states and Jacobians in registers.
+  // exp(-a D) is carried across the substeps: D' = D + ip h, so exp(-a D') = exp(-a D) e^-y; each
+  // interval starts it afresh from the corrected D. With the series for F(y) and exp(kappa E) and
+  // e^-y = 1 - y F(y) the substep's four calls of the library (exp twice, expm1, exp of kappa E)
+  // become none.
   constexpr int kChunk = 32;
   const Eigen::Index substeps = drive.unit_flux.cols();
   // The chunk's factors by substep, on the stack up to kStackSubsteps substeps (a 50 ms frame of
@@ -328,6 +429,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
                                  0.0,
                                  0.0};
   };
+  const bool avx2 = HasAvx2();
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);
@@ -336,11 +438,17 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
       const bool lit = (drive.unit_flux.row(j).array() > 0.0).any();
       bleach_decay[j - start] = lit ? std::exp(-a * x0[j][kDose]) : 1.0;
     }
-    // Substep by substep, two cells at a time across the chunk (independent of one another, so
-    // that the series' long chains overlap), one where it is odd.
+    // Substep by substep, four cells at a time across the chunk where the processor has AVX, then
+    // two (independent of one another, so that the series' long chains overlap), one where it is
+    // odd.
     Eigen::Index k = 0;
     for (Eigen::Index s = 0; s < substeps; ++s) {
-      for (k = 0; k + 1 < n; k += 2) {
+      const Eigen::Index four_lane =
+          avx2 ? FourLaneFactors(a, h, kappa_, drive.unit_flux.col(s).data() + start,
+                                 eta.data() + start, n, bleach_decay.data(), &exposure(0, s),
+                                 &exposure_sensitivity(0, s), &growth(0, s))
+               : 0;
+      for (k = four_lane; k + 1 < n; k += 2) {
         const std::size_t j = start + static_cast<std::size_t>(k);
         Eigen::Map<Eigen::Array2d> decay(bleach_decay.data() + k);
         const SubstepExposure<Eigen::Array2d> f =
@@ -358,15 +466,24 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
         exposure_sensitivity(k, s) = f.exposure_sensitivity;
         bleach_decay[k] *= f.step_decay;
       }
-      for (k = 0; k + 1 < n; k += 2) {
+      for (k = four_lane; k + 1 < n; k += 2) {
         growth.col(s).segment<2>(k) = Growth<Eigen::Array2d>(kappa_, exposure.col(s).segment<2>(k));
       }
       if (k < n) growth(k, s) = Growth<double>(kappa_, exposure(k, s));
     }
-    // Then the cells two at a time, one where a chunk is odd; a substep lit for one of the two
-    // and dark for the other (only where the flux underflows) goes lane by lane.
+    // Then the cells four at a time where the processor has AVX and they are lit throughout,
+    // else two at a time, one where a chunk is odd; a substep lit for one of two cells and dark
+    // for the other (only where the flux underflows) goes lane by lane.
     for (k = 0; k + 1 < n; k += 2) {
       const std::size_t j = start + static_cast<std::size_t>(k);
+      if (avx2 && k + 3 < n &&
+          FourLaneRecursion(constants, &x0[j], &eta[j], drive.conduction_k.data() + j,
+                            drive.unit_flux.data() + j, drive.unit_flux.outerStride(),
+                            &growth(k, 0), &exposure(k, 0), &exposure_sensitivity(k, 0), kChunk,
+                            substeps, &out[j])) {
+        k += 2;  // and 2 more by the loop
+        continue;
+      }
       CellRecursion<Eigen::Array2d> pair;
       for (int lane = 0; lane < 2; ++lane) SetLane(start_of(j + lane), lane, pair);
       const Eigen::Array2d eta_pair(eta[j], eta[j + 1]);
