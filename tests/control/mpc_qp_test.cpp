@@ -251,15 +251,15 @@ TEST(MpcQp, CostCouplingPathsAgreeExactly) {
     for (int l = 0; l < 6; ++l) {
       for (int lp = 0; lp <= l; ++lp) {
         Eigen::ArrayXd sse2(f);
-        CostCoupling(SimdPath::kSse2, l, lp, weighted, sums, sse2);
+        CostCoupling(common::SimdPath::kSse2, l, lp, weighted, sums, sse2);
         for (Eigen::Index r = 0; r < f; ++r) {
           double sum = weighted(r, l) * sums(r, l - lp);
           for (int i = l + 1; i < hp; ++i) sum += weighted(r, i) * sums(r, i - lp);
           EXPECT_EQ(sse2(r), sum) << f << " cells, l " << l << ", l' " << lp << ", cell " << r;
         }
-        if (!HasAvx2()) continue;
+        if (!common::HasAvx2()) continue;
         Eigen::ArrayXd avx2(f);
-        CostCoupling(SimdPath::kAvx2, l, lp, weighted, sums, avx2);
+        CostCoupling(common::SimdPath::kAvx2, l, lp, weighted, sums, avx2);
         EXPECT_TRUE((avx2 == sse2).all()) << f << " cells, l " << l << ", l' " << lp;
       }
     }

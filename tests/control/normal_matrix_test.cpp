@@ -59,14 +59,14 @@ TEST(NormalMatrix, IsSymmetricWithEachEntrySummedInOrder) {
 #endif
 
 TEST(NormalMatrix, KernelsAgreeExactly) {
-  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
   std::mt19937 rng(13);
   for (const Eigen::Index rows : {0, 1, 5, 100, 257}) {
     for (Eigen::Index cols = 0; cols <= 57; ++cols) {
       const Eigen::MatrixXd g = SpreadMatrix(rows, cols, rng);
-      EXPECT_TRUE(
-          (NormalMatrix(g, SimdPath::kAvx2).array() == NormalMatrix(g, SimdPath::kSse2).array())
-              .all())
+      EXPECT_TRUE((NormalMatrix(g, common::SimdPath::kAvx2).array() ==
+                   NormalMatrix(g, common::SimdPath::kSse2).array())
+                      .all())
           << rows << " x " << cols;
     }
   }

@@ -15,7 +15,7 @@ namespace {
 // the running product and the exp are taken, over sizes with and without a remainder of the
 // vector width.
 TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
-  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double a = 0.7;
@@ -40,10 +40,10 @@ TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
         d[r] = 0.05 * uniform(rng) * std::exp(-6.0 * uniform(rng));
       }
       const bool first = variable == 0;
-      BleachedColumn(SimdPath::kAvx2, m, a, first, d.data(), shape.data(), root_eta.data(),
+      BleachedColumn(common::SimdPath::kAvx2, m, a, first, d.data(), shape.data(), root_eta.data(),
                      avx2.beta.data(), avx2.half_before.data(), avx2.exponent.data(),
                      avx2.dose.data(), avx2.column.data());
-      BleachedColumn(SimdPath::kSse2, m, a, first, d.data(), shape.data(), root_eta.data(),
+      BleachedColumn(common::SimdPath::kSse2, m, a, first, d.data(), shape.data(), root_eta.data(),
                      sse2.beta.data(), sse2.half_before.data(), sse2.exponent.data(),
                      sse2.dose.data(), sse2.column.data());
       EXPECT_EQ(avx2.beta, sse2.beta) << m << " cells, variable " << variable;
@@ -57,7 +57,7 @@ TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
 
 // Every column c of a factor of k_all rows, as SolveNonNegativeQp's warm start forms it.
 TEST(PlanKernels, SubtractEarlierColumnsPathsAgreeExactly) {
-  if (!HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
   std::mt19937 rng(19);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   for (const Eigen::Index k_all : {1, 2, 3, 5, 8, 9, 17, 53}) {
@@ -67,8 +67,8 @@ TEST(PlanKernels, SubtractEarlierColumnsPathsAgreeExactly) {
     }
     for (Eigen::Index c = 0; c < k_all; ++c) {
       Eigen::MatrixXd avx2 = l, sse2 = l;
-      SubtractEarlierColumns(SimdPath::kAvx2, avx2, c, k_all);
-      SubtractEarlierColumns(SimdPath::kSse2, sse2, c, k_all);
+      SubtractEarlierColumns(common::SimdPath::kAvx2, avx2, c, k_all);
+      SubtractEarlierColumns(common::SimdPath::kSse2, sse2, c, k_all);
       EXPECT_TRUE((avx2.array() == sse2.array()).all()) << k_all << " rows, column " << c;
       // Only column c below its diagonal changes.
       EXPECT_TRUE((avx2.leftCols(c).array() == l.leftCols(c).array()).all());

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "curesim/control/cpu_features.hpp"
+#include "curesim/common/cpu_features.hpp"
 
 namespace curesim::control {
 namespace {
@@ -106,7 +106,7 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
     qp.gradient(2 * l) += (b_u * gradient).sum();
     qp.gradient(2 * l + 1) += (b_x * gradient).sum();
     for (int lp = 0; lp <= l; ++lp) {
-      CostCoupling(FastestSimdPath(), l, lp, weighted_sums, sums, k);
+      CostCoupling(common::FastestSimdPath(), l, lp, weighted_sums, sums, k);
       const double h_ux = (b_ux * k).sum();
       qp.hessian(2 * l, 2 * lp) += (b_uu * k).sum();
       qp.hessian(2 * l + 1, 2 * lp) += h_ux;
@@ -167,9 +167,9 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
 
 }  // namespace
 
-void CostCoupling(SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
+void CostCoupling(common::SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
                   const Eigen::MatrixXd& sums, Eigen::ArrayXd& k) {
-  (path == SimdPath::kAvx2 ? CouplingAvx2 : CouplingSse2)(l, lp, weighted, sums, k);
+  (path == common::SimdPath::kAvx2 ? CouplingAvx2 : CouplingSse2)(l, lp, weighted, sums, k);
 }
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {

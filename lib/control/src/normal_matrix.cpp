@@ -102,13 +102,13 @@ void NormalTilesSse2(const Eigen::MatrixXd& gt, Eigen::Index n, Eigen::MatrixXd&
 
 }  // namespace
 
-Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, SimdPath path) {
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, common::SimdPath path) {
   const Eigen::Index n = g.cols();
   const Eigen::Index padded = (n + kRowPadding - 1) / kRowPadding * kRowPadding;
   Eigen::MatrixXd gt(padded, g.rows());
   gt.bottomRows(padded - n).setZero();
   Eigen::MatrixXd h(n, n);
-  if (path == SimdPath::kAvx2) {
+  if (path == common::SimdPath::kAvx2) {
     TransposeAvx2(g, gt);
     NormalTilesAvx2(gt, n, h);
   } else {
@@ -119,7 +119,7 @@ Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, SimdPath path) {
 }
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g) {
-  return NormalMatrix(g, FastestSimdPath());
+  return NormalMatrix(g, common::FastestSimdPath());
 }
 
 }  // namespace curesim::control

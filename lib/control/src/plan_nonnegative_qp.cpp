@@ -36,8 +36,10 @@ void SubtractEarlierColumnsSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
-void SubtractEarlierColumns(SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
-  (path == SimdPath::kAvx2 ? SubtractEarlierColumnsAvx2 : SubtractEarlierColumnsSse2)(l, c, k_all);
+void SubtractEarlierColumns(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c,
+                            Eigen::Index k_all) {
+  (path == common::SimdPath::kAvx2 ? SubtractEarlierColumnsAvx2 : SubtractEarlierColumnsSse2)(
+      l, c, k_all);
 }
 
 namespace {
@@ -85,7 +87,7 @@ class FreeSetFactor {
       double* __restrict column = l_.col(c).data();
       for (Eigen::Index k = c + 1; k < k_all; ++k)
         column[k] = h(j, joining[static_cast<std::size_t>(k)]);
-      SubtractEarlierColumns(FastestSimdPath(), l_, c, k_all);
+      SubtractEarlierColumns(common::FastestSimdPath(), l_, c, k_all);
       const double diagonal = l_(c, c);
       for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
     }

@@ -61,10 +61,10 @@ void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const dou
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
-void BleachedColumn(SimdPath path, Eigen::Index m, double a, bool first_variable, const double* d,
-                    const double* shape, const double* root_eta, double* beta, double* half_before,
-                    double* exponent, double* dose, double* column) {
-  (path == SimdPath::kAvx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(
+void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                    const double* d, const double* shape, const double* root_eta, double* beta,
+                    double* half_before, double* exponent, double* dose, double* column) {
+  (path == common::SimdPath::kAvx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(
       m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose, column);
 }
 
@@ -110,8 +110,9 @@ struct BleachingWorkspace {
 void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
                        const double* root_eta, BleachingWorkspace& w, double* dose,
                        double* column) {
-  BleachedColumn(FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.beta.data(),
-                 w.half_increment_before.data(), w.factor_exponent.data(), dose, column);
+  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta,
+                 w.beta.data(), w.half_increment_before.data(), w.factor_exponent.data(), dose,
+                 column);
   w.first_variable = false;
 }
 

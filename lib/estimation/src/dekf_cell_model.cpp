@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "curesim/common/cpu_features.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 // The series' instantiations for four AVX lanes are inlined into FourLaneFactors (flattened), so
@@ -304,11 +305,6 @@ using FourLanes = double __attribute__((vector_size(32)));
   return k;
 }
 
-bool HasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-
 // Lane `lane` of a two- or four-cell recursion, and back (inlined: out of line they went through
 // memory, twice per pair).
 template <typename T>
@@ -429,7 +425,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
                                  0.0,
                                  0.0};
   };
-  const bool avx2 = HasAvx2();
+  const bool avx2 = common::HasAvx2();
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);

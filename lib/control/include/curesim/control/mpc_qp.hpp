@@ -27,8 +27,8 @@
 
 #include <Eigen/Dense>
 
+#include "curesim/common/cpu_features.hpp"
 #include "curesim/control/condensed_prediction.hpp"
-#include "curesim/control/cpu_features.hpp"
 #include "curesim/control/qp_problem.hpp"
 
 namespace curesim::control {
@@ -49,8 +49,9 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
 // The sums of BuildMpcQp's H on the footprint, K_ll'(r) = sum_{i=l}^{H_p-1} w_i(r) S_(i-l'+1)(r),
 // i ascending, into k (|F|), from the weighted sums w_i = 2 q_i S_(i-l+1) (`weighted`, |F| x H_p,
 // read from column l) and S (`sums`, CondensedPrediction::footprint_sums), on the path `path`
-// (cpu_features.hpp; BuildMpcQp takes FastestSimdPath(), the same numbers either way).
-void CostCoupling(SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
+// (common/cpu_features.hpp; BuildMpcQp takes common::FastestSimdPath(), the same numbers either
+// way).
+void CostCoupling(common::SimdPath path, int l, int lp, const Eigen::ArrayXXd& weighted,
                   const Eigen::MatrixXd& sums, Eigen::ArrayXd& k);
 
 // The 2 H_u x 2 H_u block lower-triangular matrix T of identities I_2 with

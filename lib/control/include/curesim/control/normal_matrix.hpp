@@ -9,13 +9,13 @@
 
 #include <Eigen/Dense>
 
-#include "curesim/control/cpu_features.hpp"
+#include "curesim/common/cpu_features.hpp"
 
 namespace curesim::control {
 
 Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g);
 
-// NormalMatrix on the path `path` (the one above takes FastestSimdPath()).
-Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, SimdPath path);
+// NormalMatrix on the path `path` (the one above takes common::FastestSimdPath()).
+Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, common::SimdPath path);
 
 }  // namespace curesim::control

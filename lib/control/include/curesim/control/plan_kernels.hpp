@@ -1,11 +1,12 @@
 #pragma once
-// The plan's inner loops that run in AVX registers where the processor has AVX2 (cpu_features.hpp),
-// with the path as a parameter so that a test can compare the two exactly (NormalMatrix, the third,
-// is in normal_matrix.hpp). Compiled without FMA: the same numbers on either path.
+// The plan's inner loops that run in AVX registers where the processor has AVX2
+// (common/cpu_features.hpp), with the path as a parameter so that a test can compare the two
+// exactly (NormalMatrix, the third, is in normal_matrix.hpp). Compiled without FMA: the same
+// numbers on either path.
 
 #include <Eigen/Dense>
 
-#include "curesim/control/cpu_features.hpp"
+#include "curesim/common/cpu_features.hpp"
 
 namespace curesim::control {
 
@@ -13,12 +14,13 @@ namespace curesim::control {
 //   exponent = a (half_before + d / 2),   beta *= ExpOfSmall(-exponent),   half_before = d / 2,
 // then beta = exp(-a (dose + d / 2)) at the first variable and wherever exponent exceeds
 // kSmallBleachExponent (scan_plan.hpp), then dose += d and column = root_eta shape beta.
-void BleachedColumn(SimdPath path, Eigen::Index m, double a, bool first_variable, const double* d,
-                    const double* shape, const double* root_eta, double* beta, double* half_before,
-                    double* exponent, double* dose, double* column);
+void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                    const double* d, const double* shape, const double* root_eta, double* beta,
+                    double* half_before, double* exponent, double* dose, double* column);
 
 // The factor of SolveNonNegativeQp's free set: rows c + 1 .. k_all - 1 of column c of L, less
 // sum_(t<c) L_ct L_kt, t ascending.
-void SubtractEarlierColumns(SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all);
+void SubtractEarlierColumns(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c,
+                            Eigen::Index k_all);
 
 }  // namespace curesim::control
