@@ -15,6 +15,13 @@
 namespace curesim::estimation {
 namespace {
 
+// PredictCells' paths this processor can run: the two-lane one always, the four-lane AVX one
+// where it has AVX2.
+std::vector<common::SimdPath> PathsOfThisProcessor() {
+  if (common::HasAvx2()) return {common::SimdPath::kSse2, common::SimdPath::kAvx2};
+  return {common::SimdPath::kSse2};
+}
+
 struct Case {
   const char* name;
   bool bleaching;
@@ -126,7 +133,7 @@ TEST(DekfCellModel, EqualsThePlantWhenCellsDoNotInteract) {
 // states, lit, dark for part of the interval (the lamp switched off after two substeps, so that a
 // pair of cells is lit and dark in one substep) and dark throughout, with and without the thermal
 // gain's sensitivity; 5 substeps (a frame's) and 20 (more than PredictCells keeps on the stack).
-// On a processor with AVX2 this holds PredictCells' four-lane factors to the one-cell path.
+// Both of PredictCells' paths, the two-lane one and, on a processor with AVX2, the four-lane one.
 class PredictCellsIsEachCellsPredict : public ::testing::TestWithParam<int> {};
 
 TEST_P(PredictCellsIsEachCellsPredict, ForSubsteps) {
@@ -147,19 +154,21 @@ TEST_P(PredictCellsIsEachCellsPredict, ForSubsteps) {
       flux(j, k) = model.UnitPhotonFlux(0.7 + 0.002 * k, 300.0)[50 + j];
     }
   }
-  for (const bool with_gain : {true, false}) {
-    std::vector<CellPrediction> all(n);
-    model.PredictCells(x, eta, {flux, 0.01, conduction}, 1.1 * model.thermal_gain(), with_gain,
-                       all);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
-      const CellPrediction one = model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]},
-                                               1.1 * model.thermal_gain(), with_gain);
-      for (int r = 0; r < 3; ++r) {
-        EXPECT_EQ(all[j].state[r], one.state[r]) << j;
-        EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
-        EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
-        for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+  for (const common::SimdPath path : PathsOfThisProcessor()) {
+    for (const bool with_gain : {true, false}) {
+      std::vector<CellPrediction> all(n);
+      model.PredictCells(x, eta, {flux, 0.01, conduction}, 1.1 * model.thermal_gain(), with_gain,
+                         all, path);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
+        const CellPrediction one = model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]},
+                                                 1.1 * model.thermal_gain(), with_gain);
+        for (int r = 0; r < 3; ++r) {
+          EXPECT_EQ(all[j].state[r], one.state[r]) << j;
+          EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
+          EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
+          for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+        }
       }
     }
   }
@@ -188,17 +197,19 @@ TEST(DekfCellModel, PredictCellsOfCellsLitThroughoutIsEachCellsPredict) {
     }
   }
   flux.row(5) *= 1e3;
-  std::vector<CellPrediction> all(n);
-  model.PredictCells(x, eta, {flux, 0.01, conduction}, model.thermal_gain(), true, all);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
-    const CellPrediction one =
-        model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]}, model.thermal_gain(), true);
-    for (int r = 0; r < 3; ++r) {
-      EXPECT_EQ(all[j].state[r], one.state[r]) << j;
-      EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
-      EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+  for (const common::SimdPath path : PathsOfThisProcessor()) {
+    std::vector<CellPrediction> all(n);
+    model.PredictCells(x, eta, {flux, 0.01, conduction}, model.thermal_gain(), true, all, path);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const std::vector<double> cell_flux(flux.row(j).begin(), flux.row(j).end());
+      const CellPrediction one =
+          model.Predict(x[j], eta[j], {cell_flux, 0.01, conduction[j]}, model.thermal_gain(), true);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_EQ(all[j].state[r], one.state[r]) << j;
+        EXPECT_EQ(all[j].sensitivity[r], one.sensitivity[r]) << j;
+        EXPECT_EQ(all[j].gain_sensitivity[r], one.gain_sensitivity[r]) << j;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(all[j].jacobian(r, k), one.jacobian(r, k)) << j;
+      }
     }
   }
 }

@@ -9,7 +9,6 @@
 #include <numbers>
 #include <vector>
 
-#include "curesim/common/cpu_features.hpp"
 #include "curesim/plant/grid.hpp"
 #include "curesim/plant/physics.hpp"
 // The series' instantiations for four AVX lanes are inlined into FourLaneFactors (flattened), so
@@ -381,7 +380,8 @@ void Store(const CellRecursion<double>& c, CellPrediction& p) {
 
 void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const double> eta,
                                  const CellsDrive& drive, double thermal_gain,
-                                 bool with_gain_sensitivity, std::span<CellPrediction> out) const {
+                                 bool with_gain_sensitivity, std::span<CellPrediction> out,
+                                 common::SimdPath path) const {
   const double h = drive.substep_s;
   const double a = bleach_rate_;
   const double loss = loss_rate_ * h;
@@ -425,7 +425,7 @@ void DekfCellModel::PredictCells(std::span<const CellState> x0, std::span<const 
                                  0.0,
                                  0.0};
   };
-  const bool avx2 = common::HasAvx2();
+  const bool avx2 = path == common::SimdPath::kAvx2;
   for (std::size_t start = 0; start < x0.size(); start += kChunk) {
     const std::size_t end = std::min(start + kChunk, x0.size());
     const auto n = static_cast<Eigen::Index>(end - start);

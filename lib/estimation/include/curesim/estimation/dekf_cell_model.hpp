@@ -40,6 +40,7 @@
 #include <Eigen/Dense>
 #include <span>
 
+#include "curesim/common/cpu_features.hpp"
 #include "curesim/config/scenario.hpp"
 
 namespace curesim::estimation {
@@ -88,11 +89,13 @@ class DekfCellModel {
   // The same for cells at once, cell j from x[j], eta[j] and row j of the drive into out[j], bit
   // for bit as cell by cell (Predict is this for one cell): the substep's factors are evaluated
   // in vector code across the cells, then the Jacobians' composition, four cells at a time in
-  // AVX where the processor has AVX2 (the same operations lane by lane), else two. Nothing
-  // is allocated up to 16 substeps; beyond, the table of the factors, 32 cells by the substeps.
+  // AVX where the processor has AVX2 (the same operations lane by lane), else two; `path`
+  // chooses, so that a test can hold the two to each other. Nothing is allocated up to 16
+  // substeps; beyond, the table of the factors, 32 cells by the substeps.
   void PredictCells(std::span<const CellState> x, std::span<const double> eta,
                     const CellsDrive& drive, double thermal_gain, bool with_gain_sensitivity,
-                    std::span<CellPrediction> out) const;
+                    std::span<CellPrediction> out,
+                    common::SimdPath path = common::FastestSimdPath()) const;
 
   // The model's thermal gain G = dH M_init / rho_c [K].
   double thermal_gain() const { return heating_k_; }
