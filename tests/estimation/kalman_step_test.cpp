@@ -83,6 +83,16 @@ TEST(KalmanStep, CoordinateFormsEqualTheGeneralForms) {
   }
 }
 
+// A cell model's Jacobian A for a parameter s: the cell pattern (middle row (0, 1, 0), A_mT = 0)
+// with entries that vary with s.
+Mat<3> CellPatternJacobian(double s) {
+  Mat<3> a;
+  a << 0.9 + 0.01 * s, -0.3 * s, 0.0,  //
+      0.0, 1.0, 0.0,                   //
+      0.7 - s, 0.2 * s * s, 0.99;
+  return a;
+}
+
 // The cell pattern's time update equals the general one value for value.
 TEST(KalmanStep, CellCovariancePredictionEqualsTheGeneralForm) {
   Mat<3> root;
@@ -94,11 +104,7 @@ TEST(KalmanStep, CellCovariancePredictionEqualsTheGeneralForm) {
   q(0, 0) = 1e-6;
   q(2, 2) = 2.5e-3;
   for (int k = 0; k < 50; ++k) {
-    const double s = 0.1 * k;
-    Mat<3> a;
-    a << 0.9 + 0.01 * s, -0.3 * s, 0.0,  //
-        0.0, 1.0, 0.0,                   //
-        0.7 - s, 0.2 * s * s, 0.99;
+    const Mat<3> a = CellPatternJacobian(0.1 * k);
     const Mat<3> general = PredictCovariance<3>(p, a, q);
     const Mat<3> cell = PredictCellCovariance(p, a, q);
     for (int i = 0; i < 3; ++i) {
@@ -112,10 +118,7 @@ TEST(KalmanStep, CellCovariancePredictionEqualsTheGeneralForm) {
 TEST(KalmanStep, CellJacobianProductEqualsTheGeneralForm) {
   for (int k = 0; k < 50; ++k) {
     const double s = 0.1 * k;
-    Mat<3> a;
-    a << 0.9 + 0.01 * s, -0.3 * s, 0.0,  //
-        0.0, 1.0, 0.0,                   //
-        0.7 - s, 0.2 * s * s, 0.99;
+    const Mat<3> a = CellPatternJacobian(s);
     Eigen::Matrix<double, 3, 2> v;
     v << -0.4 * s, 1.3, (k % 3 == 0) ? 0.0 : 2.0 - s, -0.6,  //
         0.5 * s - 1.0, (k % 2 == 0) ? 0.0 : 7.0;
