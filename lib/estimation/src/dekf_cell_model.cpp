@@ -55,12 +55,22 @@ Eigen::VectorXd DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double pow
 
 void DekfCellModel::UnitPhotonFlux(double position_m, double power_w,
                                    Eigen::Ref<Eigen::VectorXd> flux) const {
-  flux = plant::LambertianIrradiance(x_, position_m, power_w, distance_m_) / photon_energy_;
+  const plant::LambertianSource source(power_w, distance_m_);
+  for (Eigen::Index j = 0; j < x_.size(); ++j) {
+    flux[j] = source.Irradiance((x_[j] - position_m) * (x_[j] - position_m)) / photon_energy_;
+  }
 }
 
 void DekfCellModel::UnitPhotonFlux(double x_m, double y_m, double power_w,
                                    Eigen::Ref<Eigen::VectorXd> flux) const {
-  flux = plant::LambertianIrradiance(x_, y_, x_m, y_m, power_w, distance_m_) / photon_energy_;
+  const plant::LambertianSource source(power_w, distance_m_);
+  const Eigen::Index nx = x_.size();
+  for (Eigen::Index i = 0; i < y_.size(); ++i) {
+    const double across = (y_[i] - y_m) * (y_[i] - y_m);
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      flux[i * nx + j] = source.Irradiance((x_[j] - x_m) * (x_[j] - x_m) + across) / photon_energy_;
+    }
+  }
 }
 
 void DekfCellModel::ConductionChange(const Eigen::VectorXd& field, double delta,

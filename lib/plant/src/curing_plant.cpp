@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace curesim::plant {
 
@@ -58,23 +57,20 @@ void CuringPlant::StepInto(const PlantState& state, const signals::ActuatorInput
   next.dose.resize(n);
   next.temperature.resize(n);
 
-  // Kinetics, exact for the irradiance at the step's mid position: the photon flux of each cell
-  // as PhotonFlux computes it, (eta (scale / r2^2)) / E_ph with r2 = ((x - x_a)^2 + (y - y_a)^2)
-  // + d0^2, operation for operation, so that the numbers are its own. Until the conduction below
-  // adds the rest, next.temperature holds each cell's rise by its reaction heat over the step,
+  // Kinetics, exact for the irradiance at the step's mid position (the photon flux of each cell
+  // by LambertianSource, as PhotonFlux computes it). Until the conduction below adds the rest,
+  // next.temperature holds each cell's rise by its reaction heat over the step,
   // dH M_init (m0 - m(dt)) / rho_c (0 with the power off).
   const PathPoint mid =
       path_.Midway(state.source_position_m, state.path, input.velocity_mps, input.power_w, dt_s);
   if (input.power_w > 0.0) {
-    const double d2 = distance_ * distance_;
-    const double scale = input.power_w * d2 / std::numbers::pi;
+    const LambertianSource source(input.power_w, distance_);
     for (Eigen::Index i = 0; i < ny; ++i) {
       const double across = (y_[i] - mid.y_m) * (y_[i] - mid.y_m);
       for (Eigen::Index j = 0; j < nx; ++j) {
         const Eigen::Index c = i * nx + j;
         const double along = (x_[j] - mid.x_m) * (x_[j] - mid.x_m);
-        const double r2 = (along + across) + d2;
-        const double photon_flux = (eta_[c] * (scale / (r2 * r2))) / photon_energy_;
+        const double photon_flux = source.PhotonFlux(eta_[c], along + across, photon_energy_);
         const CellCure cure =
             CureOverStep(state.monomer[c], state.dose[c], photon_flux, kappa_, bleach_rate_, dt_s);
         next.monomer[c] = cure.monomer;

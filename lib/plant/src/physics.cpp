@@ -2,7 +2,6 @@
 #include "curesim/plant/physics.hpp"
 
 #include <algorithm>
-#include <numbers>
 
 namespace curesim::plant {
 namespace {
@@ -27,24 +26,25 @@ double BleachRate(const config::MaterialConfig& m) {
 
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
                                      double power_w, double distance_m) {
-  const double d2 = distance_m * distance_m;
-  const double scale = power_w * d2 / std::numbers::pi;
-  Eigen::VectorXd r2 = (x.array() - source_position).square() + d2;
-  return scale / r2.array().square();
+  const LambertianSource source(power_w, distance_m);
+  Eigen::VectorXd out(x.size());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    out[j] = source.Irradiance((x[j] - source_position) * (x[j] - source_position));
+  }
+  return out;
 }
 
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::VectorXd& y,
                                      double source_x, double source_y, double power_w,
                                      double distance_m) {
-  const double d2 = distance_m * distance_m;
-  const double scale = power_w * d2 / std::numbers::pi;
+  const LambertianSource source(power_w, distance_m);
   const Eigen::Index nx = x.size();
-  const Eigen::ArrayXd along = (x.array() - source_x).square();
   Eigen::VectorXd out(nx * y.size());
   for (Eigen::Index i = 0; i < y.size(); ++i) {
     const double across = (y[i] - source_y) * (y[i] - source_y);
-    const Eigen::ArrayXd r2 = (along + across) + d2;
-    out.segment(i * nx, nx) = scale / r2.square();
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      out[i * nx + j] = source.Irradiance((x[j] - source_x) * (x[j] - source_x) + across);
+    }
   }
   return out;
 }
@@ -52,16 +52,30 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::Vect
 Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
                            double source_position, double power_w, double distance_m,
                            double photon_energy) {
-  return (eta.array() * LambertianIrradiance(x, source_position, power_w, distance_m).array()) /
-         photon_energy;
+  const LambertianSource source(power_w, distance_m);
+  Eigen::VectorXd out(x.size());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    out[j] = source.PhotonFlux(eta[j], (x[j] - source_position) * (x[j] - source_position),
+                               photon_energy);
+  }
+  return out;
 }
 
 Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
                            const Eigen::VectorXd& y, double source_x, double source_y,
                            double power_w, double distance_m, double photon_energy) {
-  return (eta.array() *
-          LambertianIrradiance(x, y, source_x, source_y, power_w, distance_m).array()) /
-         photon_energy;
+  const LambertianSource source(power_w, distance_m);
+  const Eigen::Index nx = x.size();
+  Eigen::VectorXd out(nx * y.size());
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const double across = (y[i] - source_y) * (y[i] - source_y);
+    for (Eigen::Index j = 0; j < nx; ++j) {
+      const Eigen::Index c = i * nx + j;
+      out[c] =
+          source.PhotonFlux(eta[c], (x[j] - source_x) * (x[j] - source_x) + across, photon_energy);
+    }
+  }
+  return out;
 }
 
 }  // namespace curesim::plant

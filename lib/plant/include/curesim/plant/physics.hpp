@@ -20,6 +20,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <numbers>
 
 #include "curesim/config/scenario.hpp"
 
@@ -43,6 +44,30 @@ inline double ThermalGain(const config::MaterialConfig& material) {
 
 // a = phi_q eps / 2, the rate at which the dose bleaches the photoinitiator; 0 without bleaching.
 double BleachRate(const config::MaterialConfig& material);
+
+// Eq. 1 (corrected) for one source of radiant power phi at height d0, point by point: the
+// irradiance I = scale / (s2 + d0^2)^2 with scale = phi d0^2 / pi, at a point whose squared
+// in-plane distance from the source's foot is s2, and the photon flux eta I / E_ph there. The
+// vector forms below, the plant and the estimator all evaluate Eq. 1 through it, so that they give
+// the same numbers operation for operation.
+class LambertianSource {
+ public:
+  LambertianSource(double power_w, double distance_m)
+      : d2_(distance_m * distance_m), scale_(power_w * d2_ / std::numbers::pi) {}
+  // [W/m^2], unit absorption.
+  double Irradiance(double s2) const {
+    const double r2 = s2 + d2_;
+    return scale_ / (r2 * r2);
+  }
+  // [einstein/(m^2 s)] for absorption `eta` and photon energy `photon_energy` [J/einstein].
+  double PhotonFlux(double eta, double s2, double photon_energy) const {
+    return (eta * Irradiance(s2)) / photon_energy;
+  }
+
+ private:
+  double d2_;
+  double scale_;
+};
 
 // Lambertian irradiance of Eq. 1 (corrected) at the points `x`, for unit absorption [W/m^2].
 Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, double source_position,
