@@ -69,7 +69,6 @@ Bench MakeBench() {
       -0.186 * std::sqrt(0.6 * 10.0 * 85.0), kControlPeriod);
   const double u_max = control::AmplitudeFromPower(300.0, kDistance, 327744.0);
   control::MpcQpSpec spec;
-  spec.reference = Eigen::MatrixXd::Constant(kCells, kPredictionHorizon, 0.5);
   spec.increment_weight = Eigen::Vector2d(1e-2, 1.0);
   spec.input_lower = SourceInput(0.0, 0.2);
   spec.input_upper = SourceInput(u_max, 1.2);
@@ -95,8 +94,9 @@ StepResult Step(Bench& b, const Problem& p, const Eigen::VectorXd& warm_start,
   const control::CondensedPrediction prediction =
       control::Condense(linear, p.monomer, p.previous, kPredictionHorizon, kControlHorizon);
   const auto t2 = Clock::now();
-  b.spec.state_weight = Eigen::MatrixXd::Zero(kCells, kPredictionHorizon);
-  for (const Eigen::Index j : prediction.rows) b.spec.state_weight.row(j).setConstant(1.0);
+  const auto footprint = static_cast<Eigen::Index>(prediction.rows.size());
+  b.spec.reference.setConstant(footprint, kPredictionHorizon, 0.5);
+  b.spec.state_weight.setOnes(footprint, kPredictionHorizon);
   const control::QpProblem qp = control::BuildMpcQp(prediction, b.spec);
   const auto t3 = Clock::now();
   control::QpSolution solution = control::SolveQp(qp, warm_start, options);

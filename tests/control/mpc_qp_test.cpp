@@ -47,16 +47,26 @@ MpcCase DefaultCase(const SourceInput& previous = SourceInput(0.6 * kAmplitudeMa
   const Eigen::VectorXd gain = Eigen::VectorXd::Ones(140);
   const LinearCureModel linear = model.Linearise(monomer, gain, previous);
   CondensedPrediction prediction = Condense(linear, monomer, previous, kHp, kHu);
+  const auto footprint = static_cast<Eigen::Index>(prediction.rows.size());
   MpcQpSpec spec;
-  spec.reference = Eigen::MatrixXd::Constant(140, kHp, 0.5);
-  spec.state_weight = Eigen::MatrixXd::Zero(140, kHp);
-  for (const Eigen::Index j : linear.footprint) spec.state_weight.row(j).setConstant(1.0);
+  spec.reference = Eigen::MatrixXd::Constant(footprint, kHp, 0.5);
+  spec.state_weight = Eigen::MatrixXd::Ones(footprint, kHp);
   spec.increment_weight = Eigen::Vector2d(1e-2, 1.0);
   spec.input_lower = SourceInput(0.0, 0.2);
   spec.input_upper = SourceInput(kAmplitudeMax, 1.2);
   spec.increment_lower = SourceInput(-0.2 * kAmplitudeMax, 0.0);
   spec.increment_upper = SourceInput(0.2 * kAmplitudeMax, 0.2 * kControlPeriod);
   return MpcCase{std::move(model), monomer, gain, previous, std::move(prediction), spec};
+}
+
+// A footprint matrix of the spec (|F| x H_p) on every cell, `elsewhere` off the footprint.
+Eigen::MatrixXd OnEveryCell(const CondensedPrediction& prediction, const Eigen::MatrixXd& on_f,
+                            double elsewhere) {
+  Eigen::MatrixXd every = Eigen::MatrixXd::Constant(prediction.num_cells(), on_f.cols(), elsewhere);
+  for (std::size_t r = 0; r < prediction.rows.size(); ++r) {
+    every.row(prediction.rows[r]) = on_f.row(static_cast<Eigen::Index>(r));
+  }
+  return every;
 }
 
 Eigen::VectorXd RandomIncrements(testing::TestRandom& random, double du, double dx_lo,
@@ -75,10 +85,12 @@ TEST(MpcQp, CostIsTheHorizonCostOfThePrediction) {
   testing::TestRandom random(1);
   for (int trial = 0; trial < 10; ++trial) {
     const Eigen::VectorXd z = RandomIncrements(random, 0.07, 0.0, 0.01);
-    const Eigen::MatrixXd error = s.prediction.Predict(z) - s.spec.reference;
+    const Eigen::MatrixXd error =
+        s.prediction.Predict(z) - OnEveryCell(s.prediction, s.spec.reference, 0.5);
+    const Eigen::MatrixXd weight = OnEveryCell(s.prediction, s.spec.state_weight, 0.0);
     double v = 0.0;
     for (int i = 0; i < kHp; ++i) {
-      v += error.col(i).dot(s.spec.state_weight.col(i).cwiseProduct(error.col(i)));
+      v += error.col(i).dot(weight.col(i).cwiseProduct(error.col(i)));
     }
     for (int l = 0; l < kHu; ++l) {
       v += s.spec.increment_weight.dot(z.segment<2>(2 * l).cwiseAbs2());
@@ -93,18 +105,19 @@ TEST(MpcQp, HessianAndGradientAreTheDenseFormulaOfEq29) {
   // plan-following controller's do (BuildMpcQp sums only where they enter).
   testing::TestRandom random(2);
   int vanishing = 0;
-  for (const Eigen::Index j : s.prediction.rows) {
+  for (Eigen::Index r = 0; r < s.spec.state_weight.rows(); ++r) {
     for (int i = 0; i < kHp; ++i) {
       const bool zero = random.Uniform(0.0, 1.0) < 0.3;
-      s.spec.state_weight(j, i) = zero ? 0.0 : random.Uniform(0.1, 2.0);
+      s.spec.state_weight(r, i) = zero ? 0.0 : random.Uniform(0.1, 2.0);
       vanishing += zero ? 1 : 0;
     }
   }
   ASSERT_GT(vanishing, 0);
   const QpProblem qp = BuildMpcQp(s.prediction, s.spec);
   const Eigen::MatrixXd xi = s.prediction.DenseSensitivity();
-  const Eigen::VectorXd q = s.spec.state_weight.reshaped();
-  const Eigen::VectorXd e = (s.prediction.free_response - s.spec.reference).reshaped();
+  const Eigen::VectorXd q = OnEveryCell(s.prediction, s.spec.state_weight, 0.0).reshaped();
+  const Eigen::VectorXd e =
+      (s.prediction.free_response - OnEveryCell(s.prediction, s.spec.reference, 0.5)).reshaped();
   Eigen::VectorXd r(2 * kHu);
   for (int l = 0; l < kHu; ++l) r.segment<2>(2 * l) = s.spec.increment_weight;
   const Eigen::MatrixXd h =
@@ -114,6 +127,37 @@ TEST(MpcQp, HessianAndGradientAreTheDenseFormulaOfEq29) {
   EXPECT_LE((qp.gradient - g).lpNorm<Eigen::Infinity>(), 1e-13 * g.lpNorm<Eigen::Infinity>());
   EXPECT_NEAR(qp.constant, e.dot(q.asDiagonal() * e), 1e-12 * qp.constant);
   EXPECT_EQ(qp.hessian, qp.hessian.transpose());
+}
+
+// c, summed from the footprint, is the sum over every cell that BuildMpcQp formed when its spec
+// covered every cell, bit for bit: the weights zero off the footprint, the reference there either
+// the free response (the tracking formulation's) or a set point (the paper's).
+TEST(MpcQp, ConstantIsTheSumOverEveryCellExactly) {
+  MpcCase s = DefaultCase();
+  testing::TestRandom random(3);
+  for (Eigen::Index r = 0; r < s.spec.state_weight.rows(); ++r) {
+    for (int i = 0; i < kHp; ++i) {
+      s.spec.state_weight(r, i) = random.Uniform(0.0, 1.0) < 0.2 ? 0.0 : random.Uniform(0.1, 2.0);
+      s.spec.reference(r, i) = random.Uniform(0.3, 1.0);
+    }
+  }
+  const double constant = BuildMpcQp(s.prediction, s.spec).constant;
+  const Eigen::MatrixXd weight = OnEveryCell(s.prediction, s.spec.state_weight, 0.0);
+  for (const bool set_point : {false, true}) {
+    Eigen::MatrixXd reference = OnEveryCell(s.prediction, s.spec.reference, 0.5);
+    if (!set_point) {
+      reference = s.prediction.free_response;
+      for (std::size_t r = 0; r < s.prediction.rows.size(); ++r) {
+        reference.row(s.prediction.rows[r]) = s.spec.reference.row(static_cast<Eigen::Index>(r));
+      }
+    }
+    double dense = 0.0;
+    for (int i = 0; i < kHp; ++i) {
+      dense +=
+          weight.col(i).dot((s.prediction.free_response.col(i) - reference.col(i)).cwiseAbs2());
+    }
+    EXPECT_EQ(constant, dense) << "set point " << set_point;
+  }
 }
 
 TEST(MpcQp, UnconstrainedMpcEqualsTheClosedForm) {
@@ -229,7 +273,7 @@ TEST(MpcQp, InputSequenceHelpersAgree) {
 TEST(MpcQp, RejectsMisshapenSpecsAndNegativeWeights) {
   MpcCase s = DefaultCase();
   MpcQpSpec bad = s.spec;
-  bad.reference = Eigen::MatrixXd::Zero(140, kHp - 1);
+  bad.reference = Eigen::MatrixXd::Zero(s.spec.reference.rows(), kHp - 1);
   EXPECT_THROW(BuildMpcQp(s.prediction, bad), std::invalid_argument);
   bad = s.spec;
   bad.increment_weight(1) = -1.0;

@@ -367,18 +367,24 @@ CondensedPrediction MpcController::PredictAboutThePlan(const MpcPreparation& pre
   return Predict(prep, SourceGain(prep.absorption, bleaching), u0);
 }
 
-Eigen::VectorXd MpcController::NeedCorrection(const MpcPreparation& prep) const {
-  if (panel_) return prep.correction;
-  const Eigen::Index n = x_.size();
-  Eigen::VectorXd correction = Eigen::VectorXd::Ones(n);
-  for (Eigen::Index j = 0; j < n; ++j) {
+Eigen::VectorXd MpcController::NeedCorrection(const MpcPreparation& prep,
+                                              const std::vector<Eigen::Index>& cells) const {
+  const auto f = static_cast<Eigen::Index>(cells.size());
+  Eigen::VectorXd correction(f);
+  for (Eigen::Index r = 0; r < f; ++r) {
+    const Eigen::Index j = cells[static_cast<std::size_t>(r)];
+    if (panel_) {
+      correction(r) = prep.correction(j);
+      continue;
+    }
+    correction(r) = 1.0;
     if (x_(j) < x_start_ || x_(j) > x_end_) continue;
     const double delivered = prep.plan.delivered(j);
     if (delivered > 1e-12) {
-      correction(j) = std::clamp(1.0 + config_.need_correction * (prep.need(j) / delivered - 1.0),
+      correction(r) = std::clamp(1.0 + config_.need_correction * (prep.need(j) / delivered - 1.0),
                                  0.0, kCorrectionMax);
     } else if (prep.need(j) > 0.0) {
-      correction(j) = 1.0 + config_.need_correction * (kCorrectionMax - 1.0);
+      correction(r) = 1.0 + config_.need_correction * (kCorrectionMax - 1.0);
     }
   }
   return correction;
@@ -400,45 +406,42 @@ MpcQpSpec MpcController::CommonSpec() const {
 MpcQpSpec MpcController::TrackingSpec(const MpcPreparation& prep,
                                       const CondensedPrediction& prediction,
                                       const Eigen::VectorXd& z_plan) const {
-  const Eigen::Index n = num_cells_;
   const int hp = prediction_horizon_;
+  const std::vector<Eigen::Index>& rows = prediction.rows;
+  const auto f = static_cast<Eigen::Index>(rows.size());
   const Eigen::VectorXd& monomer = prep.monomer;
-  const Eigen::VectorXd correction = NeedCorrection(prep);
+  const Eigen::VectorXd correction = NeedCorrection(prep, rows);
   MpcQpSpec spec = CommonSpec();
-  // The reference only matters on the footprint: elsewhere the state weight is zero, and any
-  // finite value gives the same QP (the free response, a copy, is the cheapest). On the footprint
-  // it is the prediction along the plan, m + c (prediction - m).
-  spec.reference = prediction.free_response;
-  Eigen::VectorXd along_plan(static_cast<Eigen::Index>(prediction.rows.size()));
+  // On the footprint (the spec's rows): the prediction along the plan, m + c (prediction - m).
+  spec.reference.resize(f, hp);
+  Eigen::VectorXd along_plan(f);
   for (int i = 0; i < hp; ++i) {
     prediction.SensitivityTimes(i, z_plan, along_plan);
-    for (std::size_t r = 0; r < prediction.rows.size(); ++r) {
-      const Eigen::Index j = prediction.rows[r];
-      const double predicted =
-          prediction.free_response(j, i) + along_plan(static_cast<Eigen::Index>(r));
-      spec.reference(j, i) = monomer(j) + correction(j) * (predicted - monomer(j));
+    for (Eigen::Index r = 0; r < f; ++r) {
+      const Eigen::Index j = rows[static_cast<std::size_t>(r)];
+      const double predicted = prediction.free_response(j, i) + along_plan(r);
+      spec.reference(r, i) = monomer(j) + correction(r) * (predicted - monomer(j));
     }
   }
-  spec.state_weight = Eigen::MatrixXd::Zero(n, hp);
-  if (panel_) {
-    // The footprint's cells in the scanned area; "behind" in the pass's local coordinate.
-    const Eigen::Index nx = x_.size();
-    const Eigen::VectorXd& xi = ModelOf(prep).source().cell_centres();
-    for (const Eigen::Index j : prediction.rows) {
-      const double x = x_(j % nx);
+  // q on the footprint's cells in the scanned area (a panel's: in it across too), times
+  // `under_cure_weight` behind the source where c_j > 1; "behind" in the pass's local coordinate.
+  spec.state_weight.resize(f, hp);
+  const Eigen::Index nx = x_.size();
+  const Eigen::VectorXd& xi = ModelOf(prep).source().cell_centres();
+  for (Eigen::Index r = 0; r < f; ++r) {
+    const Eigen::Index j = rows[static_cast<std::size_t>(r)];
+    const double x = x_(j % nx);
+    bool scanned = x >= x_start_ && x <= x_end_;
+    if (panel_) {
       const double y = y_(j / nx);
-      if (x < x_start_ || x > x_end_ || y < y_first_ - 1e-9 || y > y_last_ + 1e-9) continue;
-      double q = config_.state_weight;
-      if (xi(j) < prep.position_m && correction(j) > 1.0) q *= config_.under_cure_weight;
-      spec.state_weight.row(j).setConstant(q);
+      scanned = scanned && y >= y_first_ - 1e-9 && y <= y_last_ + 1e-9;
     }
-    return spec;
-  }
-  for (const Eigen::Index j : prediction.rows) {
-    if (x_(j) < x_start_ || x_(j) > x_end_) continue;  // outside the scan range: no say
-    double q = config_.state_weight;
-    if (x_(j) < prep.position_m && correction(j) > 1.0) q *= config_.under_cure_weight;
-    spec.state_weight.row(j).setConstant(q);
+    double q = 0.0;
+    if (scanned) {
+      q = config_.state_weight;
+      if (xi(j) < prep.position_m && correction(r) > 1.0) q *= config_.under_cure_weight;
+    }
+    spec.state_weight.row(r).setConstant(q);
   }
   return spec;
 }
@@ -518,12 +521,10 @@ MpcStep MpcController::ComputePaper(const MpcState& state, MpcPreparation prep) 
   const CondensedPrediction prediction =
       Predict(prep, SourceGain(prep.absorption, Eigen::VectorXd::Ones(n)),
               SourceInput(u_prev, prep.position_m));
+  const auto f = static_cast<Eigen::Index>(prediction.rows.size());
   MpcQpSpec spec = CommonSpec();
-  spec.reference = Eigen::MatrixXd::Constant(n, prediction_horizon_, target_monomer_);
-  spec.state_weight = Eigen::MatrixXd::Zero(n, prediction_horizon_);
-  for (const Eigen::Index j : prediction.rows) {
-    spec.state_weight.row(j).setConstant(config_.state_weight);
-  }
+  spec.reference = Eigen::MatrixXd::Constant(f, prediction_horizon_, target_monomer_);
+  spec.state_weight = Eigen::MatrixXd::Constant(f, prediction_horizon_, config_.state_weight);
   QpProblem qp = BuildMpcQp(prediction, spec);
   qp.lower(0) = std::max(qp.lower(0), planner_.SlewDown(u_prev) - u_prev);
   qp.upper(0) = std::min(qp.upper(0), planner_.SlewUp(u_prev) - u_prev);

@@ -71,15 +71,20 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   const Eigen::MatrixXd& sums = prediction.footprint_sums;
   Eigen::ArrayXXd q(f, hp);  // 2 q_i on F
   Eigen::ArrayXXd e(f, hp);  // e_i on F
+  // c's terms q_i e_i^2 on every cell, +0 off F, summed over all N cells: in the order of the dot
+  // product of q_i and e_i^2 over every cell (Eigen's reduction of an N-vector either way), as c
+  // was summed when the spec covered every cell; a +0 leaves each partial sum as it is.
+  Eigen::VectorXd terms = Eigen::VectorXd::Zero(prediction.num_cells());
   for (int i = 0; i < hp; ++i) {
-    const auto weight = spec.state_weight.col(i);
-    qp.constant +=
-        weight.dot((prediction.free_response.col(i) - spec.reference.col(i)).cwiseAbs2());
     for (Eigen::Index r = 0; r < f; ++r) {
       const Eigen::Index j = prediction.rows[r];
-      q(r, i) = 2.0 * weight(j);
-      e(r, i) = prediction.free_response(j, i) - spec.reference(j, i);
+      const double weight = spec.state_weight(r, i);
+      const double error = prediction.free_response(j, i) - spec.reference(r, i);
+      q(r, i) = 2.0 * weight;
+      e(r, i) = error;
+      terms(j) = weight * (error * error);
     }
+    qp.constant += terms.sum();
   }
   const auto b_u = prediction.footprint_b.col(0).array();
   const auto b_x = prediction.footprint_b.col(1).array();
@@ -173,10 +178,10 @@ void CostCoupling(common::SimdPath path, int l, int lp, const Eigen::ArrayXXd& w
 }
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
-  const Eigen::Index n_cells = prediction.num_cells();
+  const auto f = static_cast<Eigen::Index>(prediction.rows.size());
   const int hp = prediction.prediction_horizon;
-  CheckSize("reference", spec.reference, n_cells, hp);
-  CheckSize("state_weight", spec.state_weight, n_cells, hp);
+  CheckSize("reference", spec.reference, f, hp);
+  CheckSize("state_weight", spec.state_weight, f, hp);
   if ((spec.state_weight.array() < 0.0).any() || (spec.increment_weight.array() < 0.0).any()) {
     throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
   }

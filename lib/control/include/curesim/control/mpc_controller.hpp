@@ -139,7 +139,9 @@ class MpcController {
   // The tracking formulation's pieces, in the order of steps 4-6.
   Eigen::VectorXd PlanIncrements(const MpcPreparation& prep) const;           // z_plan
   CondensedPrediction PredictAboutThePlan(const MpcPreparation& prep) const;  // U0, gain
-  Eigen::VectorXd NeedCorrection(const MpcPreparation& prep) const;           // c_j
+  // c_j on `cells` (the footprint: the only cells the QP weights).
+  Eigen::VectorXd NeedCorrection(const MpcPreparation& prep,
+                                 const std::vector<Eigen::Index>& cells) const;
   MpcQpSpec TrackingSpec(const MpcPreparation& prep, const CondensedPrediction& prediction,
                          const Eigen::VectorXd& z_plan) const;  // m_ref, Q
   // (z - z_plan)' R (z - z_plan), the progress reward and the power slew at the planned amplitude.

@@ -3,7 +3,8 @@
 //
 // Cost over the prediction horizon, with e_i = m_pred(k+1+i) - m_ref(k+1+i) (N-vectors):
 //   V(z) = sum_{i=0}^{H_p-1} e_i' Q_i e_i  +  z' R z                                    (Eq. 27)
-//   Q_i = diag(q_i) >= 0 (q_i may vanish outside the footprint),
+//   Q_i = diag(q_i) >= 0, zero outside the footprint F (X_i is zero there: z cannot move those
+//         cells, so their weight would only add a constant),
 //   R   = diag(r_um, r_xa, r_um, r_xa, ...) >= 0 (the same weights at every step of H_u).
 // With m_pred(k+1+i) = f_i + X_i z (f_i the free response, X_i = sensitivity block row i, both of
 // condensed_prediction.hpp), V(z) = 0.5 z' H z + g' z + c with                        (Eqs. 28-29)
@@ -23,7 +24,8 @@
 // input), that component's input bounds are widened to include U(k-1): the QP stays feasible
 // whenever dU = 0 is an admissible increment, and it cannot worsen the violation.
 //
-// Cost O(|F| H_p H_u^2 + N H_p) with F the footprint (H from the factors of xi, mpc_qp.cpp).
+// Cost O(|F| H_p H_u^2 + N H_p) with F the footprint (H from the factors of xi, mpc_qp.cpp); the
+// spec's reference and weights are given on F only.
 
 #include <Eigen/Dense>
 
@@ -34,8 +36,9 @@
 namespace curesim::control {
 
 struct MpcQpSpec {
-  Eigen::MatrixXd reference;     // N x H_p: m_ref for steps k+1 .. k+H_p (normalised monomer)
-  Eigen::MatrixXd state_weight;  // N x H_p: q_i, the diagonal of Q_i, in column i (>= 0)
+  // On the footprint, |F| x H_p, row r for the cell CondensedPrediction::rows[r]:
+  Eigen::MatrixXd reference;     // m_ref for steps k+1 .. k+H_p (normalised monomer)
+  Eigen::MatrixXd state_weight;  // q_i, the diagonal of Q_i on F, in column i (>= 0)
   Eigen::Vector2d increment_weight = Eigen::Vector2d::Zero();  // (r_um, r_xa) of R (>= 0)
   SourceInput input_lower;                                     // (0, x_lo)
   SourceInput input_upper;                                     // (u_max, x_hi)
