@@ -113,8 +113,8 @@ TEST(LinearisedCureModel, AAndBEqualCentralDifferencesOfTheReducedStep) {
       Eigen::VectorXd plus = c.monomer, minus = c.monomer;
       plus(j) += h_m;
       minus(j) -= h_m;
-      fd_a.col(j) = (model.Step(plus, c.gain, c.input) - model.Step(minus, c.gain, c.input)) /
-                    (2.0 * h_m);
+      fd_a.col(j) =
+          (model.Step(plus, c.gain, c.input) - model.Step(minus, c.gain, c.input)) / (2.0 * h_m);
     }
     const Eigen::MatrixXd dense_a = linear.a.asDiagonal();
     EXPECT_LE((fd_a - dense_a).lpNorm<Eigen::Infinity>(), 1e-6 * dense_a.lpNorm<Eigen::Infinity>());
@@ -173,20 +173,47 @@ TEST(LinearisedCureModel, FootprintHoldsEveryNonZeroRowOfB) {
 // The pitfall of model.md section 4: at zero power the position channel of B vanishes.
 TEST(LinearisedCureModel, PositionChannelVanishesAtZeroPower) {
   const ReducedCureModel model = DefaultModel();
-  const LinearCureModel linear =
-      model.Linearise(Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(140), SourceInput(0.0, 0.7));
+  const LinearCureModel linear = model.Linearise(Eigen::VectorXd::Ones(140),
+                                                 Eigen::VectorXd::Ones(140), SourceInput(0.0, 0.7));
   EXPECT_EQ(linear.b.col(kPosition).norm(), 0.0);
   EXPECT_GT(linear.b.col(kAmplitude).norm(), 0.0);
   EXPECT_EQ((linear.a.array() - 1.0).abs().maxCoeff(), 0.0);
+}
+
+// A and B, computed on the footprint only, are the whole-vector formulas of the header bit for
+// bit, A = 1 + kappa dt_c u(U0) and B = diag(kappa dt_c m0) [du/du_m, du/dx_a], on the strip's
+// triangle and on the panel's per-cell triangles.
+TEST(LinearisedCureModel, LinearisationIsTheWholeVectorFormulaExactly) {
+  Eigen::VectorXd dy(140);
+  for (Eigen::Index j = 0; j < 140; ++j) dy(j) = 0.002 * static_cast<double>(j % 40) - 0.04;
+  const double w = AreaMatchedHalfWidth(kDistance);
+  const ReducedCureModel strip = DefaultModel();
+  const ReducedCureModel panel(
+      TriangularSource::AcrossThePass(DefaultCells(), dy, kDistance, w, 0.2), kKappa,
+      kControlPeriod);
+  testing::TestRandom random(7);
+  for (const ReducedCureModel* model : {&strip, &panel}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      const Configuration c = RandomConfiguration(random, model->source());
+      const LinearCureModel linear = model->Linearise(c.monomer, c.gain, c.input);
+      const double k_dt = kKappa * kControlPeriod;
+      const Eigen::VectorXd a =
+          (1.0 + k_dt * model->source().Evaluate(c.gain, c.input).array()).matrix();
+      const Eigen::MatrixXd b =
+          (k_dt * c.monomer).asDiagonal() * model->source().Jacobian(c.gain, c.input);
+      EXPECT_EQ(linear.a, a);
+      EXPECT_EQ(linear.b, b);
+    }
+  }
 }
 
 TEST(LinearisedCureModel, RejectsMismatchedSizesAndBadParameters) {
   const ReducedCureModel model = DefaultModel();
   EXPECT_THROW(model.Step(Eigen::VectorXd::Ones(3), Eigen::VectorXd::Ones(140), SourceInput(0, 0)),
                std::invalid_argument);
-  EXPECT_THROW(model.Linearise(Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(5),
-                               SourceInput(0, 0)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      model.Linearise(Eigen::VectorXd::Ones(140), Eigen::VectorXd::Ones(5), SourceInput(0, 0)),
+      std::invalid_argument);
   EXPECT_THROW(ReducedCureModel(TriangularSource(DefaultCells(), 0.1), kKappa, 0.0),
                std::invalid_argument);
   try {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 namespace curesim::control {
 namespace {
@@ -23,8 +24,8 @@ Eigen::VectorXd DefaultCells() {
 TEST(TriangularSource, FullPowerAmplitudeMatchesTheModelDefaults) {
   const double u_max = AmplitudeFromPower(kPowerMax, kDistance, kPhotonEnergy);
   EXPECT_NEAR(u_max, 0.341, 5e-4);
-  EXPECT_DOUBLE_EQ(u_max * u_max, kPowerMax / (std::numbers::pi * kDistance * kDistance *
-                                               kPhotonEnergy));
+  EXPECT_DOUBLE_EQ(u_max * u_max,
+                   kPowerMax / (std::numbers::pi * kDistance * kDistance * kPhotonEnergy));
 }
 
 TEST(TriangularSource, PowerAndAmplitudeConvertBothWays) {
@@ -58,8 +59,9 @@ TEST(TriangularSource, AreaMatchedHalfWidthConservesTheIntegralOfTheRootIrradian
   }
   EXPECT_NEAR(u_m * w, integral, 1e-9 * integral);
   // And the peak: u_m = sqrt(I_p) at x = x_a.
-  EXPECT_NEAR(u_m, std::sqrt(kPowerMax / (std::numbers::pi * kDistance * kDistance) /
-                             kPhotonEnergy), 1e-15);
+  EXPECT_NEAR(u_m,
+              std::sqrt(kPowerMax / (std::numbers::pi * kDistance * kDistance) / kPhotonEnergy),
+              1e-15);
 }
 
 TEST(TriangularSource, ShapeIsATriangleOfTheGivenHalfWidth) {
@@ -113,6 +115,77 @@ TEST(TriangularSource, JacobianUsesTheStatedConventionsAtTheKinks) {
   EXPECT_EQ(jacobian.row(0).norm(), 0.0);
   EXPECT_EQ(jacobian.row(3).norm(), 0.0);
   EXPECT_EQ(jacobian.row(4).norm(), 0.0);
+}
+
+// The strip's footprint by bisection is the scan of every cell, also with the source exactly a
+// half width from a cell (the open support's edge) and off the cells' range.
+TEST(TriangularSource, FootprintByBisectionIsTheScanOfEveryCell) {
+  const Eigen::VectorXd x = DefaultCells();
+  const double w = AreaMatchedHalfWidth(kDistance);
+  const TriangularSource source(x, w);
+  std::vector<double> positions = {-1.0, 0.0, 0.2, 0.7, 0.73, 1.2, 1.4, 3.0};
+  for (const Eigen::Index j : {0, 17, 60, 139}) {
+    positions.push_back(x(j) + w);
+    positions.push_back(x(j) - w);
+    positions.push_back(std::nextafter(x(j) + w, 0.0));
+  }
+  for (const double p : positions) {
+    std::vector<Eigen::Index> scan;
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      if (std::abs(x(j) - p) < w) scan.push_back(j);
+    }
+    EXPECT_EQ(source.Footprint(p), scan) << "x_a = " << p;
+  }
+}
+
+// One cell's shape and Jacobian row are the whole vectors' entries, bit for bit, on the strip's
+// triangle and on the panel's per-cell triangles.
+TEST(TriangularSource, OneCellsShapeAndJacobianRowAreTheWholeVectors) {
+  const Eigen::VectorXd x = DefaultCells();
+  Eigen::VectorXd dy(140);
+  for (Eigen::Index j = 0; j < 140; ++j) dy(j) = 0.002 * static_cast<double>(j % 40) - 0.04;
+  const double w = AreaMatchedHalfWidth(kDistance);
+  const TriangularSource strip(x, w);
+  const TriangularSource panel = TriangularSource::AcrossThePass(x, dy, kDistance, w, 0.2);
+  Eigen::VectorXd gain(140);
+  for (Eigen::Index j = 0; j < 140; ++j) gain(j) = 0.5 + 0.37 * std::sin(0.3 * j);
+  for (const TriangularSource* source : {&strip, &panel}) {
+    for (const double p : {0.2, 0.7031, 1.2, x(40) + w}) {
+      const SourceInput input(0.83, p);
+      const Eigen::VectorXd shape = source->Shape(p);
+      const Eigen::MatrixXd jacobian = source->Jacobian(gain, input);
+      for (Eigen::Index j = 0; j < 140; ++j) {
+        EXPECT_EQ(source->ShapeOf(j, p), shape(j)) << "cell " << j;
+        EXPECT_EQ(source->JacobianRowOf(j, gain(j), input), jacobian.row(j)) << "cell " << j;
+      }
+    }
+  }
+}
+
+// The bleached gain on some cells is SourceGain of Eigen's array exp over every cell there, bit
+// for bit, whether the cells fall in its packets or (odd N) on the scalar tail; the other entries
+// are left alone.
+TEST(TriangularSource, BleachedGainOnCellsIsTheWholeVectorsExactly) {
+  for (const Eigen::Index n : {140, 141, 7}) {
+    Eigen::VectorXd absorption(n);
+    Eigen::VectorXd dose(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      absorption(j) = j % 9 == 0 ? -0.1 : 20.0 + 13.0 * std::cos(0.7 * j);
+      dose(j) = 0.9 * std::abs(std::sin(1.3 * j)) + 1e-4 * j;
+    }
+    constexpr double kRate = 3.7;
+    const Eigen::VectorXd bleaching = (-kRate * dose.array()).exp();
+    const Eigen::VectorXd whole = SourceGain(absorption, bleaching);
+    std::vector<Eigen::Index> cells;
+    for (Eigen::Index j = n % 2; j < n; j += 3) cells.push_back(j);
+    cells.push_back(n - 1);
+    Eigen::VectorXd gain = Eigen::VectorXd::Constant(n, -1.0);
+    BleachedSourceGainOn(cells, absorption, dose, kRate, gain);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const bool on = std::find(cells.begin(), cells.end(), j) != cells.end();
+      EXPECT_EQ(gain(j), on ? whole(j) : -1.0) << "N = " << n << ", cell " << j;
+    }
+  }
 }
 
 TEST(TriangularSource, RejectsANonPositiveHalfWidth) {

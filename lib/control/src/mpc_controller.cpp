@@ -363,8 +363,11 @@ CondensedPrediction MpcController::PredictAboutThePlan(const MpcPreparation& pre
   const int mid = (control_horizon_ - 1) / 2;
   const SourceInput u0(std::max(prep.walk.amplitude(mid), config_.power_floor * amplitude_max_),
                        prep.walk.position(mid));
-  const Eigen::VectorXd bleaching = (-bleach_rate_ * prep.dose.array()).exp();
-  return Predict(prep, SourceGain(prep.absorption, bleaching), u0);
+  // The gain on the footprint at U0 only, the cells the linearisation reads it on.
+  Eigen::VectorXd gain = Eigen::VectorXd::Zero(num_cells_);
+  BleachedSourceGainOn(ModelOf(prep).source().Footprint(u0(kPosition)), prep.absorption, prep.dose,
+                       bleach_rate_, gain);
+  return Predict(prep, gain, u0);
 }
 
 Eigen::VectorXd MpcController::NeedCorrection(const MpcPreparation& prep,

@@ -42,12 +42,21 @@ LinearCureModel ReducedCureModel::Linearise(const Eigen::VectorXd& monomer,
                                             const Eigen::VectorXd& gain,
                                             const SourceInput& input_point) const {
   CheckCells("ReducedCureModel::Linearise", "monomer", monomer.size(), source_.num_cells());
+  CheckCells("ReducedCureModel::Linearise", "gain", gain.size(), source_.num_cells());
+  const Eigen::Index n = source_.num_cells();
   const double k_dt = kappa_ * control_period_s_;
   LinearCureModel model;
   model.input_point = input_point;
-  model.a = (1.0 + k_dt * source_.Evaluate(gain, input_point).array()).matrix();
-  model.b = (k_dt * monomer).asDiagonal() * source_.Jacobian(gain, input_point);
   model.footprint = source_.Footprint(input_point(kPosition));
+  // Off the footprint u_j(U0) = 0 and the Jacobian's row is zero: A_j = 1 and B_j = 0.
+  model.a = Eigen::VectorXd::Ones(n);
+  model.b = Eigen::MatrixXd::Zero(n, 2);
+  for (const Eigen::Index j : model.footprint) {
+    const double u =
+        input_point(kAmplitude) * (gain(j) * source_.ShapeOf(j, input_point(kPosition)));
+    model.a(j) = 1.0 + k_dt * u;
+    model.b.row(j) = (k_dt * monomer(j)) * source_.JacobianRowOf(j, gain(j), input_point);
+  }
   return model;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -31,6 +32,22 @@ Eigen::VectorXd SourceGain(const Eigen::VectorXd& absorption, const Eigen::Vecto
   return absorption.cwiseMax(0.0).cwiseSqrt().cwiseProduct(bleaching);
 }
 
+void BleachedSourceGainOn(const std::vector<Eigen::Index>& cells, const Eigen::VectorXd& absorption,
+                          const Eigen::VectorXd& dose, double bleach_rate, Eigen::VectorXd& gain) {
+  constexpr auto kPacket = static_cast<Eigen::Index>(Eigen::internal::packet_traits<double>::size);
+  const Eigen::Index packets_end = dose.size() - dose.size() % kPacket;
+  const auto f = static_cast<Eigen::Index>(cells.size());
+  // The exponents in whole packets (the padding's exp is not used).
+  Eigen::ArrayXd exponent = Eigen::ArrayXd::Zero((f + kPacket - 1) / kPacket * kPacket);
+  for (Eigen::Index r = 0; r < f; ++r) exponent(r) = -bleach_rate * dose(cells[r]);
+  const Eigen::ArrayXd packet_exp = exponent.exp();
+  for (Eigen::Index r = 0; r < f; ++r) {
+    const Eigen::Index j = cells[r];
+    const double bleaching = j < packets_end ? packet_exp(r) : std::exp(exponent(r));
+    gain(j) = std::sqrt(std::max(absorption(j), 0.0)) * bleaching;
+  }
+}
+
 TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, double half_width_m)
     : cell_centres_(std::move(cell_centres_m)), half_width_(half_width_m) {
   if (!(half_width_ > 0.0) || !std::isfinite(half_width_)) {
@@ -40,6 +57,7 @@ TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, double half_w
   if (!cell_centres_.allFinite()) {
     throw std::invalid_argument("TriangularSource: cell centres must be finite");
   }
+  ascending_ = std::is_sorted(cell_centres_.begin(), cell_centres_.end());
 }
 
 TriangularSource::TriangularSource(Eigen::VectorXd cell_centres_m, Eigen::VectorXd peak_factors,
@@ -116,27 +134,28 @@ Eigen::MatrixXd TriangularSource::Jacobian(const Eigen::VectorXd& gain,
                                 std::to_string(gain.size()) + " cells, the source " +
                                 std::to_string(num_cells()));
   }
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(num_cells(), 2);
-  if (per_cell()) {
-    for (Eigen::Index j = 0; j < num_cells(); ++j) {
-      const double offset = cell_centres_(j) - input(kPosition);
-      const double w = widths_(j);
-      if (!(peak_(j) > 0.0) || std::abs(offset) >= w) continue;
-      const double sign = offset > 0.0 ? 1.0 : (offset < 0.0 ? -1.0 : 0.0);
-      jacobian(j, kAmplitude) = gain(j) * peak_(j) * (1.0 - std::abs(offset) / w);
-      jacobian(j, kPosition) = gain(j) * peak_(j) * (input(kAmplitude) / w) * sign;
-    }
-    return jacobian;
-  }
-  const double slope = input(kAmplitude) / half_width_;
-  for (Eigen::Index j = 0; j < num_cells(); ++j) {
-    const double offset = cell_centres_(j) - input(kPosition);
-    if (std::abs(offset) >= half_width_) continue;
-    const double sign = offset > 0.0 ? 1.0 : (offset < 0.0 ? -1.0 : 0.0);
-    jacobian(j, kAmplitude) = gain(j) * (1.0 - std::abs(offset) / half_width_);
-    jacobian(j, kPosition) = gain(j) * slope * sign;
-  }
+  Eigen::MatrixXd jacobian(num_cells(), 2);
+  for (Eigen::Index j = 0; j < num_cells(); ++j) jacobian.row(j) = JacobianRowOf(j, gain(j), input);
   return jacobian;
+}
+
+Eigen::RowVector2d TriangularSource::JacobianRowOf(Eigen::Index j, double gain,
+                                                   const SourceInput& input) const {
+  const double offset = cell_centres_(j) - input(kPosition);
+  const double w = per_cell() ? widths_(j) : half_width_;
+  if ((per_cell() && !(peak_(j) > 0.0)) || std::abs(offset) >= w) return Eigen::RowVector2d::Zero();
+  const double sign = offset > 0.0 ? 1.0 : (offset < 0.0 ? -1.0 : 0.0);
+  if (per_cell()) {
+    return {gain * peak_(j) * (1.0 - std::abs(offset) / w),
+            gain * peak_(j) * (input(kAmplitude) / w) * sign};
+  }
+  return {gain * (1.0 - std::abs(offset) / w), gain * (input(kAmplitude) / w) * sign};
+}
+
+double TriangularSource::ShapeOf(Eigen::Index j, double position_m) const {
+  const double w = per_cell() ? widths_(j) : half_width_;
+  const double shape = std::max(1.0 - std::abs(cell_centres_(j) - position_m) / w, 0.0);
+  return per_cell() ? peak_(j) * shape : shape;
 }
 
 std::vector<Eigen::Index> TriangularSource::Footprint(double position_m) const {
@@ -149,9 +168,22 @@ std::vector<Eigen::Index> TriangularSource::Footprint(double position_m) const {
     }
     return cells;
   }
-  for (Eigen::Index j = 0; j < num_cells(); ++j) {
-    if (std::abs(cell_centres_(j) - position_m) < half_width_) cells.push_back(j);
+  if (!ascending_) {
+    for (Eigen::Index j = 0; j < num_cells(); ++j) {
+      if (std::abs(cell_centres_(j) - position_m) < half_width_) cells.push_back(j);
+    }
+    return cells;
   }
+  // |x_j - x_a| < w is -w < x_j - x_a < w, and x_j - x_a ascends with j (rounding is monotone):
+  // the cells from the first past -w, while below w.
+  const double* begin = cell_centres_.data();
+  const double* end = begin + num_cells();
+  const double* first =
+      std::partition_point(begin, end, [&](double x) { return !(x - position_m > -half_width_); });
+  const double* last =
+      std::partition_point(first, end, [&](double x) { return x - position_m < half_width_; });
+  cells.resize(static_cast<std::size_t>(last - first));
+  std::iota(cells.begin(), cells.end(), first - begin);
   return cells;
 }
 

@@ -41,7 +41,8 @@ class ReducedCureModel {
   Eigen::VectorXd Step(const Eigen::VectorXd& monomer, const Eigen::VectorXd& gain,
                        const SourceInput& input) const;
 
-  // A and B about (m0, U0) = (`monomer`, `input_point`).
+  // A and B about (m0, U0) = (`monomer`, `input_point`), U0 finite; `gain` is read on the
+  // footprint only (elsewhere A_j = 1 and B_j = 0 whatever g_j).
   LinearCureModel Linearise(const Eigen::VectorXd& monomer, const Eigen::VectorXd& gain,
                             const SourceInput& input_point) const;
 

@@ -48,6 +48,12 @@ double PowerFromAmplitude(double amplitude, double distance_m, double photon_ene
 double AreaMatchedHalfWidth(double distance_m);
 // g_j = sqrt(eta_j) beta_j (negative eta is treated as 0).
 Eigen::VectorXd SourceGain(const Eigen::VectorXd& absorption, const Eigen::VectorXd& bleaching);
+// g_j = sqrt(eta_j) exp(-`bleach_rate` D_j) on `cells` only, into those entries of `gain` (N; the
+// others are left as they are): bit for bit SourceGain(absorption, (-bleach_rate D).exp()) there.
+// Eigen's array exp over the N cells takes its packet polynomial on the cells of its full packets
+// and std::exp on the tail after them; so does this, cell by cell.
+void BleachedSourceGainOn(const std::vector<Eigen::Index>& cells, const Eigen::VectorXd& absorption,
+                          const Eigen::VectorXd& dose, double bleach_rate, Eigen::VectorXd& gain);
 
 class TriangularSource {
  public:
@@ -72,6 +78,10 @@ class TriangularSource {
   Eigen::MatrixXd Jacobian(const Eigen::VectorXd& gain, const SourceInput& input) const;
   // Indices of the cells with |x_j - x_a| < w (w_j, and a_j > 0, per cell), ascending.
   std::vector<Eigen::Index> Footprint(double position_m) const;
+  // Shape(position)(j) and Jacobian(gain, input).row(j) of one cell, the same numbers; the
+  // Jacobian's row from g_j = `gain` alone.
+  double ShapeOf(Eigen::Index j, double position_m) const;
+  Eigen::RowVector2d JacobianRowOf(Eigen::Index j, double gain, const SourceInput& input) const;
 
   const Eigen::VectorXd& cell_centres() const { return cell_centres_; }
   double half_width() const { return half_width_; }  // w; with per-cell widths the largest w_j
@@ -86,6 +96,7 @@ class TriangularSource {
   double half_width_;
   Eigen::VectorXd peak_;    // a_j (per_cell() only)
   Eigen::VectorXd widths_;  // w_j (per_cell() only)
+  bool ascending_ = false;  // the cell centres ascend: the strip's footprint is found by bisection
 };
 
 }  // namespace curesim::control
