@@ -17,14 +17,21 @@ Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
 void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
                                            Eigen::VectorXd& product) const {
   // Column by column from 0, as the product sums them; the blocks beyond l = i add zeros (times a
-  // finite z), which leave every partial sum as it is (started at +0, it is never -0).
-  product.setZero(static_cast<Eigen::Index>(rows.size()));
-  const auto b_u = footprint_b.col(0).array();
-  const auto b_x = footprint_b.col(1).array();
+  // finite z), which leave every partial sum as it is (started at +0, it is never -0). One plain
+  // loop per block for both of its columns: each entry the same two sums in the same order.
+  const auto f = static_cast<Eigen::Index>(rows.size());
+  product.setZero(f);
+  double* __restrict out = product.data();
+  const double* __restrict b_u = footprint_b.col(0).data();
+  const double* __restrict b_x = footprint_b.col(1).data();
   for (int l = 0; l <= i && l < control_horizon; ++l) {
-    const auto s = footprint_sums.col(i - l).array();
-    product.array() += (s * b_u) * z(2 * l);
-    product.array() += (s * b_x) * z(2 * l + 1);
+    const double* __restrict s = footprint_sums.col(i - l).data();
+    const double z_u = z(2 * l);
+    const double z_x = z(2 * l + 1);
+    for (Eigen::Index r = 0; r < f; ++r) {
+      out[r] += (s[r] * b_u[r]) * z_u;
+      out[r] += (s[r] * b_x[r]) * z_x;
+    }
   }
 }
 
