@@ -12,6 +12,8 @@
 #include <tuple>
 
 #include "support/qp_reference.hpp"
+// The solver's internal header (not a public one), for its product with the constraint rows.
+#include "../../lib/control/src/qp_methods.hpp"
 
 namespace curesim::control {
 namespace {
@@ -138,6 +140,37 @@ TEST_P(QpSolverVariants, WarmStartAtTheOptimumReturnsIt) {
       // SLSQP alone cannot stop before a line search has completed, and at the optimum its line
       // searches only see round-off; it still returns the point after a bounded number of trials.
       EXPECT_LE(warm.iterations, 40);
+    }
+  }
+}
+
+// RowsTimes, which takes a bound row's one term, is the product with every row bit for bit,
+// zeros' signs included: bounds of either sign and at +-0, a missing bound, rows of C, and
+// points with zeros of both signs.
+TEST(QpSolver, ProductWithTheRowsIsTheDenseProductExactly) {
+  QpProblem q;
+  q.hessian = Eigen::MatrixXd::Identity(4, 4);
+  q.gradient = Eigen::VectorXd::Zero(4);
+  q.lower = Eigen::Vector4d(-1.0, -0.0, 0.0, -kInf);
+  q.upper = Eigen::Vector4d(2.0, 0.0, 3.5, 1.0);
+  for (const Eigen::Index rows_of_c : {0, 1, 3}) {
+    q.inequality_matrix = Eigen::MatrixXd::Zero(rows_of_c, 4);
+    q.inequality_bound = Eigen::VectorXd::Ones(rows_of_c);
+    for (Eigen::Index k = 0; k < rows_of_c; ++k) {
+      q.inequality_matrix.row(k) << 1.0, -0.5 * static_cast<double>(k), -1.0, 0.25;
+    }
+    const internal::ConstraintRows rows = internal::AllRows(q);
+    ASSERT_EQ(rows.bound_variable.size(), 7u);
+    for (const Eigen::Vector4d& x :
+         {Eigen::Vector4d(0.3, -0.0, 0.0, -2.0), Eigen::Vector4d(-0.0, 0.0, -0.0, 0.0),
+          Eigen::Vector4d(1e-300, -7.0, 2.5, -0.0)}) {
+      const Eigen::VectorXd dense = rows.a * Eigen::VectorXd(x);
+      Eigen::VectorXd product(rows.b.size());
+      internal::RowsTimes(rows, x, product);
+      for (Eigen::Index k = 0; k < dense.size(); ++k) {
+        EXPECT_EQ(product(k), dense(k)) << "row " << k;
+        EXPECT_EQ(std::signbit(product(k)), std::signbit(dense(k))) << "row " << k;
+      }
     }
   }
 }

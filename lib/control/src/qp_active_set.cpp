@@ -99,7 +99,8 @@ Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, dou
   Eigen::Index blocking = -1;
   // With n rows in W (independent), z* is their vertex: no step is left.
   if (static_cast<Eigen::Index>(ws.working.size()) < ws.n && step_norm > 1e-14 * scale) {
-    ws.change.noalias() = rows.a * ws.step;
+    RowsTimes(rows, ws.step, ws.change);
+    const auto bounds = static_cast<Eigen::Index>(rows.bound_variable.size());
     for (Eigen::Index k = 0; k < m; ++k) {
       // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
       // on W, and adding it would make W singular. The round-off is that of z and z* (each meets
@@ -110,7 +111,12 @@ Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, dou
           ws.change(k) <= 1e-12 * scale * ws.row_l1_norm(k)) {
         continue;
       }
-      const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
+      // A bound row's a_k' z is its one term (give or take the sign of a zero, which the max
+      // drops).
+      const double a_z = k < bounds ? rows.a(k, rows.bound_variable[static_cast<std::size_t>(k)]) *
+                                          ws.z(rows.bound_variable[static_cast<std::size_t>(k)])
+                                    : rows.a.row(k).dot(ws.z);
+      const double room = std::max(0.0, rows.b(k) - a_z);
       if (room < alpha * ws.change(k)) {
         alpha = room / ws.change(k);
         blocking = k;
@@ -134,7 +140,7 @@ bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
                     double feasibility_tolerance, int max_iterations, ActiveSetWorkspace& ws) {
   const Eigen::Index m = rows.b.size();
   ws.z = start;
-  ws.change.noalias() = rows.a * ws.z;
+  RowsTimes(rows, ws.z, ws.change);
   ws.slack = rows.b - ws.change;
   if (m > 0 && ws.slack.minCoeff() < -feasibility_tolerance) return false;
   std::fill(ws.in_working.begin(), ws.in_working.end(), 0);

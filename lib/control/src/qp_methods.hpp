@@ -29,9 +29,17 @@ bool IsSafelyPositiveDefinite(const Eigen::MatrixXd& hessian,
 struct ConstraintRows {
   Eigen::MatrixXd a;
   Eigen::VectorXd b;
+  // The leading rows are the box's: row k < bound_variable.size() is +-e_j, j = bound_variable[k].
+  std::vector<Eigen::Index> bound_variable;
 };
 
 ConstraintRows AllRows(const QpProblem& q);
+
+// A x into `out` (one entry per row), the numbers of `out.noalias() = rows.a * x` bit for bit: a
+// bound row's one term added to +0 (the product's other terms are zeros, which leave each partial
+// sum as it is), the other rows by the product of their block (the product sums each row over the
+// columns in order, whichever rows it is given).
+void RowsTimes(const ConstraintRows& rows, const Eigen::VectorXd& x, Eigen::VectorXd& out);
 
 // Scratch storage of IndependentActiveRows for n variables.
 struct GramSchmidtWorkspace {

@@ -36,15 +36,18 @@ ConstraintRows AllRows(const QpProblem& q) {
   ConstraintRows rows;
   rows.a = Eigen::MatrixXd::Zero(m, n);
   rows.b.resize(m);
+  rows.bound_variable.reserve(static_cast<std::size_t>(2 * n));
   Eigen::Index r = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
     if (std::isfinite(q.upper(j))) {
       rows.a(r, j) = 1.0;
       rows.b(r++) = q.upper(j);
+      rows.bound_variable.push_back(j);
     }
     if (std::isfinite(q.lower(j))) {
       rows.a(r, j) = -1.0;
       rows.b(r++) = -q.lower(j);
+      rows.bound_variable.push_back(j);
     }
   }
   for (Eigen::Index k = 0; k < q.num_inequalities(); ++k) {
@@ -53,6 +56,16 @@ ConstraintRows AllRows(const QpProblem& q) {
     rows.b(r++) = q.inequality_bound(k);
   }
   return rows;
+}
+
+void RowsTimes(const ConstraintRows& rows, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  const auto bounds = static_cast<Eigen::Index>(rows.bound_variable.size());
+  for (Eigen::Index k = 0; k < bounds; ++k) {
+    const Eigen::Index j = rows.bound_variable[static_cast<std::size_t>(k)];
+    out(k) = 0.0 + rows.a(k, j) * x(j);
+  }
+  const Eigen::Index others = rows.a.rows() - bounds;
+  if (others > 0) out.tail(others).noalias() = rows.a.bottomRows(others) * x;
 }
 
 void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& slack,
