@@ -96,10 +96,9 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
   // gamma m(k) + c by the recursion f_i = a o f_(i-1) + B d, f_(-1) = m(k).
   const Eigen::VectorXd offset = model.b * (previous_input - model.input_point);
   p.free_response.resize(n, hp);
-  Eigen::VectorXd state = monomer;
-  for (int i = 0; i < hp; ++i) {
-    state = model.a.cwiseProduct(state) + offset;
-    p.free_response.col(i) = state;
+  p.free_response.col(0) = model.a.cwiseProduct(monomer) + offset;
+  for (int i = 1; i < hp; ++i) {
+    p.free_response.col(i) = model.a.cwiseProduct(p.free_response.col(i - 1)) + offset;
   }
 
   // S_n = sum_{p<n} a^p on the footprint, columns n = 1 .. H_p.
