@@ -26,15 +26,17 @@ bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd>& a, Eigen::Index& j) 
 
 ConstraintRows AllRows(const QpProblem& q) {
   const Eigen::Index n = q.num_variables();
-  Eigen::Index m = 0;
+  Eigen::Index bounds = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    m += (std::isfinite(q.upper(j)) ? 1 : 0) + (std::isfinite(q.lower(j)) ? 1 : 0);
+    bounds += (std::isfinite(q.upper(j)) ? 1 : 0) + (std::isfinite(q.lower(j)) ? 1 : 0);
   }
+  Eigen::Index m = bounds;
   for (Eigen::Index k = 0; k < q.num_inequalities(); ++k) {
     m += std::isfinite(q.inequality_bound(k)) ? 1 : 0;
   }
   ConstraintRows rows;
-  rows.a = Eigen::MatrixXd::Zero(m, n);
+  rows.a.resize(m, n);
+  rows.a.topRows(bounds).setZero();  // the rows of C below are copied whole
   rows.b.resize(m);
   rows.bound_variable.reserve(static_cast<std::size_t>(2 * n));
   Eigen::Index r = 0;
