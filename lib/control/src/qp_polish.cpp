@@ -11,8 +11,10 @@ namespace {
 // Constraints within kActiveSlack (1 + |b_k|) of equality are taken as active.
 constexpr double kActiveSlack = 1e-7;
 
-// A row +-e_j: its variable into j.
-bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd>& a, Eigen::Index& j) {
+// A row +-e_j: its variable into j. (A row of the column-major A has an inner stride: taken as
+// such, not copied into a contiguous temporary.)
+bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>& a,
+                Eigen::Index& j) {
   j = -1;
   for (Eigen::Index c = 0; c < a.size(); ++c) {
     if (a(c) == 0.0) continue;
