@@ -9,34 +9,46 @@ namespace curesim::control::internal {
 namespace {
 
 // Storage of ActiveSetSolve for n variables and m rows, sized once per SolveQp and shared by its
-// starts, so that the iterations allocate nothing. W = (W_0, ..., W_(r-1)) is the working set.
+// starts, so that the iterations allocate nothing; the vectors are columns of three matrices (three
+// allocations, not eleven). W = (W_0, ..., W_(r-1)) is the working set.
 struct ActiveSetWorkspace {
   explicit ActiveSetWorkspace(const ConstraintRows& rows)
       : n(rows.a.cols()),
-        row_l1_norm(rows.a.rowwise().lpNorm<1>()),
+        per_variable(n, 5),
+        per_row(rows.b.size(), 3),
+        square(n, 2 * n),
         z(n),
-        target(n),
-        step(n),
-        w(n),
-        slack(rows.b.size()),
-        change(rows.b.size()),
-        y(n, n),
-        bound(n),
-        schur(n, n),
-        lambda(n),
+        target(per_variable.col(0)),
+        step(per_variable.col(1)),
+        w(per_variable.col(2)),
+        bound(per_variable.col(3)),
+        lambda(per_variable.col(4)),
+        row_l1_norm(per_row.col(0)),
+        slack(per_row.col(1)),
+        change(per_row.col(2)),
+        y(square.leftCols(n)),
+        schur(square.rightCols(n)),
         gram_schmidt(n),
         in_working(static_cast<std::size_t>(rows.b.size()), 0) {
+    row_l1_norm = rows.a.rowwise().lpNorm<1>();
     initial.reserve(static_cast<std::size_t>(n));
     working.reserve(static_cast<std::size_t>(n));
   }
+  ActiveSetWorkspace(const ActiveSetWorkspace&) = delete;  // the views below would not follow
+  ActiveSetWorkspace& operator=(const ActiveSetWorkspace&) = delete;
+
   Eigen::Index n;
-  Eigen::VectorXd row_l1_norm;  // ||a_k||_1
-  Eigen::VectorXd z, target, step, w;
-  Eigen::VectorXd slack, change;  // per row
-  Eigen::MatrixXd y;              // column i: L^-1 a_(W_i)
-  Eigen::VectorXd bound;          // entry i: b_(W_i)
-  Eigen::MatrixXd schur;          // leading r x r block: Y' Y = A_W H^-1 A_W' (lower triangle)
-  Eigen::VectorXd lambda;
+  Eigen::MatrixXd per_variable;  // the storage of the views below
+  Eigen::MatrixXd per_row;
+  Eigen::MatrixXd square;
+  Eigen::VectorXd z;
+  Eigen::Ref<Eigen::VectorXd> target, step, w;
+  Eigen::Ref<Eigen::VectorXd> bound;  // entry i: b_(W_i)
+  Eigen::Ref<Eigen::VectorXd> lambda;
+  Eigen::Ref<Eigen::VectorXd> row_l1_norm;    // per row: ||a_k||_1
+  Eigen::Ref<Eigen::VectorXd> slack, change;  // per row
+  Eigen::Ref<Eigen::MatrixXd> y;              // column i: L^-1 a_(W_i)
+  Eigen::Ref<Eigen::MatrixXd> schur;  // leading r x r block: Y' Y = A_W H^-1 A_W' (lower triangle)
   GramSchmidtWorkspace gram_schmidt;
   std::vector<Eigen::Index> initial;  // the active rows at the start, an independent subset
   std::vector<Eigen::Index> working;

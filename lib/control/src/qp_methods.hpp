@@ -39,7 +39,8 @@ ConstraintRows AllRows(const QpProblem& q);
 // bound row's one term added to +0 (the product's other terms are zeros, which leave each partial
 // sum as it is), the other rows by the product of their block (the product sums each row over the
 // columns in order, whichever rows it is given).
-void RowsTimes(const ConstraintRows& rows, const Eigen::VectorXd& x, Eigen::VectorXd& out);
+void RowsTimes(const ConstraintRows& rows, const Eigen::Ref<const Eigen::VectorXd>& x,
+               Eigen::Ref<Eigen::VectorXd> out);
 
 // Scratch storage of IndependentActiveRows for n variables.
 struct GramSchmidtWorkspace {
@@ -54,8 +55,9 @@ struct GramSchmidtWorkspace {
 
 // The active rows at `slack` (= b - A z), a linearly independent subset of at most n of them, in
 // order, into `kept`: Gram-Schmidt (twice, for stability) against the rows kept so far.
-void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& slack,
-                           GramSchmidtWorkspace& ws, std::vector<Eigen::Index>& kept);
+void IndependentActiveRows(const ConstraintRows& rows,
+                           const Eigen::Ref<const Eigen::VectorXd>& slack, GramSchmidtWorkspace& ws,
+                           std::vector<Eigen::Index>& kept);
 
 // The KKT conditions of the QP at `z`, with multipliers `lambda` on the rows `working` and zero on
 // the others: lambda >= 0, stationarity H z + g + A_W' lambda = 0 and A_W z = b_W to round-off, and

@@ -62,7 +62,8 @@ ConstraintRows AllRows(const QpProblem& q) {
   return rows;
 }
 
-void RowsTimes(const ConstraintRows& rows, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+void RowsTimes(const ConstraintRows& rows, const Eigen::Ref<const Eigen::VectorXd>& x,
+               Eigen::Ref<Eigen::VectorXd> out) {
   const auto bounds = static_cast<Eigen::Index>(rows.bound_variable.size());
   for (Eigen::Index k = 0; k < bounds; ++k) {
     const Eigen::Index j = rows.bound_variable[static_cast<std::size_t>(k)];
@@ -72,8 +73,9 @@ void RowsTimes(const ConstraintRows& rows, const Eigen::VectorXd& x, Eigen::Vect
   if (others > 0) out.tail(others).noalias() = rows.a.bottomRows(others) * x;
 }
 
-void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& slack,
-                           GramSchmidtWorkspace& ws, std::vector<Eigen::Index>& kept) {
+void IndependentActiveRows(const ConstraintRows& rows,
+                           const Eigen::Ref<const Eigen::VectorXd>& slack, GramSchmidtWorkspace& ws,
+                           std::vector<Eigen::Index>& kept) {
   const Eigen::Index n = rows.a.cols();
   kept.clear();
   // While the rows kept are bounds (+-e_j, AllRows puts them first), a bound's projection is exact:
