@@ -37,14 +37,14 @@ void BleachedSourceGainOn(const std::vector<Eigen::Index>& cells, const Eigen::V
   constexpr auto kPacket = static_cast<Eigen::Index>(Eigen::internal::packet_traits<double>::size);
   const Eigen::Index packets_end = dose.size() - dose.size() % kPacket;
   const auto f = static_cast<Eigen::Index>(cells.size());
-  // The exponents in whole packets (the padding's exp is not used).
-  Eigen::ArrayXd exponent = Eigen::ArrayXd::Zero((f + kPacket - 1) / kPacket * kPacket);
-  for (Eigen::Index r = 0; r < f; ++r) exponent(r) = -bleach_rate * dose(cells[r]);
-  const Eigen::ArrayXd packet_exp = exponent.exp();
+  // The exponents in whole packets (the padding's exp is not used), exp taken in place.
+  Eigen::ArrayXd bleaching = Eigen::ArrayXd::Zero((f + kPacket - 1) / kPacket * kPacket);
+  for (Eigen::Index r = 0; r < f; ++r) bleaching(r) = -bleach_rate * dose(cells[r]);
+  bleaching = bleaching.exp();
   for (Eigen::Index r = 0; r < f; ++r) {
     const Eigen::Index j = cells[r];
-    const double bleaching = j < packets_end ? packet_exp(r) : std::exp(exponent(r));
-    gain(j) = std::sqrt(std::max(absorption(j), 0.0)) * bleaching;
+    if (j >= packets_end) bleaching(r) = std::exp(-bleach_rate * dose(j));
+    gain(j) = std::sqrt(std::max(absorption(j), 0.0)) * bleaching(r);
   }
 }
 
