@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "curesim/common/cpu_features.hpp"
 
@@ -139,14 +140,19 @@ void SetBox(const MpcQpSpec& spec, int hu, const SourceInput& previous,
 }
 
 // U(k+i) for i >= 1 through the cumulative sum: +-(sum_{l<=i} dU_c(l)) <= bound, without the rows
-// that no point of the box can violate (presolve).
+// that no point of the box can violate (presolve). The rows kept are decided first, so that C and d
+// are sized once.
 void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_lower,
                   const SourceInput& input_upper, QpProblem& qp) {
   const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
-  // At most two rows per step and channel; the matrix is cut to the rows kept.
-  Eigen::MatrixXd matrix(std::max<Eigen::Index>(0, 4 * (hu - 1)), n);
-  Eigen::VectorXd bound(matrix.rows());
-  Eigen::Index kept = 0;
+  struct InputRow {
+    int step;
+    Eigen::Index channel;
+    double sign;  // +1: the sum's upper bound; -1: its negation's, i.e. the lower bound
+    double room;
+  };
+  std::vector<InputRow> kept;
+  kept.reserve(static_cast<std::size_t>(std::max(0, 4 * (hu - 1))));
   for (int i = 1; i < hu; ++i) {
     for (Eigen::Index c = 0; c < 2; ++c) {
       double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
@@ -156,18 +162,23 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
       }
       const double upper_room = input_upper(c) - previous(c);
       const double lower_room = previous(c) - input_lower(c);
-      // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
-      const auto add_row = [&](double sign, double room) {
-        matrix.row(kept).setConstant(sign * 0.0);
-        for (int l = 0; l <= i; ++l) matrix(kept, 2 * l + c) = sign;
-        bound(kept++) = room;
-      };
-      if (std::isfinite(upper_room) && !(box_max <= upper_room)) add_row(1.0, upper_room);
-      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) add_row(-1.0, lower_room);
+      if (std::isfinite(upper_room) && !(box_max <= upper_room))
+        kept.push_back({i, c, 1.0, upper_room});
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) {
+        kept.push_back({i, c, -1.0, lower_room});
+      }
     }
   }
-  qp.inequality_matrix = matrix.topRows(kept);
-  qp.inequality_bound = bound.head(kept);
+  const auto m = static_cast<Eigen::Index>(kept.size());
+  qp.inequality_matrix.resize(m, n);
+  qp.inequality_bound.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const InputRow& row = kept[static_cast<std::size_t>(k)];
+    // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
+    qp.inequality_matrix.row(k).setConstant(row.sign * 0.0);
+    for (int l = 0; l <= row.step; ++l) qp.inequality_matrix(k, 2 * l + row.channel) = row.sign;
+    qp.inequality_bound(k) = row.room;
+  }
 }
 
 }  // namespace
