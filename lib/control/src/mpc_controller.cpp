@@ -191,8 +191,10 @@ MpcPreparation MpcController::Prepare(const MpcState& state, const signals::Esti
   dose_tracker_.Add(prep.dose, context.previous_input, context.source_position_m, prep.absorption);
   if (config_.formulation == config::MpcFormulation::kPaper) return prep;
 
-  prep.need.resize(n);
+  // N_j on the scan range, the only cells the fit (scan_plan.hpp) and c_j read; 0 elsewhere.
+  prep.need = Eigen::VectorXd::Zero(n);
   for (Eigen::Index j = 0; j < n; ++j) {
+    if (x_(j) < x_start_ || x_(j) > x_end_) continue;
     prep.need(j) = std::max(0.0, std::log(target_monomer_ / prep.monomer(j)) / kappa_);
   }
   prep.plan = planner_.Fit(prep.position_m, prep.need, prep.absorption, prep.dose, state.plan,

@@ -86,7 +86,7 @@ struct MpcPreparation {
   Eigen::VectorXd dose;                   // D_j after the period that just ended [einstein/m^2]
   Eigen::VectorXd monomer;                // estimate, clipped to (0, 1]
   Eigen::VectorXd absorption;             // estimate, clipped to >= 0
-  Eigen::VectorXd need;                   // N_j (tracking only)
+  Eigen::VectorXd need;                   // N_j (tracking only; a strip's on [x_start, x_end])
   ScanPlan plan;                          // (tracking only)
   PlannedInputs walk;                     // H_p steps of the plan (tracking only)
   // A panel's only (position_m is then the pass-local xi):
