@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "curesim/common/cpu_features.hpp"
 
@@ -71,15 +72,20 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   const Eigen::MatrixXd& sums = prediction.footprint_sums;
   Eigen::ArrayXXd q(f, hp);  // 2 q_i on F
   Eigen::ArrayXXd e(f, hp);  // e_i on F
+  // c's terms q_i e_i^2 on every cell, +0 off F, summed over all N cells: in the order of the dot
+  // product of q_i and e_i^2 over every cell (Eigen's reduction of an N-vector either way), as c
+  // was summed when the spec covered every cell; a +0 leaves each partial sum as it is.
+  Eigen::VectorXd terms = Eigen::VectorXd::Zero(prediction.num_cells());
   for (int i = 0; i < hp; ++i) {
-    const auto weight = spec.state_weight.col(i);
-    qp.constant +=
-        weight.dot((prediction.free_response.col(i) - spec.reference.col(i)).cwiseAbs2());
     for (Eigen::Index r = 0; r < f; ++r) {
       const Eigen::Index j = prediction.rows[r];
-      q(r, i) = 2.0 * weight(j);
-      e(r, i) = prediction.free_response(j, i) - spec.reference(j, i);
+      const double weight = spec.state_weight(r, i);
+      const double error = prediction.free_response(j, i) - spec.reference(r, i);
+      q(r, i) = 2.0 * weight;
+      e(r, i) = error;
+      terms(j) = weight * (error * error);
     }
+    qp.constant += terms.sum();
   }
   const auto b_u = prediction.footprint_b.col(0).array();
   const auto b_x = prediction.footprint_b.col(1).array();
@@ -134,14 +140,19 @@ void SetBox(const MpcQpSpec& spec, int hu, const SourceInput& previous,
 }
 
 // U(k+i) for i >= 1 through the cumulative sum: +-(sum_{l<=i} dU_c(l)) <= bound, without the rows
-// that no point of the box can violate (presolve).
+// that no point of the box can violate (presolve). The rows kept are decided first, so that C and d
+// are sized once.
 void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_lower,
                   const SourceInput& input_upper, QpProblem& qp) {
   const Eigen::Index n = 2 * static_cast<Eigen::Index>(hu);
-  // At most two rows per step and channel; the matrix is cut to the rows kept.
-  Eigen::MatrixXd matrix(std::max<Eigen::Index>(0, 4 * (hu - 1)), n);
-  Eigen::VectorXd bound(matrix.rows());
-  Eigen::Index kept = 0;
+  struct InputRow {
+    int step;
+    Eigen::Index channel;
+    double sign;  // +1: the sum's upper bound; -1: its negation's, i.e. the lower bound
+    double room;
+  };
+  std::vector<InputRow> kept;
+  kept.reserve(static_cast<std::size_t>(std::max(0, 4 * (hu - 1))));
   for (int i = 1; i < hu; ++i) {
     for (Eigen::Index c = 0; c < 2; ++c) {
       double box_max = 0.0, box_min = 0.0;  // of sum' z over the box
@@ -151,18 +162,23 @@ void SetInputRows(int hu, const SourceInput& previous, const SourceInput& input_
       }
       const double upper_room = input_upper(c) - previous(c);
       const double lower_room = previous(c) - input_lower(c);
-      // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
-      const auto add_row = [&](double sign, double room) {
-        matrix.row(kept).setConstant(sign * 0.0);
-        for (int l = 0; l <= i; ++l) matrix(kept, 2 * l + c) = sign;
-        bound(kept++) = room;
-      };
-      if (std::isfinite(upper_room) && !(box_max <= upper_room)) add_row(1.0, upper_room);
-      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) add_row(-1.0, lower_room);
+      if (std::isfinite(upper_room) && !(box_max <= upper_room))
+        kept.push_back({i, c, 1.0, upper_room});
+      if (std::isfinite(lower_room) && !(-box_min <= lower_room)) {
+        kept.push_back({i, c, -1.0, lower_room});
+      }
     }
   }
-  qp.inequality_matrix = matrix.topRows(kept);
-  qp.inequality_bound = bound.head(kept);
+  const auto m = static_cast<Eigen::Index>(kept.size());
+  qp.inequality_matrix.resize(m, n);
+  qp.inequality_bound.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const InputRow& row = kept[static_cast<std::size_t>(k)];
+    // The row of the sum, or of its negation (whose zeros are -0, as -sum's were).
+    qp.inequality_matrix.row(k).setConstant(row.sign * 0.0);
+    for (int l = 0; l <= row.step; ++l) qp.inequality_matrix(k, 2 * l + row.channel) = row.sign;
+    qp.inequality_bound(k) = row.room;
+  }
 }
 
 }  // namespace
@@ -173,10 +189,10 @@ void CostCoupling(common::SimdPath path, int l, int lp, const Eigen::ArrayXXd& w
 }
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
-  const Eigen::Index n_cells = prediction.num_cells();
+  const auto f = static_cast<Eigen::Index>(prediction.rows.size());
   const int hp = prediction.prediction_horizon;
-  CheckSize("reference", spec.reference, n_cells, hp);
-  CheckSize("state_weight", spec.state_weight, n_cells, hp);
+  CheckSize("reference", spec.reference, f, hp);
+  CheckSize("state_weight", spec.state_weight, f, hp);
   if ((spec.state_weight.array() < 0.0).any() || (spec.increment_weight.array() < 0.0).any()) {
     throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
   }

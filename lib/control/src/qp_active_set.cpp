@@ -9,34 +9,46 @@ namespace curesim::control::internal {
 namespace {
 
 // Storage of ActiveSetSolve for n variables and m rows, sized once per SolveQp and shared by its
-// starts, so that the iterations allocate nothing. W = (W_0, ..., W_(r-1)) is the working set.
+// starts, so that the iterations allocate nothing; the vectors are columns of three matrices (three
+// allocations, not eleven). W = (W_0, ..., W_(r-1)) is the working set.
 struct ActiveSetWorkspace {
   explicit ActiveSetWorkspace(const ConstraintRows& rows)
       : n(rows.a.cols()),
-        row_l1_norm(rows.a.rowwise().lpNorm<1>()),
+        per_variable(n, 5),
+        per_row(rows.b.size(), 3),
+        square(n, 2 * n),
         z(n),
-        target(n),
-        step(n),
-        w(n),
-        slack(rows.b.size()),
-        change(rows.b.size()),
-        y(n, n),
-        bound(n),
-        schur(n, n),
-        lambda(n),
+        target(per_variable.col(0)),
+        step(per_variable.col(1)),
+        w(per_variable.col(2)),
+        bound(per_variable.col(3)),
+        lambda(per_variable.col(4)),
+        row_l1_norm(per_row.col(0)),
+        slack(per_row.col(1)),
+        change(per_row.col(2)),
+        y(square.leftCols(n)),
+        schur(square.rightCols(n)),
         gram_schmidt(n),
         in_working(static_cast<std::size_t>(rows.b.size()), 0) {
+    row_l1_norm = rows.a.rowwise().lpNorm<1>();
     initial.reserve(static_cast<std::size_t>(n));
     working.reserve(static_cast<std::size_t>(n));
   }
+  ActiveSetWorkspace(const ActiveSetWorkspace&) = delete;  // the views below would not follow
+  ActiveSetWorkspace& operator=(const ActiveSetWorkspace&) = delete;
+
   Eigen::Index n;
-  Eigen::VectorXd row_l1_norm;  // ||a_k||_1
-  Eigen::VectorXd z, target, step, w;
-  Eigen::VectorXd slack, change;  // per row
-  Eigen::MatrixXd y;              // column i: L^-1 a_(W_i)
-  Eigen::VectorXd bound;          // entry i: b_(W_i)
-  Eigen::MatrixXd schur;          // leading r x r block: Y' Y = A_W H^-1 A_W' (lower triangle)
-  Eigen::VectorXd lambda;
+  Eigen::MatrixXd per_variable;  // the storage of the views below
+  Eigen::MatrixXd per_row;
+  Eigen::MatrixXd square;
+  Eigen::VectorXd z;
+  Eigen::Ref<Eigen::VectorXd> target, step, w;
+  Eigen::Ref<Eigen::VectorXd> bound;  // entry i: b_(W_i)
+  Eigen::Ref<Eigen::VectorXd> lambda;
+  Eigen::Ref<Eigen::VectorXd> row_l1_norm;    // per row: ||a_k||_1
+  Eigen::Ref<Eigen::VectorXd> slack, change;  // per row
+  Eigen::Ref<Eigen::MatrixXd> y;              // column i: L^-1 a_(W_i)
+  Eigen::Ref<Eigen::MatrixXd> schur;  // leading r x r block: Y' Y = A_W H^-1 A_W' (lower triangle)
   GramSchmidtWorkspace gram_schmidt;
   std::vector<Eigen::Index> initial;  // the active rows at the start, an independent subset
   std::vector<Eigen::Index> working;
@@ -99,7 +111,8 @@ Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, dou
   Eigen::Index blocking = -1;
   // With n rows in W (independent), z* is their vertex: no step is left.
   if (static_cast<Eigen::Index>(ws.working.size()) < ws.n && step_norm > 1e-14 * scale) {
-    ws.change.noalias() = rows.a * ws.step;
+    RowsTimes(rows, ws.step, ws.change);
+    const auto bounds = static_cast<Eigen::Index>(rows.bound_variable.size());
     for (Eigen::Index k = 0; k < m; ++k) {
       // Rows the step (nearly) runs along cannot block it: that is round-off of a row dependent
       // on W, and adding it would make W singular. The round-off is that of z and z* (each meets
@@ -110,7 +123,12 @@ Eigen::Index BlockingRow(const ConstraintRows& rows, ActiveSetWorkspace& ws, dou
           ws.change(k) <= 1e-12 * scale * ws.row_l1_norm(k)) {
         continue;
       }
-      const double room = std::max(0.0, rows.b(k) - rows.a.row(k).dot(ws.z));
+      // A bound row's a_k' z is its one term (give or take the sign of a zero, which the max
+      // drops).
+      const double a_z = k < bounds ? rows.a(k, rows.bound_variable[static_cast<std::size_t>(k)]) *
+                                          ws.z(rows.bound_variable[static_cast<std::size_t>(k)])
+                                    : rows.a.row(k).dot(ws.z);
+      const double room = std::max(0.0, rows.b(k) - a_z);
       if (room < alpha * ws.change(k)) {
         alpha = room / ws.change(k);
         blocking = k;
@@ -134,7 +152,7 @@ bool ActiveSetSolve(const QpProblem& q, const ConstraintRows& rows,
                     double feasibility_tolerance, int max_iterations, ActiveSetWorkspace& ws) {
   const Eigen::Index m = rows.b.size();
   ws.z = start;
-  ws.change.noalias() = rows.a * ws.z;
+  RowsTimes(rows, ws.z, ws.change);
   ws.slack = rows.b - ws.change;
   if (m > 0 && ws.slack.minCoeff() < -feasibility_tolerance) return false;
   std::fill(ws.in_working.begin(), ws.in_working.end(), 0);

@@ -11,8 +11,10 @@ namespace {
 // Constraints within kActiveSlack (1 + |b_k|) of equality are taken as active.
 constexpr double kActiveSlack = 1e-7;
 
-// A row +-e_j: its variable into j.
-bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd>& a, Eigen::Index& j) {
+// A row +-e_j: its variable into j. (A row of the column-major A has an inner stride: taken as
+// such, not copied into a contiguous temporary.)
+bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>& a,
+                Eigen::Index& j) {
   j = -1;
   for (Eigen::Index c = 0; c < a.size(); ++c) {
     if (a(c) == 0.0) continue;
@@ -26,25 +28,30 @@ bool IsBoundRow(const Eigen::Ref<const Eigen::RowVectorXd>& a, Eigen::Index& j) 
 
 ConstraintRows AllRows(const QpProblem& q) {
   const Eigen::Index n = q.num_variables();
-  Eigen::Index m = 0;
+  Eigen::Index bounds = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    m += (std::isfinite(q.upper(j)) ? 1 : 0) + (std::isfinite(q.lower(j)) ? 1 : 0);
+    bounds += (std::isfinite(q.upper(j)) ? 1 : 0) + (std::isfinite(q.lower(j)) ? 1 : 0);
   }
+  Eigen::Index m = bounds;
   for (Eigen::Index k = 0; k < q.num_inequalities(); ++k) {
     m += std::isfinite(q.inequality_bound(k)) ? 1 : 0;
   }
   ConstraintRows rows;
-  rows.a = Eigen::MatrixXd::Zero(m, n);
+  rows.a.resize(m, n);
+  rows.a.topRows(bounds).setZero();  // the rows of C below are copied whole
   rows.b.resize(m);
+  rows.bound_variable.reserve(static_cast<std::size_t>(2 * n));
   Eigen::Index r = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
     if (std::isfinite(q.upper(j))) {
       rows.a(r, j) = 1.0;
       rows.b(r++) = q.upper(j);
+      rows.bound_variable.push_back(j);
     }
     if (std::isfinite(q.lower(j))) {
       rows.a(r, j) = -1.0;
       rows.b(r++) = -q.lower(j);
+      rows.bound_variable.push_back(j);
     }
   }
   for (Eigen::Index k = 0; k < q.num_inequalities(); ++k) {
@@ -55,8 +62,20 @@ ConstraintRows AllRows(const QpProblem& q) {
   return rows;
 }
 
-void IndependentActiveRows(const ConstraintRows& rows, const Eigen::VectorXd& slack,
-                           GramSchmidtWorkspace& ws, std::vector<Eigen::Index>& kept) {
+void RowsTimes(const ConstraintRows& rows, const Eigen::Ref<const Eigen::VectorXd>& x,
+               Eigen::Ref<Eigen::VectorXd> out) {
+  const auto bounds = static_cast<Eigen::Index>(rows.bound_variable.size());
+  for (Eigen::Index k = 0; k < bounds; ++k) {
+    const Eigen::Index j = rows.bound_variable[static_cast<std::size_t>(k)];
+    out(k) = 0.0 + rows.a(k, j) * x(j);
+  }
+  const Eigen::Index others = rows.a.rows() - bounds;
+  if (others > 0) out.tail(others).noalias() = rows.a.bottomRows(others) * x;
+}
+
+void IndependentActiveRows(const ConstraintRows& rows,
+                           const Eigen::Ref<const Eigen::VectorXd>& slack, GramSchmidtWorkspace& ws,
+                           std::vector<Eigen::Index>& kept) {
   const Eigen::Index n = rows.a.cols();
   kept.clear();
   // While the rows kept are bounds (+-e_j, AllRows puts them first), a bound's projection is exact:
