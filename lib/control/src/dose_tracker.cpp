@@ -19,11 +19,14 @@ void DoseTracker::Add(Eigen::VectorXd& dose, const signals::ActuatorInput& appli
   if (!(applied.power_w > 0.0)) return;
   const double h = control_dt_ / substeps_;
   const double start = position_now - applied.velocity_mps * control_dt_;
+  const plant::LambertianSource source(applied.power_w, distance_);
+  const double per_irradiance = h / photon_energy_;
   for (int i = 0; i < substeps_; ++i) {
     const double mid = start + applied.velocity_mps * (i + 0.5) * h;
-    dose.array() += absorption.array() *
-                    plant::LambertianIrradiance(x_, mid, applied.power_w, distance_).array() *
-                    (h / photon_energy_);
+    for (Eigen::Index j = 0; j < x_.size(); ++j) {
+      const double irradiance = source.Irradiance((x_[j] - mid) * (x_[j] - mid));
+      dose[j] += absorption[j] * irradiance * per_irradiance;
+    }
   }
 }
 
@@ -32,14 +35,21 @@ void DoseTracker::AddAlong(Eigen::VectorXd& dose, const signals::ActuatorInput& 
                            const Eigen::VectorXd& absorption) const {
   if (!(applied.power_w > 0.0)) return;
   const double h = control_dt_ / substeps_;
+  const plant::LambertianSource source(applied.power_w, distance_);
+  const double per_irradiance = h / photon_energy_;
+  const Eigen::Index nx = x_.size();
   for (int i = 0; i < substeps_; ++i) {
     const double f = (i + 0.5) / substeps_;
     const double mid_x = x_from + f * (x_to - x_from);
     const double mid_y = y_from + f * (y_to - y_from);
-    dose.array() +=
-        absorption.array() *
-        plant::LambertianIrradiance(x_, y_, mid_x, mid_y, applied.power_w, distance_).array() *
-        (h / photon_energy_);
+    for (Eigen::Index r = 0; r < y_.size(); ++r) {
+      const double across = (y_[r] - mid_y) * (y_[r] - mid_y);
+      for (Eigen::Index j = 0; j < nx; ++j) {
+        const Eigen::Index c = r * nx + j;
+        const double irradiance = source.Irradiance((x_[j] - mid_x) * (x_[j] - mid_x) + across);
+        dose[c] += absorption[c] * irradiance * per_irradiance;
+      }
+    }
   }
 }
 
