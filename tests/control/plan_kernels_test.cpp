@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include "curesim/control/scan_plan.hpp"
+#include "curesim/plant/small_argument_exp.hpp"
 
 namespace curesim::control {
 namespace {
@@ -26,12 +28,11 @@ TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
       root_eta[r] = std::sqrt(uniform(rng));
     }
     struct Lane {
-      std::vector<double> beta, half_before, exponent, dose, column;
+      std::vector<double> beta, half_before, dose, column;
     };
     const auto start = [m] {
       return Lane{std::vector<double>(m, 1.0), std::vector<double>(m, 0.0),
-                  std::vector<double>(m, 0.0), std::vector<double>(m, 0.0),
-                  std::vector<double>(m, 0.0)};
+                  std::vector<double>(m, 0.0), std::vector<double>(m, 0.0)};
     };
     Lane avx2 = start(), sse2 = start();
     for (int variable = 0; variable < 12; ++variable) {
@@ -41,16 +42,83 @@ TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
       }
       const bool first = variable == 0;
       BleachedColumn(common::SimdPath::kAvx2, m, a, first, d.data(), shape.data(), root_eta.data(),
-                     avx2.beta.data(), avx2.half_before.data(), avx2.exponent.data(),
-                     avx2.dose.data(), avx2.column.data());
+                     avx2.beta.data(), avx2.half_before.data(), avx2.dose.data(),
+                     avx2.column.data());
       BleachedColumn(common::SimdPath::kSse2, m, a, first, d.data(), shape.data(), root_eta.data(),
-                     sse2.beta.data(), sse2.half_before.data(), sse2.exponent.data(),
-                     sse2.dose.data(), sse2.column.data());
+                     sse2.beta.data(), sse2.half_before.data(), sse2.dose.data(),
+                     sse2.column.data());
       EXPECT_EQ(avx2.beta, sse2.beta) << m << " cells, variable " << variable;
       EXPECT_EQ(avx2.half_before, sse2.half_before) << m << " cells, variable " << variable;
-      EXPECT_EQ(avx2.exponent, sse2.exponent) << m << " cells, variable " << variable;
       EXPECT_EQ(avx2.dose, sse2.dose) << m << " cells, variable " << variable;
       EXPECT_EQ(avx2.column, sse2.column) << m << " cells, variable " << variable;
+    }
+  }
+}
+
+// The header's formula of BleachedColumn cell by cell, as three plain loops.
+void BleachedColumnByCell(Eigen::Index m, double a, bool first_variable, const double* d,
+                          const double* shape, const double* root_eta, double* beta,
+                          double* half_before, double* dose, double* column) {
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const double half = 0.5 * d[r];
+    const double exponent = a * (half_before[r] + half);
+    beta[r] *= plant::ExpOfSmall(-exponent);
+    half_before[r] = half;
+    if (first_variable || exponent > kSmallBleachExponent) {
+      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
+    }
+    dose[r] += d[r];
+    column[r] = root_eta[r] * shape[r] * beta[r];
+  }
+}
+
+// A segment's column formed in the kernel is, bit for bit on either path, the header's formula
+// cell by cell for the dose and shape of the Eigen expressions ScanPlanner::Exposures took before.
+TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double a = 0.7;
+  std::vector<common::SimdPath> paths = {common::SimdPath::kSse2};
+  if (common::HasAvx2()) paths.push_back(common::SimdPath::kAvx2);
+  for (const common::SimdPath path : paths) {
+    for (const Eigen::Index m : {0, 1, 3, 4, 5, 8, 13, 100, 101}) {
+      Eigen::ArrayXd eta(m), root_eta(m);
+      for (Eigen::Index r = 0; r < m; ++r) {
+        eta(r) = uniform(rng);
+        root_eta(r) = std::sqrt(eta(r));
+      }
+      Eigen::ArrayXd square_lo = 0.01 * Eigen::ArrayXd::Random(m);
+      Eigen::ArrayXd atan_lo = 0.05 * Eigen::ArrayXd::Random(m);
+      struct Lane {
+        Eigen::ArrayXd beta, half_before, dose, column;
+      };
+      const auto start = [m] {
+        return Lane{Eigen::ArrayXd::Ones(m), Eigen::ArrayXd::Zero(m), Eigen::ArrayXd::Zero(m),
+                    Eigen::ArrayXd::Zero(m)};
+      };
+      Lane fused = start(), given = start();
+      for (int variable = 0; variable < 12; ++variable) {
+        const Eigen::ArrayXd square_hi = square_lo + 0.04 * uniform(rng) * Eigen::ArrayXd::Ones(m);
+        const Eigen::ArrayXd atan_hi = atan_lo + 0.05 * uniform(rng) * Eigen::ArrayXd::Ones(m);
+        const double rho = variable == 3 ? 0.0 : 20.0 * uniform(rng);
+        const double u = std::min(1.0, 0.2 * rho);
+        const SegmentTables segment{
+            eta.data(), u, rho, square_lo.data(), square_hi.data(), atan_lo.data(), atan_hi.data()};
+        const bool first = variable == 0;
+        BleachedSegmentColumn(path, m, a, first, segment, root_eta.data(), fused.beta.data(),
+                              fused.half_before.data(), fused.dose.data(), fused.column.data());
+        const Eigen::ArrayXd d = eta * u * rho * (square_hi - square_lo);
+        const Eigen::ArrayXd shape = atan_hi - atan_lo;
+        BleachedColumnByCell(m, a, first, d.data(), shape.data(), root_eta.data(),
+                             given.beta.data(), given.half_before.data(), given.dose.data(),
+                             given.column.data());
+        EXPECT_TRUE((fused.beta == given.beta).all()) << m << " cells, variable " << variable;
+        EXPECT_TRUE((fused.half_before == given.half_before).all()) << m << " cells";
+        EXPECT_TRUE((fused.dose == given.dose).all()) << m << " cells, variable " << variable;
+        EXPECT_TRUE((fused.column == given.column).all()) << m << " cells, variable " << variable;
+        square_lo = square_hi;
+        atan_lo = atan_hi;
+      }
     }
   }
 }

@@ -1,11 +1,16 @@
 // The whole-scan plan: non-negative fit of dwells and delivery density, and its timed walk.
 #include "curesim/control/scan_plan.hpp"
 
+// BleachedColumn evaluates plant::ExpOfSmall on AVX vectors within its AVX2 variant, where it is
+// inlined: GCC's note that an AVX vector returned without AVX changes the ABI does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "curesim/common/text.hpp"
@@ -18,44 +23,152 @@
 namespace curesim::control {
 namespace {
 
-// BleachedColumn as plain loops, so that the first and the last vectorise (in AVX registers in the
-// AVX2 variant).
-inline __attribute__((always_inline)) void BleachedColumnLoops(
-    Eigen::Index m, double a, bool first_variable, const double* d, const double* shape,
-    const double* root_eta, double* beta, double* half_before, double* exponent, double* dose,
-    double* column) {
-  for (Eigen::Index r = 0; r < m; ++r) {
-    const double half = 0.5 * d[r];
-    exponent[r] = a * (half_before[r] + half);
-    beta[r] *= plant::ExpOfSmall(-exponent[r]);
-    half_before[r] = half;
-  }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    if (first_variable || exponent[r] > kSmallBleachExponent) {
-      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
+// Two doubles, one SSE2 register; four, one AVX register.
+using Pair = double __attribute__((vector_size(16)));
+using Quad = double __attribute__((vector_size(32)));
+
+// Through memory, not as return values: an AVX vector returned from a function without AVX
+// enabled changes the ABI (they are inlined into the AVX2 kernels anyway).
+template <typename Vector>
+inline __attribute__((always_inline)) void Load(Vector& v, const double* from) {
+  __builtin_memcpy(&v, from, sizeof v);
+}
+
+template <typename Vector>
+inline __attribute__((always_inline)) void Store(double* to, const Vector& v) {
+  __builtin_memcpy(to, &v, sizeof v);
+}
+
+// The variable's dose d on each cell and its shape, given as arrays (the dwells).
+struct GivenColumn {
+  const double* d;
+  const double* shape;
+  template <typename T>
+  inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
+                                                T& column_shape) const {
+    if constexpr (std::is_same_v<T, double>) {
+      dose_increment = d[r];
+      column_shape = shape[r];
+    } else {
+      Load(dose_increment, d + r);
+      Load(column_shape, shape + r);
     }
   }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    dose[r] += d[r];
-    column[r] = root_eta[r] * shape[r] * beta[r];
+};
+
+// A segment's d and shape from the tables at its ends (plan_kernels.hpp).
+struct SegmentColumn {
+  const SegmentTables& t;
+  template <typename T>
+  inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
+                                                T& column_shape) const {
+    if constexpr (std::is_same_v<T, double>) {
+      dose_increment = t.eta[r] * t.u * t.rho * (t.square_hi[r] - t.square_lo[r]);
+      column_shape = t.atan_hi[r] - t.atan_lo[r];
+    } else {
+      T eta, square_hi, square_lo, atan_hi, atan_lo;
+      Load(eta, t.eta + r);
+      Load(square_hi, t.square_hi + r);
+      Load(square_lo, t.square_lo + r);
+      Load(atan_hi, t.atan_hi + r);
+      Load(atan_lo, t.atan_lo + r);
+      dose_increment = eta * t.u * t.rho * (square_hi - square_lo);
+      column_shape = atan_hi - atan_lo;
+    }
+  }
+};
+
+// One cell of the column (plan_kernels.hpp), the remainder after the vector registers.
+template <typename Source>
+inline __attribute__((always_inline)) void BleachedCell(Eigen::Index r, double a,
+                                                        bool first_variable, const Source& source,
+                                                        const double* root_eta, double* beta,
+                                                        double* half_before, double* dose,
+                                                        double* column) {
+  double d = 0.0, shape = 0.0;
+  source.At(r, d, shape);
+  const double half = 0.5 * d;
+  const double exponent = a * (half_before[r] + half);
+  beta[r] *= plant::ExpOfSmall(-exponent);
+  half_before[r] = half;
+  if (first_variable || exponent > kSmallBleachExponent) {
+    beta[r] = std::exp(-a * (dose[r] + 0.5 * d));
+  }
+  dose[r] += d;
+  column[r] = root_eta[r] * shape * beta[r];
+}
+
+// True if any lane of `v` is above `bound`.
+template <typename Vector>
+inline __attribute__((always_inline)) bool AnyLaneAbove(const Vector& v, double bound) {
+  const auto above = v > bound;  // -1 in the lanes above, else 0
+  auto any = above[0];
+  for (std::size_t lane = 1; lane < sizeof(Vector) / sizeof(double); ++lane) any |= above[lane];
+  return any != 0;
+}
+
+// The column in vector registers of L lanes, each cell by the operations of BleachedCell; the exp
+// is taken lane by lane, and only where a lane needs it.
+template <typename Vector, typename Source>
+inline __attribute__((always_inline)) void BleachedColumnLanes(
+    Eigen::Index m, double a, bool first_variable, const Source& source, const double* root_eta,
+    double* beta, double* half_before, double* dose, double* column) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  Eigen::Index r = 0;
+  for (; r + kLanes <= m; r += kLanes) {
+    Vector d, shape;
+    source.At(r, d, shape);
+    Vector half_before_lanes, bleached, dose_before, root_eta_lanes;
+    Load(half_before_lanes, half_before + r);
+    Load(bleached, beta + r);
+    Load(dose_before, dose + r);
+    Load(root_eta_lanes, root_eta + r);
+    const Vector half = 0.5 * d;
+    const Vector exponent = a * (half_before_lanes + half);
+    bleached *= plant::ExpOfSmall(-exponent);
+    Store(half_before + r, half);
+    if (first_variable || AnyLaneAbove(exponent, kSmallBleachExponent)) {
+      for (Eigen::Index lane = 0; lane < kLanes; ++lane) {
+        if (first_variable || exponent[lane] > kSmallBleachExponent) {
+          bleached[lane] = std::exp(-a * (dose_before[lane] + 0.5 * d[lane]));
+        }
+      }
+    }
+    Store(beta + r, bleached);
+    Store(dose + r, dose_before + d);
+    Store(column + r, root_eta_lanes * shape * bleached);
+  }
+  for (; r < m; ++r) {
+    BleachedCell(r, a, first_variable, source, root_eta, beta, half_before, dose, column);
   }
 }
 
+template <typename Source>
 __attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
-                                                        bool first_variable, const double* d,
-                                                        const double* shape, const double* root_eta,
-                                                        double* beta, double* half_before,
-                                                        double* exponent, double* dose,
+                                                        bool first_variable, const Source& source,
+                                                        const double* root_eta, double* beta,
+                                                        double* half_before, double* dose,
                                                         double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
+  BleachedColumnLanes<Quad>(m, a, first_variable, source, root_eta, beta, half_before, dose,
+                            column);
 }
 
-void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const double* d,
-                        const double* shape, const double* root_eta, double* beta,
-                        double* half_before, double* exponent, double* dose, double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
+template <typename Source>
+void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const Source& source,
+                        const double* root_eta, double* beta, double* half_before, double* dose,
+                        double* column) {
+  BleachedColumnLanes<Pair>(m, a, first_variable, source, root_eta, beta, half_before, dose,
+                            column);
+}
+
+template <typename Source>
+inline __attribute__((always_inline)) void BleachedColumnOnPath(
+    common::SimdPath path, Eigen::Index m, double a, bool first_variable, const Source& source,
+    const double* root_eta, double* beta, double* half_before, double* dose, double* column) {
+  (path == common::SimdPath::kAvx2 ? BleachedColumnAvx2<Source>
+                                   : BleachedColumnSse2<Source>)(m, a, first_variable, source,
+                                                                 root_eta, beta, half_before, dose,
+                                                                 column);
 }
 
 }  // namespace
@@ -63,18 +176,26 @@ void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const dou
 // Only the choice of the kernel, so that it inlines into its caller here.
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
                     const double* d, const double* shape, const double* root_eta, double* beta,
-                    double* half_before, double* exponent, double* dose, double* column) {
-  (path == common::SimdPath::kAvx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(
-      m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose, column);
+                    double* half_before, double* dose, double* column) {
+  BleachedColumnOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, beta,
+                       half_before, dose, column);
+}
+
+void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                           const SegmentTables& segment, const double* root_eta, double* beta,
+                           double* half_before, double* dose, double* column) {
+  BleachedColumnOnPath(path, m, a, first_variable, SegmentColumn{segment}, root_eta, beta,
+                       half_before, dose, column);
 }
 
 namespace {
 
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
 
-// integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)).
-double SquareIntegral(double s, double d0) {
-  return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
+// integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)), from atan(s / d0),
+// which the atan tables take too.
+double SquareIntegral(double s, double d0, double atan_of_s_over_d0) {
+  return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + atan_of_s_over_d0);
 }
 
 // The plan's density at `at`, advancing the segment cursor `s` (positions only increase).
@@ -84,11 +205,6 @@ double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
   return num_segments == 0 ? 0.0 : plan.density(s);
 }
 
-// A column of a table as an array of m entries.
-Eigen::Map<const Eigen::ArrayXd> Column(const double* data, Eigen::Index m) {
-  return Eigen::Map<const Eigen::ArrayXd>(data, m);
-}
-
 // The bleaching factors beta = exp(-a (dose before + d / 2)) of Exposures, per fitted cell. From
 // one variable to the next, beta changes by the factor exp(-a (d_before + d) / 2): where that
 // exponent is small (the cells the variable hardly reaches, most of them) beta is carried as a
@@ -96,23 +212,28 @@ Eigen::Map<const Eigen::ArrayXd> Column(const double* data, Eigen::Index m) {
 // first variable too), which also ends the product's drift of rounding.
 struct BleachingWorkspace {
   explicit BleachingWorkspace(Eigen::Index m)
-      : beta(Eigen::ArrayXd::Ones(m)),
-        half_increment_before(Eigen::ArrayXd::Zero(m)),
-        factor_exponent(m) {}
+      : beta(Eigen::ArrayXd::Ones(m)), half_increment_before(Eigen::ArrayXd::Zero(m)) {}
   Eigen::ArrayXd beta;
   Eigen::ArrayXd half_increment_before;
-  Eigen::ArrayXd factor_exponent;
   bool first_variable = true;
 };
 
-// One variable of Exposures: its bleaching factors from its dose d on each cell, the dose added to
+// One dwell of Exposures: its bleaching factors from its dose d on each cell, the dose added to
 // `dose`, and its column sqrt(eta) shape beta (plan_kernels.hpp).
 void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
                        const double* root_eta, BleachingWorkspace& w, double* dose,
                        double* column) {
   BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta,
-                 w.beta.data(), w.half_increment_before.data(), w.factor_exponent.data(), dose,
-                 column);
+                 w.beta.data(), w.half_increment_before.data(), dose, column);
+  w.first_variable = false;
+}
+
+// One segment of Exposures, its dose and shape from the tables at its ends.
+void AddBleachedSegmentColumn(Eigen::Index m, double a, const SegmentTables& segment,
+                              const double* root_eta, BleachingWorkspace& w, double* dose,
+                              double* column) {
+  BleachedSegmentColumn(common::FastestSimdPath(), m, a, w.first_variable, segment, root_eta,
+                        w.beta.data(), w.half_increment_before.data(), dose, column);
   w.first_variable = false;
 }
 
@@ -170,8 +291,9 @@ ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings&
   for (Eigen::Index r = 0; r < m; ++r) {
     const double xj = x_(fit_cells_[static_cast<std::size_t>(r)]);
     for (Eigen::Index i = 0; i < grid_.size(); ++i) {
-      atan_(r, i) = d0 * std::atan((grid_(i) - xj) / d0);
-      square_(r, i) = SquareIntegral(grid_(i) - xj, d0);
+      const double at = std::atan((grid_(i) - xj) / d0);
+      atan_(r, i) = d0 * at;
+      square_(r, i) = SquareIntegral(grid_(i) - xj, d0, at);
     }
   }
 }
@@ -326,26 +448,26 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  Eigen::ArrayXd increment(m);  // the variable's dose d on each cell
-  Eigen::ArrayXd shape(m);      // its exposure per unit of the variable, before sqrt(eta) beta
   BleachingWorkspace bleaching(m);
-  const auto add_variable = [&](int var) {
-    AddBleachedColumn(m, a, increment.data(), shape.data(), root_eta.data(), bleaching,
+  // A dwell's column: its dose d on each cell and its shape, K.
+  Eigen::ArrayXd increment(m);
+  Eigen::ArrayXd kernel(m);
+  const auto add_dwell = [&](int var) {
+    AddBleachedColumn(m, a, increment.data(), kernel.data(), root_eta.data(), bleaching,
                       dose_so_far.data(), g.col(var).data());
   };
-  Eigen::ArrayXd kernel(m);
   // Start dwell.
   if (layout.start_var >= 0) {
     kernel = d0 * d0 / ((xj - p).square() + d0 * d0);
     increment = eta * u_max * previous.Start() * kernel * kernel;
-    shape = kernel;
-    add_variable(layout.start_var);
+    add_dwell(layout.start_var);
   }
   // Segments; the first is cut at p, the others start where the one before ends.
   Eigen::ArrayXd atan_at_p(m), square_at_p(m);
   for (Eigen::Index r = 0; r < m; ++r) {
-    atan_at_p(r) = d0 * std::atan((p - xj(r)) / d0);
-    square_at_p(r) = SquareIntegral(p - xj(r), d0);
+    const double at = std::atan((p - xj(r)) / d0);
+    atan_at_p(r) = d0 * at;
+    square_at_p(r) = SquareIntegral(p - xj(r), d0, at);
   }
   const double* atan_lo = atan_at_p.data();
   const double* square_lo = square_at_p.data();
@@ -355,17 +477,16 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     const double u = std::min(u_max, rho * st.velocity_max);
     const double* atan_hi = atan_.col(gi).data() + r0;
     const double* square_hi = square_.col(gi).data() + r0;
-    increment = eta * u * rho * (Column(square_hi, m) - Column(square_lo, m));
-    shape = Column(atan_hi, m) - Column(atan_lo, m);
-    add_variable(layout.seg_var0 + s);
+    const SegmentTables segment{eta.data(), u, rho, square_lo, square_hi, atan_lo, atan_hi};
+    AddBleachedSegmentColumn(m, a, segment, root_eta.data(), bleaching, dose_so_far.data(),
+                             g.col(layout.seg_var0 + s).data());
     atan_lo = atan_hi;
     square_lo = square_hi;
   }
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
   increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;
-  shape = kernel;
-  add_variable(layout.end_var);
+  add_dwell(layout.end_var);
   Eigen::VectorXd end_column = g.col(layout.end_var);
   Eigen::VectorXd target(m);
   for (Eigen::Index r = 0; r < m; ++r) {

@@ -16,7 +16,25 @@ namespace curesim::control {
 // kSmallBleachExponent (scan_plan.hpp), then dose += d and column = root_eta shape beta.
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
                     const double* d, const double* shape, const double* root_eta, double* beta,
-                    double* half_before, double* exponent, double* dose, double* column);
+                    double* half_before, double* dose, double* column);
+
+// A grid segment's tables over the fitted cells: eta, the segment's amplitude u and density rho,
+// and d0 atan and the integral of K^2 (ScanPlanner's tables) at its two ends.
+struct SegmentTables {
+  const double* eta;
+  double u;
+  double rho;
+  const double* square_lo;
+  const double* square_hi;
+  const double* atan_lo;
+  const double* atan_hi;
+};
+
+// BleachedColumn for a segment, its d and shape formed cell by cell in the same pass:
+//   d = eta u rho (square_hi - square_lo),   shape = atan_hi - atan_lo   (products left to right).
+void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                           const SegmentTables& segment, const double* root_eta, double* beta,
+                           double* half_before, double* dose, double* column);
 
 // The factor of SolveNonNegativeQp's free set: rows c + 1 .. k_all - 1 of column c of L, less
 // sum_(t<c) L_ct L_kt, t ascending.
