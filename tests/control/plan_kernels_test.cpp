@@ -123,24 +123,34 @@ TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
   }
 }
 
-// Every column c of a factor of k_all rows, as SolveNonNegativeQp's warm start forms it.
-TEST(PlanKernels, SubtractEarlierColumnsPathsAgreeExactly) {
-  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+// Every column c of a factor of k_all rows, as SolveNonNegativeQp's warm start forms it, on either
+// path against the formula row by row, t ascending, then the division: bit for bit, and only
+// column c below its diagonal changes (besides the rows past k_all).
+TEST(PlanKernels, FactorColumnEqualsTheFormulaRowByRow) {
   std::mt19937 rng(19);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-  for (const Eigen::Index k_all : {1, 2, 3, 5, 8, 9, 17, 53}) {
-    Eigen::MatrixXd l(k_all, k_all);
-    for (Eigen::Index i = 0; i < l.size(); ++i) {
-      l.data()[i] = uniform(rng) * std::exp(-4.0 * std::abs(uniform(rng)));
-    }
-    for (Eigen::Index c = 0; c < k_all; ++c) {
-      Eigen::MatrixXd avx2 = l, sse2 = l;
-      SubtractEarlierColumns(common::SimdPath::kAvx2, avx2, c, k_all);
-      SubtractEarlierColumns(common::SimdPath::kSse2, sse2, c, k_all);
-      EXPECT_TRUE((avx2.array() == sse2.array()).all()) << k_all << " rows, column " << c;
-      // Only column c below its diagonal changes.
-      EXPECT_TRUE((avx2.leftCols(c).array() == l.leftCols(c).array()).all());
-      EXPECT_TRUE((avx2.col(c).head(c + 1).array() == l.col(c).head(c + 1).array()).all());
+  std::vector<common::SimdPath> paths = {common::SimdPath::kSse2};
+  if (common::HasAvx2()) paths.push_back(common::SimdPath::kAvx2);
+  for (const common::SimdPath path : paths) {
+    for (const Eigen::Index k_all : {1, 2, 3, 5, 8, 9, 17, 53}) {
+      Eigen::MatrixXd l = Eigen::MatrixXd::Zero(k_all + kFactorColumnOverrun, k_all);
+      for (Eigen::Index c = 0; c < k_all; ++c) {
+        for (Eigen::Index k = 0; k < k_all; ++k) {
+          l(k, c) = uniform(rng) * std::exp(-4.0 * std::abs(uniform(rng)));
+        }
+        l(c, c) = 0.5 + std::abs(uniform(rng));
+      }
+      for (Eigen::Index c = 0; c < k_all; ++c) {
+        Eigen::MatrixXd by_row = l, fast = l;
+        for (Eigen::Index k = c + 1; k < k_all; ++k) {
+          double entry = by_row(k, c);
+          for (Eigen::Index t = 0; t < c; ++t) entry -= by_row(k, t) * by_row(c, t);
+          by_row(k, c) = entry / by_row(c, c);
+        }
+        FactorColumn(path, fast, c, k_all);
+        EXPECT_TRUE((fast.topRows(k_all).array() == by_row.topRows(k_all).array()).all())
+            << k_all << " rows, column " << c;
+      }
     }
   }
 }

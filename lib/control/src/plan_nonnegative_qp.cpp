@@ -11,35 +11,60 @@
 namespace curesim::control {
 namespace {
 
-// SubtractEarlierColumns as a plain loop that vectorises across the rows (in AVX registers in the
-// AVX2 variant).
-inline __attribute__((always_inline)) void SubtractEarlierColumnsLoops(Eigen::MatrixXd& l,
-                                                                       Eigen::Index c,
-                                                                       Eigen::Index k_all) {
-  double* __restrict column = l.col(c).data();
+// Two doubles, one SSE2 register; four, one AVX register.
+using Pair = double __attribute__((vector_size(16)));
+using Quad = double __attribute__((vector_size(32)));
+
+// FactorColumn on B registers of rows starting at row k of column c: each row's sum over t in
+// order, then its division, as the scalar formula.
+template <typename Vector, int B>
+inline __attribute__((always_inline)) void FactorRows(Eigen::MatrixXd& l, Eigen::Index c,
+                                                      Eigen::Index k) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  double* __restrict column = l.col(c).data() + k;
+  Vector rows[B];
+  for (int b = 0; b < B; ++b) __builtin_memcpy(&rows[b], column + kLanes * b, sizeof rows[b]);
   for (Eigen::Index t = 0; t < c; ++t) {
-    const double* __restrict column_t = l.col(t).data();
-    const double l_ct = l(c, t);
-    for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] -= column_t[k] * l_ct;
+    const double* __restrict column_t = l.col(t).data() + k;
+    const double l_ct = l(c, t);  // broadcast to every lane
+    for (int b = 0; b < B; ++b) {
+      Vector earlier;
+      __builtin_memcpy(&earlier, column_t + kLanes * b, sizeof earlier);
+      rows[b] -= earlier * l_ct;
+    }
+  }
+  const double diagonal = l(c, c);
+  for (int b = 0; b < B; ++b) {
+    rows[b] /= diagonal;
+    __builtin_memcpy(column + kLanes * b, &rows[b], sizeof rows[b]);
   }
 }
 
-__attribute__((target("avx2"))) void SubtractEarlierColumnsAvx2(Eigen::MatrixXd& l, Eigen::Index c,
-                                                                Eigen::Index k_all) {
-  SubtractEarlierColumnsLoops(l, c, k_all);
+// The rows by two registers at a time, then one register at a time, the last one running past
+// k_all (into the rows that FactorColumn may overwrite).
+template <typename Vector>
+inline __attribute__((always_inline)) void FactorColumnRows(Eigen::MatrixXd& l, Eigen::Index c,
+                                                            Eigen::Index k_all) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  Eigen::Index k = c + 1;
+  for (; k + 2 * kLanes <= k_all; k += 2 * kLanes) FactorRows<Vector, 2>(l, c, k);
+  for (; k < k_all; k += kLanes) FactorRows<Vector, 1>(l, c, k);
 }
 
-void SubtractEarlierColumnsSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
-  SubtractEarlierColumnsLoops(l, c, k_all);
+__attribute__((target("avx2"))) void FactorColumnAvx2(Eigen::MatrixXd& l, Eigen::Index c,
+                                                      Eigen::Index k_all) {
+  FactorColumnRows<Quad>(l, c, k_all);
+}
+
+void FactorColumnSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  FactorColumnRows<Pair>(l, c, k_all);
 }
 
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
-void SubtractEarlierColumns(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c,
-                            Eigen::Index k_all) {
-  (path == common::SimdPath::kAvx2 ? SubtractEarlierColumnsAvx2 : SubtractEarlierColumnsSse2)(
-      l, c, k_all);
+void FactorColumn(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  (path == common::SimdPath::kAvx2 ? FactorColumnAvx2 : FactorColumnSse2)(l, c, k_all);
 }
 
 namespace {
@@ -50,7 +75,10 @@ namespace {
 // of a new factorisation.
 class FreeSetFactor {
  public:
-  explicit FreeSetFactor(Eigen::Index n) : l_(n, n), work_(n) { order_.reserve(n); }
+  // L's rows past n are room for FactorColumn's overrun.
+  explicit FreeSetFactor(Eigen::Index n) : l_(n + kFactorColumnOverrun, n), work_(n) {
+    order_.reserve(n);
+  }
 
   // Adds variable j to P; false if H_PP would not be safely positive definite (its new pivot not
   // above round-off of H_jj).
@@ -74,6 +102,8 @@ class FreeSetFactor {
   // substitutions per row. False where Add would fail.
   bool AddAll(const Eigen::MatrixXd& h, const std::vector<Eigen::Index>& joining) {
     const auto k_all = static_cast<Eigen::Index>(joining.size());
+    // The rows past k_all, which FactorColumn's last registers read: zero, so numbers.
+    l_.bottomRows(l_.rows() - k_all).setZero();
     for (Eigen::Index c = 0; c < k_all; ++c) {
       const Eigen::Index j = joining[static_cast<std::size_t>(c)];
       // Row c is complete: its pivot as Add computes it, on a contiguous copy.
@@ -84,12 +114,10 @@ class FreeSetFactor {
       l_(c, c) = std::sqrt(pivot);
       order_.push_back(j);
       // Column c below the diagonal, for every row still to join.
-      double* __restrict column = l_.col(c).data();
+      double* column = l_.col(c).data();
       for (Eigen::Index k = c + 1; k < k_all; ++k)
         column[k] = h(j, joining[static_cast<std::size_t>(k)]);
-      SubtractEarlierColumns(common::FastestSimdPath(), l_, c, k_all);
-      const double diagonal = l_(c, c);
-      for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
+      FactorColumn(common::FastestSimdPath(), l_, c, k_all);
     }
     return true;
   }

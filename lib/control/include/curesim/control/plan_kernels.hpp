@@ -36,9 +36,11 @@ void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool
                            const SegmentTables& segment, const double* root_eta, double* beta,
                            double* half_before, double* dose, double* column);
 
-// The factor of SolveNonNegativeQp's free set: rows c + 1 .. k_all - 1 of column c of L, less
-// sum_(t<c) L_ct L_kt, t ascending.
-void SubtractEarlierColumns(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c,
-                            Eigen::Index k_all);
+// Column c of the factor of SolveNonNegativeQp's free set below its diagonal, on rows c + 1 ..
+// k_all - 1 that hold H_ck: L_kc = (H_ck - sum_(t<c) L_ct L_kt, t ascending) / L_cc. The rows are
+// taken a vector register at a time, so that the last may run up to kFactorColumnOverrun rows past
+// k_all: l has that many rows more, which it may overwrite (with numbers where they held numbers).
+inline constexpr Eigen::Index kFactorColumnOverrun = 3;
+void FactorColumn(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all);
 
 }  // namespace curesim::control
