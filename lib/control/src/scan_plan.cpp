@@ -5,6 +5,8 @@
 // inlined: GCC's note that an AVX vector returned without AVX changes the ABI does not apply.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -56,9 +58,10 @@ struct GivenColumn {
   }
 };
 
-// A segment's d and shape from the tables at its ends (plan_kernels.hpp).
+// A segment's d and shape from the tables at its ends (plan_kernels.hpp); a copy, so that the
+// kernel holds the pointers in registers (the column's stores could alias a referenced struct).
 struct SegmentColumn {
-  const SegmentTables& t;
+  SegmentTables t;
   template <typename T>
   inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
                                                 T& column_shape) const {
@@ -99,19 +102,19 @@ inline __attribute__((always_inline)) void BleachedCell(Eigen::Index r, double a
 }
 
 // True if any lane of `v` is above `bound`.
-template <typename Vector>
-inline __attribute__((always_inline)) bool AnyLaneAbove(const Vector& v, double bound) {
-  const auto above = v > bound;  // -1 in the lanes above, else 0
-  auto any = above[0];
-  for (std::size_t lane = 1; lane < sizeof(Vector) / sizeof(double); ++lane) any |= above[lane];
-  return any != 0;
+inline bool AnyLaneAbove(Pair v, double bound) {
+  return _mm_movemask_pd(_mm_cmpgt_pd(v, _mm_set1_pd(bound))) != 0;
+}
+
+__attribute__((target("avx2"))) inline bool AnyLaneAbove(Quad v, double bound) {
+  return _mm256_movemask_pd(_mm256_cmp_pd(v, _mm256_set1_pd(bound), _CMP_GT_OQ)) != 0;
 }
 
 // The column in vector registers of L lanes, each cell by the operations of BleachedCell; the exp
 // is taken lane by lane, and only where a lane needs it.
 template <typename Vector, typename Source>
 inline __attribute__((always_inline)) void BleachedColumnLanes(
-    Eigen::Index m, double a, bool first_variable, const Source& source, const double* root_eta,
+    Eigen::Index m, double a, bool first_variable, const Source source, const double* root_eta,
     double* beta, double* half_before, double* dose, double* column) {
   constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
   Eigen::Index r = 0;
@@ -127,14 +130,19 @@ inline __attribute__((always_inline)) void BleachedColumnLanes(
     const Vector exponent = a * (half_before_lanes + half);
     bleached *= plant::ExpOfSmall(-exponent);
     Store(half_before + r, half);
+    Store(beta + r, bleached);
     if (first_variable || AnyLaneAbove(exponent, kSmallBleachExponent)) {
+      // From memory, so that the registers stay out of it: dose is still the dose before, and
+      // half_before now d / 2.
+      double exponent_lanes[kLanes];
+      Store(exponent_lanes, exponent);
       for (Eigen::Index lane = 0; lane < kLanes; ++lane) {
-        if (first_variable || exponent[lane] > kSmallBleachExponent) {
-          bleached[lane] = std::exp(-a * (dose_before[lane] + 0.5 * d[lane]));
+        if (first_variable || exponent_lanes[lane] > kSmallBleachExponent) {
+          beta[r + lane] = std::exp(-a * (dose[r + lane] + half_before[r + lane]));
         }
       }
+      Load(bleached, beta + r);
     }
-    Store(beta + r, bleached);
     Store(dose + r, dose_before + d);
     Store(column + r, root_eta_lanes * shape * bleached);
   }
