@@ -41,16 +41,20 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
   }
 }
 
-// The lower triangle of G'G by tiles of 2 L x 4 (two registers of L rows by four columns: eight
-// accumulators), then L x 4 at the bottom, mirrored. The tiling changes no entry: each is the same
-// sum over k in order.
+// The lower triangle of G'G by tiles of 3 L x 4 (three registers of L rows by four columns: twelve
+// accumulators, as many as the registers hold besides a broadcast and a product), then 2 L x 4 and
+// L x 4 at the bottom, mirrored. The tiling changes no entry: each is the same sum over k in order.
 template <typename Vector>
 inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                        Eigen::MatrixXd& h) {
   constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
   for (Eigen::Index j0 = 0; j0 < n; j0 += kTileColumns) {
     Eigen::Index i0 = j0;
-    for (; i0 + 2 * kLanes <= n; i0 += 2 * kLanes) NormalTile<Vector, 2>(gt, n, i0, j0, h);
+    for (; i0 + 3 * kLanes <= n; i0 += 3 * kLanes) NormalTile<Vector, 3>(gt, n, i0, j0, h);
+    if (i0 + 2 * kLanes <= n) {
+      NormalTile<Vector, 2>(gt, n, i0, j0, h);
+      i0 += 2 * kLanes;
+    }
     for (; i0 < n; i0 += kLanes) NormalTile<Vector, 1>(gt, n, i0, j0, h);
   }
   for (Eigen::Index j = 1; j < n; ++j) {
