@@ -102,8 +102,10 @@ class FreeSetFactor {
   // substitutions per row. False where Add would fail.
   bool AddAll(const Eigen::MatrixXd& h, const std::vector<Eigen::Index>& joining) {
     const auto k_all = static_cast<Eigen::Index>(joining.size());
-    // The rows past k_all, which FactorColumn's last registers read: zero, so numbers.
-    l_.bottomRows(l_.rows() - k_all).setZero();
+    // The rows past k_all that FactorColumn's last registers read: zero, so numbers.
+    for (Eigen::Index c = 0; c < k_all; ++c) {
+      for (Eigen::Index k = k_all; k < k_all + kFactorColumnOverrun; ++k) l_(k, c) = 0.0;
+    }
     for (Eigen::Index c = 0; c < k_all; ++c) {
       const Eigen::Index j = joining[static_cast<std::size_t>(c)];
       // Row c is complete: its pivot as Add computes it, on a contiguous copy.
@@ -113,10 +115,12 @@ class FreeSetFactor {
       if (!(pivot > 1e-14 * h(j, j))) return false;
       l_(c, c) = std::sqrt(pivot);
       order_.push_back(j);
-      // Column c below the diagonal, for every row still to join.
+      // Column c below the diagonal, for every row still to join: H_ck from column c of H, which
+      // is exactly symmetric (H_kc, contiguous).
       double* column = l_.col(c).data();
+      const double* h_j = h.col(j).data();
       for (Eigen::Index k = c + 1; k < k_all; ++k)
-        column[k] = h(j, joining[static_cast<std::size_t>(k)]);
+        column[k] = h_j[joining[static_cast<std::size_t>(k)]];
       FactorColumn(common::FastestSimdPath(), l_, c, k_all);
     }
     return true;
@@ -218,7 +222,12 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   for (int outer = 0; outer < max_iterations; ++outer) {
     out.iterations = outer + 1;
     if (!first) {
-      // Optimality on the variables at zero; else free the most negative gradient.
+      // Optimality on the variables at zero (none: converged); else free the most negative
+      // gradient.
+      if (std::all_of(free.begin(), free.end(), [](bool is_free) { return is_free; })) {
+        out.converged = true;
+        return out;
+      }
       const Eigen::VectorXd gradient = h * out.v - f;
       Eigen::Index best = -1;
       double most_negative = -tolerance * scale;

@@ -3,8 +3,9 @@
 //
 //   minimise 0.5 v' H v - f' v   subject to   v >= 0,
 //
-// H symmetric positive definite (n x n, small: the plan has ~50 variables). With H = G' W G + S
-// and f = G' W N this is non-negative least squares, min |W^(1/2) (G v - N)|^2 + v' S v.
+// H symmetric positive definite (n x n, small: the plan has ~50 variables; exactly symmetric, as
+// the solver reads either triangle). With H = G' W G + S and f = G' W N this is non-negative least
+// squares, min |W^(1/2) (G v - N)|^2 + v' S v.
 //
 // Solved exactly by the primal active-set method of Lawson and Hanson, on H directly: the free set
 // P is grown by the variable with the most negative gradient; the QP restricted to P is solved by
