@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -104,6 +105,53 @@ TEST(PlanNonNegativeQp, WarmStartAtTheSolutionNeedsOneSolve) {
   EXPECT_EQ(warm.iterations, 2);  // solve on the warm free set, then the optimality check
   EXPECT_GT(cold.iterations, warm.iterations);
   EXPECT_LE((warm.v - cold.v).norm(), 1e-14);
+}
+
+// The free set's factor as Add forms it, one bordered row at a time (row k: L_k,<k from the forward
+// substitution of H_<k,k, the pivot H_kk - |L_k,<k|^2), then L y = f and L' x = y substituted, all
+// by plain loops: the solution of an all-free problem.
+Eigen::VectorXd SolveByBorderedRows(const Eigen::MatrixXd& h, const Eigen::VectorXd& f) {
+  const Eigen::Index n = f.size();
+  Eigen::MatrixXd l = Eigen::MatrixXd::Zero(n, n);
+  const auto forward = [&l](Eigen::Index k, Eigen::VectorXd& x) {
+    for (Eigen::Index i = 0; i < k; ++i) {
+      x(i) /= l(i, i);
+      for (Eigen::Index j = i + 1; j < k; ++j) x(j) -= l(j, i) * x(i);
+    }
+  };
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::VectorXd row = h.col(k).head(k);
+    forward(k, row);
+    l.row(k).head(k) = row.transpose();
+    l(k, k) = std::sqrt(h(k, k) - row.squaredNorm());
+  }
+  Eigen::VectorXd x = f;
+  forward(n, x);
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double sum = x(i);
+    for (Eigen::Index j = i + 1; j < n; ++j) sum -= l(j, i) * x(j);
+    x(i) = sum / l(i, i);
+  }
+  return x;
+}
+
+// A warm start with every variable free factorises column by column over all rows, f's forward
+// substitution among them: the same numbers as the bordered rows, bit for bit.
+TEST(PlanNonNegativeQp, WarmStartOnEveryVariableEqualsTheBorderedFactorExactly) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  for (const int n : {1, 2, 3, 4, 5, 7, 8, 9, 16, 17, 31, 52}) {
+    Eigen::MatrixXd g(n + 5, n);
+    for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
+    Eigen::MatrixXd h = g.transpose() * g + Eigen::MatrixXd::Identity(n, n);
+    h = h.selfadjointView<Eigen::Lower>();  // exactly symmetric
+    const Eigen::VectorXd v = Eigen::VectorXd::Ones(n) + 0.5 * Eigen::VectorXd::Random(n);
+    const Eigen::VectorXd f = h * v;
+    const NonNegativeQpSolution s = SolveNonNegativeQp(h, f, Eigen::VectorXd::Ones(n));
+    ASSERT_TRUE(s.converged) << n;
+    ASSERT_TRUE((s.v.array() > 0.0).all()) << n;
+    EXPECT_TRUE((s.v.array() == SolveByBorderedRows(h, f).array()).all()) << n;
+  }
 }
 
 TEST(PlanNonNegativeQp, RejectsInconsistentSizes) {

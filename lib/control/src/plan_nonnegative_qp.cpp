@@ -75,14 +75,15 @@ namespace {
 // of a new factorisation.
 class FreeSetFactor {
  public:
-  // L's rows past n are room for FactorColumn's overrun.
-  explicit FreeSetFactor(Eigen::Index n) : l_(n + kFactorColumnOverrun, n), work_(n) {
+  // L's rows past n are room for AddAll's row of f_P and FactorColumn's overrun.
+  explicit FreeSetFactor(Eigen::Index n) : l_(n + 1 + kFactorColumnOverrun, n), work_(n) {
     order_.reserve(n);
   }
 
   // Adds variable j to P; false if H_PP would not be safely positive definite (its new pivot not
   // above round-off of H_jj).
   bool Add(const Eigen::MatrixXd& h, Eigen::Index j) {
+    forward_solved_ = false;
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto row = work_.head(k);
     for (Eigen::Index i = 0; i < k; ++i) row(i) = h(order_[static_cast<std::size_t>(i)], j);
@@ -99,13 +100,19 @@ class FreeSetFactor {
   // other, gives, each entry by the same operations (L_kc = (H_ck - sum_(t<c) L_ct L_kt, t
   // ascending) / L_cc, the pivot H_kk - |L_k,<k|^2), but column by column over all the rows at
   // once, so that the rows' divisions and products overlap instead of forming one chain of
-  // substitutions per row. False where Add would fail.
-  bool AddAll(const Eigen::MatrixXd& h, const std::vector<Eigen::Index>& joining) {
+  // substitutions per row. False where Add would fail. `joining` ascending. Along with the
+  // columns, the row k_all under them, f_P, becomes y of L y = f_P, y_c = (f_c - sum_(t<c) L_ct
+  // y_t, t ascending) / L_cc, ForwardSolve's operations: the next Solve only substitutes back.
+  bool AddAll(const Eigen::MatrixXd& h, const Eigen::VectorXd& f,
+              const std::vector<Eigen::Index>& joining) {
     const auto k_all = static_cast<Eigen::Index>(joining.size());
-    // The rows past k_all that FactorColumn's last registers read: zero, so numbers.
+    // The rows past f_P's that FactorColumn's last registers read: zero, so numbers.
     for (Eigen::Index c = 0; c < k_all; ++c) {
-      for (Eigen::Index k = k_all; k < k_all + kFactorColumnOverrun; ++k) l_(k, c) = 0.0;
+      l_(k_all, c) = f(joining[static_cast<std::size_t>(c)]);
+      for (Eigen::Index k = k_all + 1; k <= k_all + kFactorColumnOverrun; ++k) l_(k, c) = 0.0;
     }
+    // Every variable joins (the usual warm start): the rows of H's columns in order.
+    const bool all_variables = k_all > 0 && joining.back() == k_all - 1;
     for (Eigen::Index c = 0; c < k_all; ++c) {
       const Eigen::Index j = joining[static_cast<std::size_t>(c)];
       // Row c is complete: its pivot as Add computes it, on a contiguous copy.
@@ -119,15 +126,21 @@ class FreeSetFactor {
       // is exactly symmetric (H_kc, contiguous).
       double* column = l_.col(c).data();
       const double* h_j = h.col(j).data();
-      for (Eigen::Index k = c + 1; k < k_all; ++k)
-        column[k] = h_j[joining[static_cast<std::size_t>(k)]];
-      FactorColumn(common::FastestSimdPath(), l_, c, k_all);
+      if (all_variables) {
+        for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] = h_j[k];
+      } else {
+        for (Eigen::Index k = c + 1; k < k_all; ++k)
+          column[k] = h_j[joining[static_cast<std::size_t>(k)]];
+      }
+      FactorColumn(common::FastestSimdPath(), l_, c, k_all + 1);
     }
+    forward_solved_ = true;
     return true;
   }
 
   // Removes variable j from P.
   void Remove(Eigen::Index j) {
+    forward_solved_ = false;
     const auto k = static_cast<Eigen::Index>(order_.size());
     const auto p =
         static_cast<Eigen::Index>(std::find(order_.begin(), order_.end(), j) - order_.begin());
@@ -153,8 +166,12 @@ class FreeSetFactor {
   void Solve(const Eigen::VectorXd& f, Eigen::VectorXd& s) {
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto x = work_.head(k);
-    for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
-    ForwardSolve(k, x.data());
+    if (forward_solved_) {
+      for (Eigen::Index i = 0; i < k; ++i) x(i) = l_(k, i);
+    } else {
+      for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
+      ForwardSolve(k, x.data());
+    }
     BackSolve(k, x.data());
     s.setZero();
     for (Eigen::Index i = 0; i < k; ++i) s(order_[static_cast<std::size_t>(i)]) = x(i);
@@ -185,6 +202,7 @@ class FreeSetFactor {
   Eigen::MatrixXd l_;
   Eigen::VectorXd work_;
   std::vector<Eigen::Index> order_;
+  bool forward_solved_ = false;  // row |P| of L holds y of L y = f_P (AddAll)
 };
 
 }  // namespace
@@ -211,7 +229,7 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
       const double w = warm_start(i);
       if (std::isfinite(w) && w > 0.0) joining.push_back(i);
     }
-    if (!factor.AddAll(h, joining)) return out;  // not converged, at the feasible v = 0
+    if (!factor.AddAll(h, f, joining)) return out;  // not converged, at the feasible v = 0
     for (const Eigen::Index i : joining) {
       out.v(i) = warm_start(i);
       free[static_cast<std::size_t>(i)] = true;
