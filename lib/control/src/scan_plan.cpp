@@ -219,10 +219,14 @@ double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
 // running product of the factor's Taylor polynomial, else it is the exp of its whole exponent (the
 // first variable too), which also ends the product's drift of rounding.
 struct BleachingWorkspace {
-  explicit BleachingWorkspace(Eigen::Index m)
-      : beta(Eigen::ArrayXd::Ones(m)), half_increment_before(Eigen::ArrayXd::Zero(m)) {}
-  Eigen::ArrayXd beta;
-  Eigen::ArrayXd half_increment_before;
+  // On the m entries of `beta` and `half_increment_before`.
+  BleachingWorkspace(Eigen::Index m, double* beta_of_cells, double* half_increment_of_cells)
+      : beta(beta_of_cells), half_increment_before(half_increment_of_cells) {
+    std::fill_n(beta, m, 1.0);
+    std::fill_n(half_increment_before, m, 0.0);
+  }
+  double* beta;
+  double* half_increment_before;
   bool first_variable = true;
 };
 
@@ -231,8 +235,8 @@ struct BleachingWorkspace {
 void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
                        const double* root_eta, BleachingWorkspace& w, double* dose,
                        double* column) {
-  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta,
-                 w.beta.data(), w.half_increment_before.data(), dose, column);
+  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.beta,
+                 w.half_increment_before, dose, column);
   w.first_variable = false;
 }
 
@@ -241,7 +245,7 @@ void AddBleachedSegmentColumn(Eigen::Index m, double a, const SegmentTables& seg
                               const double* root_eta, BleachingWorkspace& w, double* dose,
                               double* column) {
   BleachedSegmentColumn(common::FastestSimdPath(), m, a, w.first_variable, segment, root_eta,
-                        w.beta.data(), w.half_increment_before.data(), dose, column);
+                        w.beta, w.half_increment_before, dose, column);
   w.first_variable = false;
 }
 
@@ -447,7 +451,26 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const double p = layout.p;
   const Eigen::Index r0 = layout.first_row;
   const auto m = static_cast<Eigen::Index>(fit_cells_.size()) - r0;
-  Eigen::ArrayXd xj(m), eta(m), root_eta(m), dose_so_far(m);
+  // The fitted cells' columns in one allocation: their centres, eta, sqrt(eta), the dose so far,
+  // the bleaching state, a dwell's dose and kernel, and the atan and K^2 tables at p.
+  enum CellColumn {
+    kCentre,
+    kEta,
+    kRootEta,
+    kDoseSoFar,
+    kBeta,
+    kHalfIncrementBefore,
+    kIncrement,
+    kKernel,
+    kAtanAtP,
+    kSquareAtP,
+    kCellColumns
+  };
+  Eigen::ArrayXXd cells(m, kCellColumns);
+  auto xj = cells.col(kCentre);
+  auto eta = cells.col(kEta);
+  auto root_eta = cells.col(kRootEta);
+  auto dose_so_far = cells.col(kDoseSoFar);
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r0 + r)];
     xj(r) = x_(j);
@@ -456,10 +479,10 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  BleachingWorkspace bleaching(m);
+  BleachingWorkspace bleaching(m, cells.col(kBeta).data(), cells.col(kHalfIncrementBefore).data());
   // A dwell's column: its dose d on each cell and its shape, K.
-  Eigen::ArrayXd increment(m);
-  Eigen::ArrayXd kernel(m);
+  auto increment = cells.col(kIncrement);
+  auto kernel = cells.col(kKernel);
   const auto add_dwell = [&](int var) {
     AddBleachedColumn(m, a, increment.data(), kernel.data(), root_eta.data(), bleaching,
                       dose_so_far.data(), g.col(var).data());
@@ -471,7 +494,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     add_dwell(layout.start_var);
   }
   // Segments; the first is cut at p, the others start where the one before ends.
-  Eigen::ArrayXd atan_at_p(m), square_at_p(m);
+  auto atan_at_p = cells.col(kAtanAtP);
+  auto square_at_p = cells.col(kSquareAtP);
   for (Eigen::Index r = 0; r < m; ++r) {
     const double at = std::atan((p - xj(r)) / d0);
     atan_at_p(r) = d0 * at;
