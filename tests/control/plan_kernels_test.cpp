@@ -13,47 +13,22 @@
 namespace curesim::control {
 namespace {
 
-// Bleaching exponents a (half_before + d / 2) on both sides of kSmallBleachExponent, so that both
-// the running product and the exp are taken, over sizes with and without a remainder of the
-// vector width.
-TEST(PlanKernels, BleachedColumnPathsAgreeExactly) {
-  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const double a = 0.7;
-  for (const Eigen::Index m : {0, 1, 3, 4, 5, 8, 13, 100, 101}) {
-    std::vector<double> shape(m), root_eta(m);
-    for (Eigen::Index r = 0; r < m; ++r) {
-      shape[r] = uniform(rng);
-      root_eta[r] = std::sqrt(uniform(rng));
-    }
-    struct Lane {
-      std::vector<double> beta, half_before, dose, column;
-    };
-    const auto start = [m] {
-      return Lane{std::vector<double>(m, 1.0), std::vector<double>(m, 0.0),
-                  std::vector<double>(m, 0.0), std::vector<double>(m, 0.0)};
-    };
-    Lane avx2 = start(), sse2 = start();
-    for (int variable = 0; variable < 12; ++variable) {
-      std::vector<double> d(m);
-      for (Eigen::Index r = 0; r < m; ++r) {
-        d[r] = 0.05 * uniform(rng) * std::exp(-6.0 * uniform(rng));
-      }
-      const bool first = variable == 0;
-      BleachedColumn(common::SimdPath::kAvx2, m, a, first, d.data(), shape.data(), root_eta.data(),
-                     avx2.beta.data(), avx2.half_before.data(), avx2.dose.data(),
-                     avx2.column.data());
-      BleachedColumn(common::SimdPath::kSse2, m, a, first, d.data(), shape.data(), root_eta.data(),
-                     sse2.beta.data(), sse2.half_before.data(), sse2.dose.data(),
-                     sse2.column.data());
-      EXPECT_EQ(avx2.beta, sse2.beta) << m << " cells, variable " << variable;
-      EXPECT_EQ(avx2.half_before, sse2.half_before) << m << " cells, variable " << variable;
-      EXPECT_EQ(avx2.dose, sse2.dose) << m << " cells, variable " << variable;
-      EXPECT_EQ(avx2.column, sse2.column) << m << " cells, variable " << variable;
-    }
+// A column's cells and their bleaching state, with BleachedColumn's scratch.
+struct Cells {
+  explicit Cells(Eigen::Index m)
+      : beta(m, 1.0),
+        half_before(m, 0.0),
+        dose(m, 0.0),
+        column(m, 0.0),
+        exp_argument(m),
+        exp_chunk(m) {}
+  BleachingState State() {
+    return {beta.data(), half_before.data(), dose.data(), exp_argument.data(), exp_chunk.data()};
   }
-}
+  std::vector<double> beta, half_before, dose, column;
+  std::vector<double> exp_argument;
+  std::vector<Eigen::Index> exp_chunk;
+};
 
 // The header's formula of BleachedColumn cell by cell, as three plain loops.
 void BleachedColumnByCell(Eigen::Index m, double a, bool first_variable, const double* d,
@@ -69,6 +44,43 @@ void BleachedColumnByCell(Eigen::Index m, double a, bool first_variable, const d
     }
     dose[r] += d[r];
     column[r] = root_eta[r] * shape[r] * beta[r];
+  }
+}
+
+// Bleaching exponents a (half_before + d / 2) on both sides of kSmallBleachExponent, so that both
+// the running product and the exp are taken, over sizes with and without a remainder of the
+// vector width: either path as the formula cell by cell, bit for bit.
+TEST(PlanKernels, BleachedColumnEqualsTheFormulaCellByCellOnEitherPath) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double a = 0.7;
+  std::vector<common::SimdPath> paths = {common::SimdPath::kSse2};
+  if (common::HasAvx2()) paths.push_back(common::SimdPath::kAvx2);
+  for (const common::SimdPath path : paths) {
+    for (const Eigen::Index m : {0, 1, 3, 4, 5, 8, 13, 100, 101}) {
+      std::vector<double> shape(m), root_eta(m);
+      for (Eigen::Index r = 0; r < m; ++r) {
+        shape[r] = uniform(rng);
+        root_eta[r] = std::sqrt(uniform(rng));
+      }
+      Cells fast(m), by_cell(m);
+      for (int variable = 0; variable < 12; ++variable) {
+        std::vector<double> d(m);
+        for (Eigen::Index r = 0; r < m; ++r) {
+          d[r] = 0.05 * uniform(rng) * std::exp(-6.0 * uniform(rng));
+        }
+        const bool first = variable == 0;
+        BleachedColumn(path, m, a, first, d.data(), shape.data(), root_eta.data(), fast.State(),
+                       fast.column.data());
+        BleachedColumnByCell(m, a, first, d.data(), shape.data(), root_eta.data(),
+                             by_cell.beta.data(), by_cell.half_before.data(), by_cell.dose.data(),
+                             by_cell.column.data());
+        EXPECT_EQ(fast.beta, by_cell.beta) << m << " cells, variable " << variable;
+        EXPECT_EQ(fast.half_before, by_cell.half_before) << m << " cells, variable " << variable;
+        EXPECT_EQ(fast.dose, by_cell.dose) << m << " cells, variable " << variable;
+        EXPECT_EQ(fast.column, by_cell.column) << m << " cells, variable " << variable;
+      }
+    }
   }
 }
 
@@ -89,14 +101,7 @@ TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
       }
       Eigen::ArrayXd square_lo = 0.01 * Eigen::ArrayXd::Random(m);
       Eigen::ArrayXd atan_lo = 0.05 * Eigen::ArrayXd::Random(m);
-      struct Lane {
-        Eigen::ArrayXd beta, half_before, dose, column;
-      };
-      const auto start = [m] {
-        return Lane{Eigen::ArrayXd::Ones(m), Eigen::ArrayXd::Zero(m), Eigen::ArrayXd::Zero(m),
-                    Eigen::ArrayXd::Zero(m)};
-      };
-      Lane fused = start(), given = start();
+      Cells fused(m), given(m);
       for (int variable = 0; variable < 12; ++variable) {
         const Eigen::ArrayXd square_hi = square_lo + 0.04 * uniform(rng) * Eigen::ArrayXd::Ones(m);
         const Eigen::ArrayXd atan_hi = atan_lo + 0.05 * uniform(rng) * Eigen::ArrayXd::Ones(m);
@@ -105,17 +110,17 @@ TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
         const SegmentTables segment{
             eta.data(), u, rho, square_lo.data(), square_hi.data(), atan_lo.data(), atan_hi.data()};
         const bool first = variable == 0;
-        BleachedSegmentColumn(path, m, a, first, segment, root_eta.data(), fused.beta.data(),
-                              fused.half_before.data(), fused.dose.data(), fused.column.data());
+        BleachedSegmentColumn(path, m, a, first, segment, root_eta.data(), fused.State(),
+                              fused.column.data());
         const Eigen::ArrayXd d = eta * u * rho * (square_hi - square_lo);
         const Eigen::ArrayXd shape = atan_hi - atan_lo;
         BleachedColumnByCell(m, a, first, d.data(), shape.data(), root_eta.data(),
                              given.beta.data(), given.half_before.data(), given.dose.data(),
                              given.column.data());
-        EXPECT_TRUE((fused.beta == given.beta).all()) << m << " cells, variable " << variable;
-        EXPECT_TRUE((fused.half_before == given.half_before).all()) << m << " cells";
-        EXPECT_TRUE((fused.dose == given.dose).all()) << m << " cells, variable " << variable;
-        EXPECT_TRUE((fused.column == given.column).all()) << m << " cells, variable " << variable;
+        EXPECT_EQ(fused.beta, given.beta) << m << " cells, variable " << variable;
+        EXPECT_EQ(fused.half_before, given.half_before) << m << " cells, variable " << variable;
+        EXPECT_EQ(fused.dose, given.dose) << m << " cells, variable " << variable;
+        EXPECT_EQ(fused.column, given.column) << m << " cells, variable " << variable;
         square_lo = square_hi;
         atan_lo = atan_hi;
       }

@@ -85,38 +85,47 @@ struct SegmentColumn {
 template <typename Source>
 inline __attribute__((always_inline)) void BleachedCell(Eigen::Index r, double a,
                                                         bool first_variable, const Source& source,
-                                                        const double* root_eta, double* beta,
-                                                        double* half_before, double* dose,
+                                                        const double* root_eta,
+                                                        const BleachingState& state,
                                                         double* column) {
   double d = 0.0, shape = 0.0;
   source.At(r, d, shape);
   const double half = 0.5 * d;
-  const double exponent = a * (half_before[r] + half);
-  beta[r] *= plant::ExpOfSmall(-exponent);
-  half_before[r] = half;
+  const double exponent = a * (state.half_before[r] + half);
+  state.beta[r] *= plant::ExpOfSmall(-exponent);
+  state.half_before[r] = half;
   if (first_variable || exponent > kSmallBleachExponent) {
-    beta[r] = std::exp(-a * (dose[r] + 0.5 * d));
+    state.beta[r] = std::exp(-a * (state.dose[r] + 0.5 * d));
   }
-  dose[r] += d;
-  column[r] = root_eta[r] * shape * beta[r];
+  state.dose[r] += d;
+  column[r] = root_eta[r] * shape * state.beta[r];
 }
 
-// True if any lane of `v` is above `bound`.
-inline bool AnyLaneAbove(Pair v, double bound) {
-  return _mm_movemask_pd(_mm_cmpgt_pd(v, _mm_set1_pd(bound))) != 0;
+// Bit l set where lane l of `v` is above `bound`.
+inline int LanesAbove(Pair v, double bound) {
+  return _mm_movemask_pd(_mm_cmpgt_pd(v, _mm_set1_pd(bound)));
 }
 
-__attribute__((target("avx2"))) inline bool AnyLaneAbove(Quad v, double bound) {
-  return _mm256_movemask_pd(_mm256_cmp_pd(v, _mm256_set1_pd(bound), _CMP_GT_OQ)) != 0;
+__attribute__((target("avx2"))) inline int LanesAbove(Quad v, double bound) {
+  return _mm256_movemask_pd(_mm256_cmp_pd(v, _mm256_set1_pd(bound), _CMP_GT_OQ));
 }
 
-// The column in vector registers of L lanes, each cell by the operations of BleachedCell; the exp
-// is taken lane by lane, and only where a lane needs it.
+// The column in vector registers of L lanes, each cell by the operations of BleachedCell. The
+// cells that need the exp get it after the loop (their beta and column then overwritten), so that
+// no call interrupts the loop and its registers: the loop lists their chunks (first row times 16
+// plus the lanes' bits) and stores their arguments.
 template <typename Vector, typename Source>
 inline __attribute__((always_inline)) void BleachedColumnLanes(
     Eigen::Index m, double a, bool first_variable, const Source source, const double* root_eta,
-    double* beta, double* half_before, double* dose, double* column) {
-  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+    const BleachingState& state, double* column) {
+  constexpr int kLanes = sizeof(Vector) / sizeof(double);
+  constexpr int kLaneBits = 16;
+  double* const beta = state.beta;
+  double* const half_before = state.half_before;
+  double* const dose = state.dose;
+  double* const exp_argument = state.exp_argument;
+  Eigen::Index* const exp_chunk = state.exp_chunk;
+  Eigen::Index chunks_with_exps = 0;
   Eigen::Index r = 0;
   for (; r + kLanes <= m; r += kLanes) {
     Vector d, shape;
@@ -131,69 +140,65 @@ inline __attribute__((always_inline)) void BleachedColumnLanes(
     bleached *= plant::ExpOfSmall(-exponent);
     Store(half_before + r, half);
     Store(beta + r, bleached);
-    if (first_variable || AnyLaneAbove(exponent, kSmallBleachExponent)) {
-      // From memory, so that the registers stay out of it: dose is still the dose before, and
-      // half_before now d / 2.
-      double exponent_lanes[kLanes];
-      Store(exponent_lanes, exponent);
-      for (Eigen::Index lane = 0; lane < kLanes; ++lane) {
-        if (first_variable || exponent_lanes[lane] > kSmallBleachExponent) {
-          beta[r + lane] = std::exp(-a * (dose[r + lane] + half_before[r + lane]));
-        }
-      }
-      Load(bleached, beta + r);
-    }
     Store(dose + r, dose_before + d);
     Store(column + r, root_eta_lanes * shape * bleached);
+    const int lanes =
+        first_variable ? (1 << kLanes) - 1 : LanesAbove(exponent, kSmallBleachExponent);
+    if (lanes != 0) {
+      Store(exp_argument + r, -a * (dose_before + 0.5 * d));
+      exp_chunk[chunks_with_exps++] = r * kLaneBits + lanes;
+    }
   }
-  for (; r < m; ++r) {
-    BleachedCell(r, a, first_variable, source, root_eta, beta, half_before, dose, column);
+  for (; r < m; ++r) BleachedCell(r, a, first_variable, source, root_eta, state, column);
+  for (Eigen::Index i = 0; i < chunks_with_exps; ++i) {
+    const Eigen::Index chunk = exp_chunk[i] / kLaneBits;
+    for (auto bits = static_cast<unsigned>(exp_chunk[i] % kLaneBits); bits != 0; bits &= bits - 1) {
+      const Eigen::Index row = chunk + __builtin_ctz(bits);
+      double d = 0.0, shape = 0.0;
+      source.At(row, d, shape);  // the same numbers as in the loop
+      beta[row] = std::exp(exp_argument[row]);
+      column[row] = root_eta[row] * shape * beta[row];
+    }
   }
 }
 
 template <typename Source>
 __attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
                                                         bool first_variable, const Source& source,
-                                                        const double* root_eta, double* beta,
-                                                        double* half_before, double* dose,
+                                                        const double* root_eta,
+                                                        const BleachingState& state,
                                                         double* column) {
-  BleachedColumnLanes<Quad>(m, a, first_variable, source, root_eta, beta, half_before, dose,
-                            column);
+  BleachedColumnLanes<Quad>(m, a, first_variable, source, root_eta, state, column);
 }
 
 template <typename Source>
 void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const Source& source,
-                        const double* root_eta, double* beta, double* half_before, double* dose,
-                        double* column) {
-  BleachedColumnLanes<Pair>(m, a, first_variable, source, root_eta, beta, half_before, dose,
-                            column);
+                        const double* root_eta, const BleachingState& state, double* column) {
+  BleachedColumnLanes<Pair>(m, a, first_variable, source, root_eta, state, column);
 }
 
 template <typename Source>
 inline __attribute__((always_inline)) void BleachedColumnOnPath(
     common::SimdPath path, Eigen::Index m, double a, bool first_variable, const Source& source,
-    const double* root_eta, double* beta, double* half_before, double* dose, double* column) {
-  (path == common::SimdPath::kAvx2 ? BleachedColumnAvx2<Source>
-                                   : BleachedColumnSse2<Source>)(m, a, first_variable, source,
-                                                                 root_eta, beta, half_before, dose,
-                                                                 column);
+    const double* root_eta, const BleachingState& state, double* column) {
+  (path == common::SimdPath::kAvx2
+       ? BleachedColumnAvx2<Source>
+       : BleachedColumnSse2<Source>)(m, a, first_variable, source, root_eta, state, column);
 }
 
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                    const double* d, const double* shape, const double* root_eta, double* beta,
-                    double* half_before, double* dose, double* column) {
-  BleachedColumnOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, beta,
-                       half_before, dose, column);
+                    const double* d, const double* shape, const double* root_eta,
+                    const BleachingState& state, double* column) {
+  BleachedColumnOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, state, column);
 }
 
 void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                           const SegmentTables& segment, const double* root_eta, double* beta,
-                           double* half_before, double* dose, double* column) {
-  BleachedColumnOnPath(path, m, a, first_variable, SegmentColumn{segment}, root_eta, beta,
-                       half_before, dose, column);
+                           const SegmentTables& segment, const double* root_eta,
+                           const BleachingState& state, double* column) {
+  BleachedColumnOnPath(path, m, a, first_variable, SegmentColumn{segment}, root_eta, state, column);
 }
 
 namespace {
@@ -219,33 +224,29 @@ double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
 // running product of the factor's Taylor polynomial, else it is the exp of its whole exponent (the
 // first variable too), which also ends the product's drift of rounding.
 struct BleachingWorkspace {
-  // On the m entries of `beta` and `half_increment_before`.
-  BleachingWorkspace(Eigen::Index m, double* beta_of_cells, double* half_increment_of_cells)
-      : beta(beta_of_cells), half_increment_before(half_increment_of_cells) {
-    std::fill_n(beta, m, 1.0);
-    std::fill_n(half_increment_before, m, 0.0);
+  // On the m cells of `state`: beta 1 and no increment before the first variable.
+  BleachingWorkspace(Eigen::Index m, const BleachingState& cells) : state(cells) {
+    std::fill_n(state.beta, m, 1.0);
+    std::fill_n(state.half_before, m, 0.0);
   }
-  double* beta;
-  double* half_increment_before;
+  BleachingState state;
   bool first_variable = true;
 };
 
 // One dwell of Exposures: its bleaching factors from its dose d on each cell, the dose added to
-// `dose`, and its column sqrt(eta) shape beta (plan_kernels.hpp).
+// the dose so far, and its column sqrt(eta) shape beta (plan_kernels.hpp).
 void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
-                       const double* root_eta, BleachingWorkspace& w, double* dose,
-                       double* column) {
-  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.beta,
-                 w.half_increment_before, dose, column);
+                       const double* root_eta, BleachingWorkspace& w, double* column) {
+  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.state,
+                 column);
   w.first_variable = false;
 }
 
 // One segment of Exposures, its dose and shape from the tables at its ends.
 void AddBleachedSegmentColumn(Eigen::Index m, double a, const SegmentTables& segment,
-                              const double* root_eta, BleachingWorkspace& w, double* dose,
-                              double* column) {
+                              const double* root_eta, BleachingWorkspace& w, double* column) {
   BleachedSegmentColumn(common::FastestSimdPath(), m, a, w.first_variable, segment, root_eta,
-                        w.beta, w.half_increment_before, dose, column);
+                        w.state, column);
   w.first_variable = false;
 }
 
@@ -452,7 +453,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const Eigen::Index r0 = layout.first_row;
   const auto m = static_cast<Eigen::Index>(fit_cells_.size()) - r0;
   // The fitted cells' columns in one allocation: their centres, eta, sqrt(eta), the dose so far,
-  // the bleaching state, a dwell's dose and kernel, and the atan and K^2 tables at p.
+  // the bleaching state and its exps' arguments, a dwell's dose and kernel, and the atan and K^2
+  // tables at p.
   enum CellColumn {
     kCentre,
     kEta,
@@ -460,6 +462,7 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     kDoseSoFar,
     kBeta,
     kHalfIncrementBefore,
+    kExpArgument,
     kIncrement,
     kKernel,
     kAtanAtP,
@@ -479,13 +482,16 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  BleachingWorkspace bleaching(m, cells.col(kBeta).data(), cells.col(kHalfIncrementBefore).data());
+  std::vector<Eigen::Index> exp_chunks(static_cast<std::size_t>(m));
+  BleachingWorkspace bleaching(
+      m, BleachingState{cells.col(kBeta).data(), cells.col(kHalfIncrementBefore).data(),
+                        dose_so_far.data(), cells.col(kExpArgument).data(), exp_chunks.data()});
   // A dwell's column: its dose d on each cell and its shape, K.
   auto increment = cells.col(kIncrement);
   auto kernel = cells.col(kKernel);
   const auto add_dwell = [&](int var) {
     AddBleachedColumn(m, a, increment.data(), kernel.data(), root_eta.data(), bleaching,
-                      dose_so_far.data(), g.col(var).data());
+                      g.col(var).data());
   };
   // Start dwell.
   if (layout.start_var >= 0) {
@@ -510,7 +516,7 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     const double* atan_hi = atan_.col(gi).data() + r0;
     const double* square_hi = square_.col(gi).data() + r0;
     const SegmentTables segment{eta.data(), u, rho, square_lo, square_hi, atan_lo, atan_hi};
-    AddBleachedSegmentColumn(m, a, segment, root_eta.data(), bleaching, dose_so_far.data(),
+    AddBleachedSegmentColumn(m, a, segment, root_eta.data(), bleaching,
                              g.col(layout.seg_var0 + s).data());
     atan_lo = atan_hi;
     square_lo = square_hi;

@@ -10,13 +10,23 @@
 
 namespace curesim::control {
 
+// What BleachedColumn carries over the m cells from one variable to the next (beta, half_before,
+// dose), and its scratch for the exps (m entries each, of no meaning between calls).
+struct BleachingState {
+  double* beta;
+  double* half_before;
+  double* dose;
+  double* exp_argument;
+  Eigen::Index* exp_chunk;
+};
+
 // One variable of ScanPlanner::Exposures over its m fitted cells, from its dose d on each:
 //   exponent = a (half_before + d / 2),   beta *= ExpOfSmall(-exponent),   half_before = d / 2,
 // then beta = exp(-a (dose + d / 2)) at the first variable and wherever exponent exceeds
 // kSmallBleachExponent (scan_plan.hpp), then dose += d and column = root_eta shape beta.
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                    const double* d, const double* shape, const double* root_eta, double* beta,
-                    double* half_before, double* dose, double* column);
+                    const double* d, const double* shape, const double* root_eta,
+                    const BleachingState& state, double* column);
 
 // A grid segment's tables over the fitted cells: eta, the segment's amplitude u and density rho,
 // and d0 atan and the integral of K^2 (ScanPlanner's tables) at its two ends.
@@ -33,8 +43,8 @@ struct SegmentTables {
 // BleachedColumn for a segment, its d and shape formed cell by cell in the same pass:
 //   d = eta u rho (square_hi - square_lo),   shape = atan_hi - atan_lo   (products left to right).
 void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                           const SegmentTables& segment, const double* root_eta, double* beta,
-                           double* half_before, double* dose, double* column);
+                           const SegmentTables& segment, const double* root_eta,
+                           const BleachingState& state, double* column);
 
 // Column c of the factor of SolveNonNegativeQp's free set below its diagonal, on rows c + 1 ..
 // k_all - 1 that hold H_ck: L_kc = (H_ck - sum_(t<c) L_ct L_kt, t ascending) / L_cc. The rows are
