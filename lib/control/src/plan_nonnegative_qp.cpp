@@ -40,15 +40,16 @@ inline __attribute__((always_inline)) void FactorRows(Eigen::MatrixXd& l, Eigen:
   }
 }
 
-// The rows by two registers at a time, then one register at a time, the last one running past
-// k_all (into the rows that FactorColumn may overwrite).
+// The rows by two registers at a time while more than one register's rows are left, then one; the
+// last block may run up to L - 1 rows past k_all (into the rows that FactorColumn may overwrite).
 template <typename Vector>
 inline __attribute__((always_inline)) void FactorColumnRows(Eigen::MatrixXd& l, Eigen::Index c,
                                                             Eigen::Index k_all) {
   constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  static_assert(kLanes - 1 <= kFactorColumnOverrun);
   Eigen::Index k = c + 1;
-  for (; k + 2 * kLanes <= k_all; k += 2 * kLanes) FactorRows<Vector, 2>(l, c, k);
-  for (; k < k_all; k += kLanes) FactorRows<Vector, 1>(l, c, k);
+  for (; k_all - k > kLanes; k += 2 * kLanes) FactorRows<Vector, 2>(l, c, k);
+  if (k < k_all) FactorRows<Vector, 1>(l, c, k);
 }
 
 __attribute__((target("avx2"))) void FactorColumnAvx2(Eigen::MatrixXd& l, Eigen::Index c,
