@@ -42,18 +42,22 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
 }
 
 // The lower triangle of G'G by tiles of 3 L x 4 (three registers of L rows by four columns: twelve
-// accumulators, as many as the registers hold besides a broadcast and a product), then 2 L x 4 and
-// L x 4 at the bottom, mirrored. The tiling changes no entry: each is the same sum over k in order.
+// accumulators, as many as the registers hold besides a broadcast and a product) while more than
+// 2 L rows are left, then one of 2 L x 4 or L x 4 rows, each into `gt`'s zero rows past n where
+// they reach (their entries there not stored), mirrored. The tiling changes no entry: each is the
+// same sum over k in order.
 template <typename Vector>
 inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                        Eigen::MatrixXd& h) {
   constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  const Eigen::Index padded = gt.rows();
   for (Eigen::Index j0 = 0; j0 < n; j0 += kTileColumns) {
     Eigen::Index i0 = j0;
-    for (; i0 + 3 * kLanes <= n; i0 += 3 * kLanes) NormalTile<Vector, 3>(gt, n, i0, j0, h);
-    if (i0 + 2 * kLanes <= n) {
+    for (; n - i0 > 2 * kLanes && i0 + 3 * kLanes <= padded; i0 += 3 * kLanes) {
+      NormalTile<Vector, 3>(gt, n, i0, j0, h);
+    }
+    for (; n - i0 > kLanes && i0 + 2 * kLanes <= padded; i0 += 2 * kLanes) {
       NormalTile<Vector, 2>(gt, n, i0, j0, h);
-      i0 += 2 * kLanes;
     }
     for (; i0 < n; i0 += kLanes) NormalTile<Vector, 1>(gt, n, i0, j0, h);
   }
