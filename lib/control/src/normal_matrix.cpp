@@ -114,7 +114,10 @@ Eigen::MatrixXd NormalMatrix(const Eigen::MatrixXd& g, common::SimdPath path) {
   const Eigen::Index n = g.cols();
   const Eigen::Index padded = (n + kRowPadding - 1) / kRowPadding * kRowPadding;
   Eigen::MatrixXd gt(padded, g.rows());
-  gt.bottomRows(padded - n).setZero();
+  // The padding rows by plain stores (Eigen's setZero of these few rows calls memset per column).
+  for (Eigen::Index k = 0; k < gt.cols(); ++k) {
+    for (Eigen::Index i = n; i < padded; ++i) gt(i, k) = 0.0;
+  }
   Eigen::MatrixXd h(n, n);
   if (path == common::SimdPath::kAvx2) {
     TransposeAvx2(g, gt);
