@@ -21,7 +21,10 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
                                                       Eigen::MatrixXd& h) {
   constexpr int kLanes = sizeof(Vector) / sizeof(double);
   const Eigen::Index stride = gt.rows();
-  Vector sum[P][kTileColumns] = {};
+  Vector sum[P][kTileColumns];
+  for (int p = 0; p < P; ++p) {
+    for (int q = 0; q < kTileColumns; ++q) sum[p][q] = Vector{};  // in registers, not by memset
+  }
   const double* a = gt.data() + i0;
   const double* b = gt.data() + j0;
   for (Eigen::Index k = 0; k < gt.cols(); ++k, a += stride, b += stride) {
