@@ -35,8 +35,15 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
+  // A tile within n stored by whole registers (its columns are contiguous in h), one across it
+  // lane by lane.
+  const bool rows_within = i0 + kLanes * P <= n;
   for (int q = 0; q < kTileColumns && j0 + q < n; ++q) {
     for (int p = 0; p < P; ++p) {
+      if (rows_within) {
+        __builtin_memcpy(&h(i0 + kLanes * p, j0 + q), &sum[p][q], sizeof sum[p][q]);
+        continue;
+      }
       for (int lane = 0; lane < kLanes && i0 + kLanes * p + lane < n; ++lane) {
         h(i0 + kLanes * p + lane, j0 + q) = sum[p][q][lane];
       }
