@@ -107,8 +107,10 @@ TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
         const Eigen::ArrayXd atan_hi = atan_lo + 0.05 * uniform(rng) * Eigen::ArrayXd::Ones(m);
         const double rho = variable == 3 ? 0.0 : 20.0 * uniform(rng);
         const double u = std::min(1.0, 0.2 * rho);
-        const SegmentTables segment{
-            eta.data(), u, rho, square_lo.data(), square_hi.data(), atan_lo.data(), atan_hi.data()};
+        const Eigen::ArrayXd square_increment = square_hi - square_lo;
+        const Eigen::ArrayXd atan_increment = atan_hi - atan_lo;
+        const SegmentTables segment{eta.data(), u, rho, square_increment.data(),
+                                    atan_increment.data()};
         const bool first = variable == 0;
         BleachedSegmentColumn(path, m, a, first, segment, root_eta.data(), fused.State(),
                               fused.column.data());

@@ -66,17 +66,14 @@ struct SegmentColumn {
   inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
                                                 T& column_shape) const {
     if constexpr (std::is_same_v<T, double>) {
-      dose_increment = t.eta[r] * t.u * t.rho * (t.square_hi[r] - t.square_lo[r]);
-      column_shape = t.atan_hi[r] - t.atan_lo[r];
+      dose_increment = t.eta[r] * t.u * t.rho * t.square_increment[r];
+      column_shape = t.atan_increment[r];
     } else {
-      T eta, square_hi, square_lo, atan_hi, atan_lo;
+      T eta, square_increment;
       Load(eta, t.eta + r);
-      Load(square_hi, t.square_hi + r);
-      Load(square_lo, t.square_lo + r);
-      Load(atan_hi, t.atan_hi + r);
-      Load(atan_lo, t.atan_lo + r);
-      dose_increment = eta * t.u * t.rho * (square_hi - square_lo);
-      column_shape = atan_hi - atan_lo;
+      Load(square_increment, t.square_increment + r);
+      Load(column_shape, t.atan_increment + r);
+      dose_increment = eta * t.u * t.rho * square_increment;
     }
   }
 };
@@ -309,6 +306,8 @@ ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings&
       square_(r, i) = SquareIntegral(grid_(i) - xj, d0, at);
     }
   }
+  atan_increment_ = atan_.rightCols(segments) - atan_.leftCols(segments);
+  square_increment_ = square_.rightCols(segments) - square_.leftCols(segments);
 }
 
 double ScanPlanner::SlewUp(double u) const {
@@ -453,8 +452,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const Eigen::Index r0 = layout.first_row;
   const auto m = static_cast<Eigen::Index>(fit_cells_.size()) - r0;
   // The fitted cells' columns in one allocation: their centres, eta, sqrt(eta), the dose so far,
-  // the bleaching state and its exps' arguments, a dwell's dose and kernel, and the atan and K^2
-  // tables at p.
+  // the bleaching state and its exps' arguments, a dwell's dose and kernel, and the increments of
+  // the atan and K^2 tables over the first segment, from p.
   enum CellColumn {
     kCentre,
     kEta,
@@ -465,8 +464,8 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     kExpArgument,
     kIncrement,
     kKernel,
-    kAtanAtP,
-    kSquareAtP,
+    kAtanIncrementFromP,
+    kSquareIncrementFromP,
     kCellColumns
   };
   Eigen::ArrayXXd cells(m, kCellColumns);
@@ -499,27 +498,28 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     increment = eta * u_max * previous.Start() * kernel * kernel;
     add_dwell(layout.start_var);
   }
-  // Segments; the first is cut at p, the others start where the one before ends.
-  auto atan_at_p = cells.col(kAtanAtP);
-  auto square_at_p = cells.col(kSquareAtP);
-  for (Eigen::Index r = 0; r < m; ++r) {
-    const double at = std::atan((p - xj(r)) / d0);
-    atan_at_p(r) = d0 * at;
-    square_at_p(r) = SquareIntegral(p - xj(r), d0, at);
+  // Segments; the first is cut at p, the others span two grid nodes (their increments of the
+  // tables are the constructor's).
+  auto atan_increment_from_p = cells.col(kAtanIncrementFromP);
+  auto square_increment_from_p = cells.col(kSquareIncrementFromP);
+  if (layout.num_segments > 0) {
+    const int node = layout.first + 1;  // the end of the first segment
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const double at = std::atan((p - xj(r)) / d0);
+      atan_increment_from_p(r) = atan_(r0 + r, node) - d0 * at;
+      square_increment_from_p(r) = square_(r0 + r, node) - SquareIntegral(p - xj(r), d0, at);
+    }
   }
-  const double* atan_lo = atan_at_p.data();
-  const double* square_lo = square_at_p.data();
   for (int s = 0; s < layout.num_segments; ++s) {
-    const int gi = layout.first + s + 1;  // grid node at the segment's end
-    const double rho = previous.Density(layout.first + s);
+    const int grid_segment = layout.first + s;
+    const double rho = previous.Density(grid_segment);
     const double u = std::min(u_max, rho * st.velocity_max);
-    const double* atan_hi = atan_.col(gi).data() + r0;
-    const double* square_hi = square_.col(gi).data() + r0;
-    const SegmentTables segment{eta.data(), u, rho, square_lo, square_hi, atan_lo, atan_hi};
+    const SegmentTables segment{
+        eta.data(), u, rho,
+        s == 0 ? square_increment_from_p.data() : square_increment_.col(grid_segment).data() + r0,
+        s == 0 ? atan_increment_from_p.data() : atan_increment_.col(grid_segment).data() + r0};
     AddBleachedSegmentColumn(m, a, segment, root_eta.data(), bleaching,
                              g.col(layout.seg_var0 + s).data());
-    atan_lo = atan_hi;
-    square_lo = square_hi;
   }
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);

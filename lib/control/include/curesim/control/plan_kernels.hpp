@@ -28,20 +28,19 @@ void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_
                     const double* d, const double* shape, const double* root_eta,
                     const BleachingState& state, double* column);
 
-// A grid segment's tables over the fitted cells: eta, the segment's amplitude u and density rho,
-// and d0 atan and the integral of K^2 (ScanPlanner's tables) at its two ends.
+// A segment's tables over the fitted cells: eta, the segment's amplitude u and density rho, and
+// the increments over the segment of d0 atan and of the integral of K^2 (ScanPlanner's tables at
+// its end less those at its start).
 struct SegmentTables {
   const double* eta;
   double u;
   double rho;
-  const double* square_lo;
-  const double* square_hi;
-  const double* atan_lo;
-  const double* atan_hi;
+  const double* square_increment;
+  const double* atan_increment;
 };
 
 // BleachedColumn for a segment, its d and shape formed cell by cell in the same pass:
-//   d = eta u rho (square_hi - square_lo),   shape = atan_hi - atan_lo   (products left to right).
+//   d = eta u rho square_increment,   shape = atan_increment   (products left to right).
 void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
                            const SegmentTables& segment, const double* root_eta,
                            const BleachingState& state, double* column);

@@ -149,6 +149,8 @@ class ScanPlanner {
   Eigen::VectorXd grid_;                 // grid nodes x_start .. x_end
   Eigen::MatrixXd atan_;                 // |fit| x nodes: d0 atan((y_i - x_j) / d0)
   Eigen::MatrixXd square_;               // |fit| x nodes: integral of K^2 from 0 to y_i - x_j
+  Eigen::MatrixXd atan_increment_;       // |fit| x segments: atan_ at the end less at the start
+  Eigen::MatrixXd square_increment_;     // |fit| x segments: the same of square_
   ScanPlanSettings settings_;
 };
 
