@@ -12,9 +12,37 @@ using Quad = double __attribute__((vector_size(32)));
 constexpr Eigen::Index kTileColumns = 4;
 constexpr Eigen::Index kRowPadding = 4;  // `gt`'s rows, a multiple of every tile's height
 
+// The four columns' sums of L rows i .. i + L - 1 (one register each) into row i + l, columns
+// j0 .. j0 + 3 of h for each lane l: the tile's mirror above the diagonal, transposed in registers.
+inline __attribute__((always_inline)) void StoreTransposed(const Quad (&s)[kTileColumns],
+                                                           Eigen::Index i, Eigen::Index j0,
+                                                           Eigen::MatrixXd& h) {
+  const Quad t0 = __builtin_shufflevector(s[0], s[1], 0, 4, 2, 6);
+  const Quad t1 = __builtin_shufflevector(s[0], s[1], 1, 5, 3, 7);
+  const Quad t2 = __builtin_shufflevector(s[2], s[3], 0, 4, 2, 6);
+  const Quad t3 = __builtin_shufflevector(s[2], s[3], 1, 5, 3, 7);
+  const Quad rows[4] = {
+      __builtin_shufflevector(t0, t2, 0, 1, 4, 5), __builtin_shufflevector(t1, t3, 0, 1, 4, 5),
+      __builtin_shufflevector(t0, t2, 2, 3, 6, 7), __builtin_shufflevector(t1, t3, 2, 3, 6, 7)};
+  for (int lane = 0; lane < 4; ++lane) __builtin_memcpy(&h(j0, i + lane), &rows[lane], 32);
+}
+
+inline __attribute__((always_inline)) void StoreTransposed(const Pair (&s)[kTileColumns],
+                                                           Eigen::Index i, Eigen::Index j0,
+                                                           Eigen::MatrixXd& h) {
+  for (int lane = 0; lane < 2; ++lane) {
+    for (int q = 0; q < kTileColumns; q += 2) {
+      const Pair row = lane == 0 ? __builtin_shufflevector(s[q], s[q + 1], 0, 2)
+                                 : __builtin_shufflevector(s[q], s[q + 1], 1, 3);
+      __builtin_memcpy(&h(j0 + q, i + lane), &row, sizeof row);
+    }
+  }
+}
+
 // Rows i0 .. i0 + L P - 1 (L the lanes of Vector) and columns j0 .. j0 + 3 of G'G, each entry
-// summed over k in order; `gt` is G' with its rows padded by zeros to a multiple of 4 (column k
-// the row k of G). Only the entries of rows and columns below n are stored.
+// summed over k in order, and their mirror, columns i0 .. of rows j0 .. j0 + 3 (the same sums:
+// each product G_ki G_kj is G_kj G_ki); `gt` is G' with its rows padded by zeros to a multiple of
+// 4 (column k the row k of G). Only the entries of rows and columns below n are stored.
 template <typename Vector, int P>
 inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                       Eigen::Index i0, Eigen::Index j0,
@@ -35,17 +63,22 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
-  // A tile within n stored by whole registers (its columns are contiguous in h), one across it
-  // lane by lane.
-  const bool rows_within = i0 + kLanes * P <= n;
+  // A tile within n stored by whole registers (its columns and its mirror's rows are contiguous in
+  // h), one across it entry by entry.
+  if (i0 + kLanes * P <= n && j0 + kTileColumns <= n) {
+    for (int p = 0; p < P; ++p) {
+      for (int q = 0; q < kTileColumns; ++q) {
+        __builtin_memcpy(&h(i0 + kLanes * p, j0 + q), &sum[p][q], sizeof sum[p][q]);
+      }
+      StoreTransposed(sum[p], i0 + kLanes * p, j0, h);
+    }
+    return;
+  }
   for (int q = 0; q < kTileColumns && j0 + q < n; ++q) {
     for (int p = 0; p < P; ++p) {
-      if (rows_within) {
-        __builtin_memcpy(&h(i0 + kLanes * p, j0 + q), &sum[p][q], sizeof sum[p][q]);
-        continue;
-      }
       for (int lane = 0; lane < kLanes && i0 + kLanes * p + lane < n; ++lane) {
         h(i0 + kLanes * p + lane, j0 + q) = sum[p][q][lane];
+        h(j0 + q, i0 + kLanes * p + lane) = sum[p][q][lane];
       }
     }
   }
@@ -54,8 +87,8 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
 // The lower triangle of G'G by tiles of 3 L x 4 (three registers of L rows by four columns: twelve
 // accumulators, as many as the registers hold besides a broadcast and a product) while more than
 // 2 L rows are left, then one of 2 L x 4 or L x 4 rows, each into `gt`'s zero rows past n where
-// they reach (their entries there not stored), mirrored. The tiling changes no entry: each is the
-// same sum over k in order.
+// they reach (their entries there not stored), each tile with its mirror. The tiling changes no
+// entry: each is the same sum over k in order.
 template <typename Vector>
 inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt, Eigen::Index n,
                                                        Eigen::MatrixXd& h) {
@@ -70,9 +103,6 @@ inline __attribute__((always_inline)) void NormalTiles(const Eigen::MatrixXd& gt
       NormalTile<Vector, 2>(gt, n, i0, j0, h);
     }
     for (; i0 < n; i0 += kLanes) NormalTile<Vector, 1>(gt, n, i0, j0, h);
-  }
-  for (Eigen::Index j = 1; j < n; ++j) {
-    for (Eigen::Index i = 0; i < j; ++i) h(i, j) = h(j, i);
   }
 }
 
