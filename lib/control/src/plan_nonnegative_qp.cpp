@@ -226,6 +226,7 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   FreeSetFactor factor(n);
   if (warm_start.size() == n) {
     std::vector<Eigen::Index> joining;
+    joining.reserve(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = warm_start(i);
       if (std::isfinite(w) && w > 0.0) joining.push_back(i);
