@@ -113,29 +113,35 @@ __attribute__((target("avx2"))) void TransposeAvx2(const Eigen::MatrixXd& g, Eig
   const Eigen::Index n = g.cols();
   const Eigen::Index blocked_m = m / 4 * 4;
   const Eigen::Index blocked_n = n / 4 * 4;
+  // Raw pointers and strides, so that the stores cannot be taken to move the matrices' own.
+  const double* const g_data = g.data();
+  double* const gt_data = gt.data();
+  const Eigen::Index gt_stride = gt.rows();
   for (Eigen::Index j = 0; j < blocked_n; j += 4) {
-    for (Eigen::Index k = 0; k < blocked_m; k += 4) {
+    const double* from = g_data + j * m;  // G(0, j)
+    double* to = gt_data + j;             // G'(j, 0)
+    for (Eigen::Index k = 0; k < blocked_m; k += 4, from += 4, to += 4 * gt_stride) {
       // Columns j .. j + 3 of G on rows k .. k + 3, one register each ...
-      const __m256d c0 = _mm256_loadu_pd(&g(k, j));
-      const __m256d c1 = _mm256_loadu_pd(&g(k, j + 1));
-      const __m256d c2 = _mm256_loadu_pd(&g(k, j + 2));
-      const __m256d c3 = _mm256_loadu_pd(&g(k, j + 3));
+      const __m256d c0 = _mm256_loadu_pd(from);
+      const __m256d c1 = _mm256_loadu_pd(from + m);
+      const __m256d c2 = _mm256_loadu_pd(from + 2 * m);
+      const __m256d c3 = _mm256_loadu_pd(from + 3 * m);
       const __m256d t0 = _mm256_unpacklo_pd(c0, c1);
       const __m256d t1 = _mm256_unpackhi_pd(c0, c1);
       const __m256d t2 = _mm256_unpacklo_pd(c2, c3);
       const __m256d t3 = _mm256_unpackhi_pd(c2, c3);
       // ... into rows k .. k + 3 of G, the columns of G'.
-      _mm256_storeu_pd(&gt(j, k), _mm256_permute2f128_pd(t0, t2, 0x20));
-      _mm256_storeu_pd(&gt(j, k + 1), _mm256_permute2f128_pd(t1, t3, 0x20));
-      _mm256_storeu_pd(&gt(j, k + 2), _mm256_permute2f128_pd(t0, t2, 0x31));
-      _mm256_storeu_pd(&gt(j, k + 3), _mm256_permute2f128_pd(t1, t3, 0x31));
+      _mm256_storeu_pd(to, _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_storeu_pd(to + gt_stride, _mm256_permute2f128_pd(t1, t3, 0x20));
+      _mm256_storeu_pd(to + 2 * gt_stride, _mm256_permute2f128_pd(t0, t2, 0x31));
+      _mm256_storeu_pd(to + 3 * gt_stride, _mm256_permute2f128_pd(t1, t3, 0x31));
     }
     for (Eigen::Index k = blocked_m; k < m; ++k) {
-      for (Eigen::Index i = j; i < j + 4; ++i) gt(i, k) = g(k, i);
+      for (Eigen::Index i = j; i < j + 4; ++i) gt_data[i + k * gt_stride] = g_data[k + i * m];
     }
   }
   for (Eigen::Index k = 0; k < m; ++k) {
-    for (Eigen::Index i = blocked_n; i < n; ++i) gt(i, k) = g(k, i);
+    for (Eigen::Index i = blocked_n; i < n; ++i) gt_data[i + k * gt_stride] = g_data[k + i * m];
   }
 }
 
