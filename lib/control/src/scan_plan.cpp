@@ -481,7 +481,7 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  std::vector<Eigen::Index> exp_chunks(static_cast<std::size_t>(m));
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> exp_chunks(m);  // scratch, not initialised
   BleachingWorkspace bleaching(
       m, BleachingState{cells.col(kBeta).data(), cells.col(kHalfIncrementBefore).data(),
                         dose_so_far.data(), cells.col(kExpArgument).data(), exp_chunks.data()});
