@@ -84,12 +84,14 @@ TEST(PlanKernels, BleachedColumnEqualsTheFormulaCellByCellOnEitherPath) {
   }
 }
 
-// A segment's column formed in the kernel is, bit for bit on either path, the header's formula
-// cell by cell for the dose and shape of the Eigen expressions ScanPlanner::Exposures took before.
-TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
+// Segments' columns formed in the kernel, all in one call, are, bit for bit on either path, the
+// header's formula cell by cell, variable after variable, for the dose and shape of the Eigen
+// expressions ScanPlanner::Exposures took before.
+TEST(PlanKernels, BleachedSegmentColumnsEqualTheFormulaCellByCell) {
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double a = 0.7;
+  constexpr int kSegments = 12;
   std::vector<common::SimdPath> paths = {common::SimdPath::kSse2};
   if (common::HasAvx2()) paths.push_back(common::SimdPath::kAvx2);
   for (const common::SimdPath path : paths) {
@@ -99,33 +101,42 @@ TEST(PlanKernels, BleachedSegmentColumnEqualsTheFormulaCellByCell) {
         eta(r) = uniform(rng);
         root_eta(r) = std::sqrt(eta(r));
       }
-      Eigen::ArrayXd square_lo = 0.01 * Eigen::ArrayXd::Random(m);
-      Eigen::ArrayXd atan_lo = 0.05 * Eigen::ArrayXd::Random(m);
+      // The tables at the segments' nodes, rising from node to node.
+      Eigen::ArrayXXd square(m, kSegments + 1), atan(m, kSegments + 1);
+      square.col(0) = 0.01 * Eigen::ArrayXd::Random(m);
+      atan.col(0) = 0.05 * Eigen::ArrayXd::Random(m);
+      for (int s = 0; s < kSegments; ++s) {
+        square.col(s + 1) = square.col(s) + 0.04 * uniform(rng);
+        atan.col(s + 1) = atan.col(s) + 0.05 * uniform(rng);
+      }
+      const Eigen::ArrayXXd square_increment =
+          square.rightCols(kSegments) - square.leftCols(kSegments);
+      const Eigen::ArrayXXd atan_increment = atan.rightCols(kSegments) - atan.leftCols(kSegments);
+      std::vector<SegmentTables> segments;
+      for (int s = 0; s < kSegments; ++s) {
+        const double rho = s == 3 ? 0.0 : 20.0 * uniform(rng);
+        segments.push_back({eta.data(), std::min(1.0, 0.2 * rho), rho,
+                            square_increment.col(s).data(), atan_increment.col(s).data()});
+      }
       Cells fused(m), given(m);
-      for (int variable = 0; variable < 12; ++variable) {
-        const Eigen::ArrayXd square_hi = square_lo + 0.04 * uniform(rng) * Eigen::ArrayXd::Ones(m);
-        const Eigen::ArrayXd atan_hi = atan_lo + 0.05 * uniform(rng) * Eigen::ArrayXd::Ones(m);
-        const double rho = variable == 3 ? 0.0 : 20.0 * uniform(rng);
-        const double u = std::min(1.0, 0.2 * rho);
-        const Eigen::ArrayXd square_increment = square_hi - square_lo;
-        const Eigen::ArrayXd atan_increment = atan_hi - atan_lo;
-        const SegmentTables segment{eta.data(), u, rho, square_increment.data(),
-                                    atan_increment.data()};
-        const bool first = variable == 0;
-        BleachedSegmentColumn(path, m, a, first, segment, root_eta.data(), fused.State(),
-                              fused.column.data());
-        const Eigen::ArrayXd d = eta * u * rho * (square_hi - square_lo);
-        const Eigen::ArrayXd shape = atan_hi - atan_lo;
-        BleachedColumnByCell(m, a, first, d.data(), shape.data(), root_eta.data(),
+      Eigen::MatrixXd fused_columns(m, kSegments);
+      BleachedSegmentColumns(path, m, a, true, SegmentList{segments.data(), kSegments, m},
+                             root_eta.data(), fused.State(), fused_columns.data());
+      for (int s = 0; s < kSegments; ++s) {
+        const SegmentTables& t = segments[static_cast<std::size_t>(s)];
+        const Eigen::ArrayXd d = eta * t.u * t.rho * (square.col(s + 1) - square.col(s));
+        const Eigen::ArrayXd shape = atan.col(s + 1) - atan.col(s);
+        BleachedColumnByCell(m, a, s == 0, d.data(), shape.data(), root_eta.data(),
                              given.beta.data(), given.half_before.data(), given.dose.data(),
                              given.column.data());
-        EXPECT_EQ(fused.beta, given.beta) << m << " cells, variable " << variable;
-        EXPECT_EQ(fused.half_before, given.half_before) << m << " cells, variable " << variable;
-        EXPECT_EQ(fused.dose, given.dose) << m << " cells, variable " << variable;
-        EXPECT_EQ(fused.column, given.column) << m << " cells, variable " << variable;
-        square_lo = square_hi;
-        atan_lo = atan_hi;
+        for (Eigen::Index r = 0; r < m; ++r) {
+          EXPECT_EQ(fused_columns(r, s), given.column[static_cast<std::size_t>(r)])
+              << m << " cells, segment " << s;
+        }
       }
+      EXPECT_EQ(fused.beta, given.beta) << m << " cells";
+      EXPECT_EQ(fused.half_before, given.half_before) << m << " cells";
+      EXPECT_EQ(fused.dose, given.dose) << m << " cells";
     }
   }
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "curesim/common/text.hpp"
 #include "curesim/control/normal_matrix.hpp"
@@ -159,28 +160,46 @@ inline __attribute__((always_inline)) void BleachedColumnLanes(
   }
 }
 
-template <typename Source>
-__attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
-                                                        bool first_variable, const Source& source,
-                                                        const double* root_eta,
-                                                        const BleachingState& state,
-                                                        double* column) {
-  BleachedColumnLanes<Quad>(m, a, first_variable, source, root_eta, state, column);
+// The dwell's column, or the segments' columns one after the other in one call.
+template <typename Vector>
+inline __attribute__((always_inline)) void BleachedColumns(
+    Eigen::Index m, double a, bool first_variable, const GivenColumn& dwell, const double* root_eta,
+    const BleachingState& state, double* column) {
+  BleachedColumnLanes<Vector>(m, a, first_variable, dwell, root_eta, state, column);
+}
+
+template <typename Vector>
+inline __attribute__((always_inline)) void BleachedColumns(
+    Eigen::Index m, double a, bool first_variable, const SegmentList& list, const double* root_eta,
+    const BleachingState& state, double* columns) {
+  for (Eigen::Index s = 0; s < list.count; ++s) {
+    BleachedColumnLanes<Vector>(m, a, first_variable && s == 0, SegmentColumn{list.segments[s]},
+                                root_eta, state, columns + s * list.column_stride);
+  }
 }
 
 template <typename Source>
-void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const Source& source,
-                        const double* root_eta, const BleachingState& state, double* column) {
-  BleachedColumnLanes<Pair>(m, a, first_variable, source, root_eta, state, column);
+__attribute__((target("avx2"))) void BleachedColumnsAvx2(Eigen::Index m, double a,
+                                                         bool first_variable, const Source& source,
+                                                         const double* root_eta,
+                                                         const BleachingState& state,
+                                                         double* column) {
+  BleachedColumns<Quad>(m, a, first_variable, source, root_eta, state, column);
 }
 
 template <typename Source>
-inline __attribute__((always_inline)) void BleachedColumnOnPath(
+void BleachedColumnsSse2(Eigen::Index m, double a, bool first_variable, const Source& source,
+                         const double* root_eta, const BleachingState& state, double* column) {
+  BleachedColumns<Pair>(m, a, first_variable, source, root_eta, state, column);
+}
+
+template <typename Source>
+inline __attribute__((always_inline)) void BleachedColumnsOnPath(
     common::SimdPath path, Eigen::Index m, double a, bool first_variable, const Source& source,
     const double* root_eta, const BleachingState& state, double* column) {
   (path == common::SimdPath::kAvx2
-       ? BleachedColumnAvx2<Source>
-       : BleachedColumnSse2<Source>)(m, a, first_variable, source, root_eta, state, column);
+       ? BleachedColumnsAvx2<Source>
+       : BleachedColumnsSse2<Source>)(m, a, first_variable, source, root_eta, state, column);
 }
 
 }  // namespace
@@ -189,13 +208,13 @@ inline __attribute__((always_inline)) void BleachedColumnOnPath(
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
                     const double* d, const double* shape, const double* root_eta,
                     const BleachingState& state, double* column) {
-  BleachedColumnOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, state, column);
+  BleachedColumnsOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, state, column);
 }
 
-void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                           const SegmentTables& segment, const double* root_eta,
-                           const BleachingState& state, double* column) {
-  BleachedColumnOnPath(path, m, a, first_variable, SegmentColumn{segment}, root_eta, state, column);
+void BleachedSegmentColumns(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                            const SegmentList& segments, const double* root_eta,
+                            const BleachingState& state, double* columns) {
+  BleachedColumnsOnPath(path, m, a, first_variable, segments, root_eta, state, columns);
 }
 
 namespace {
@@ -239,11 +258,12 @@ void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* 
   w.first_variable = false;
 }
 
-// One segment of Exposures, its dose and shape from the tables at its ends.
-void AddBleachedSegmentColumn(Eigen::Index m, double a, const SegmentTables& segment,
-                              const double* root_eta, BleachingWorkspace& w, double* column) {
-  BleachedSegmentColumn(common::FastestSimdPath(), m, a, w.first_variable, segment, root_eta,
-                        w.state, column);
+// The segments of Exposures, their doses and shapes from the tables' increments.
+void AddBleachedSegmentColumns(Eigen::Index m, double a, const SegmentList& segments,
+                               const double* root_eta, BleachingWorkspace& w, double* columns) {
+  if (segments.count == 0) return;
+  BleachedSegmentColumns(common::FastestSimdPath(), m, a, w.first_variable, segments, root_eta,
+                         w.state, columns);
   w.first_variable = false;
 }
 
@@ -510,17 +530,18 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
       square_increment_from_p(r) = square_(r0 + r, node) - SquareIntegral(p - xj(r), d0, at);
     }
   }
+  std::vector<SegmentTables> segments(static_cast<std::size_t>(layout.num_segments));
   for (int s = 0; s < layout.num_segments; ++s) {
     const int grid_segment = layout.first + s;
     const double rho = previous.Density(grid_segment);
     const double u = std::min(u_max, rho * st.velocity_max);
-    const SegmentTables segment{
+    segments[static_cast<std::size_t>(s)] = {
         eta.data(), u, rho,
         s == 0 ? square_increment_from_p.data() : square_increment_.col(grid_segment).data() + r0,
         s == 0 ? atan_increment_from_p.data() : atan_increment_.col(grid_segment).data() + r0};
-    AddBleachedSegmentColumn(m, a, segment, root_eta.data(), bleaching,
-                             g.col(layout.seg_var0 + s).data());
   }
+  AddBleachedSegmentColumns(m, a, SegmentList{segments.data(), layout.num_segments, m},
+                            root_eta.data(), bleaching, g.col(layout.seg_var0).data());
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
   increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;

@@ -39,11 +39,19 @@ struct SegmentTables {
   const double* atan_increment;
 };
 
-// BleachedColumn for a segment, its d and shape formed cell by cell in the same pass:
+// Consecutive segments, their columns `column_stride` apart (G's columns).
+struct SegmentList {
+  const SegmentTables* segments;
+  Eigen::Index count;
+  Eigen::Index column_stride;
+};
+
+// BleachedColumn for each segment in turn (first_variable for the first one only), its d and shape
+// formed cell by cell in the same pass:
 //   d = eta u rho square_increment,   shape = atan_increment   (products left to right).
-void BleachedSegmentColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                           const SegmentTables& segment, const double* root_eta,
-                           const BleachingState& state, double* column);
+void BleachedSegmentColumns(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                            const SegmentList& segments, const double* root_eta,
+                            const BleachingState& state, double* columns);
 
 // Column c of the factor of SolveNonNegativeQp's free set below its diagonal, on rows c + 1 ..
 // k_all - 1 that hold H_ck: L_kc = (H_ck - sum_(t<c) L_ct L_kt, t ascending) / L_cc. The rows are
