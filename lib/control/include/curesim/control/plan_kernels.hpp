@@ -1,8 +1,8 @@
 #pragma once
 // The plan's inner loops that run in AVX registers where the processor has AVX2
-// (common/cpu_features.hpp), with the path as a parameter so that a test can compare the two
-// exactly (NormalMatrix, the third, is in normal_matrix.hpp). Compiled without FMA: the same
-// numbers on either path.
+// (common/cpu_features.hpp), with the path as a parameter so that a test can compare either to
+// the scalar formula exactly (NormalMatrix, the other, is in normal_matrix.hpp). Compiled without
+// FMA: the same numbers on either path.
 
 #include <Eigen/Dense>
 
