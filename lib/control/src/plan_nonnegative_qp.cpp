@@ -107,7 +107,7 @@ class FreeSetFactor {
   bool AddAll(const Eigen::MatrixXd& h, const Eigen::VectorXd& f,
               const std::vector<Eigen::Index>& joining) {
     const auto k_all = static_cast<Eigen::Index>(joining.size());
-    // The rows past f_P's that FactorColumn's last registers read: zero, so numbers.
+    // Row k_all: f_P; the rows past it that FactorColumn's last registers read: zero, so numbers.
     for (Eigen::Index c = 0; c < k_all; ++c) {
       l_(k_all, c) = f(joining[static_cast<std::size_t>(c)]);
       for (Eigen::Index k = k_all + 1; k <= k_all + kFactorColumnOverrun; ++k) l_(k, c) = 0.0;
