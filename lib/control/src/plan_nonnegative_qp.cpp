@@ -11,35 +11,61 @@
 namespace curesim::control {
 namespace {
 
-// SubtractEarlierColumns as a plain loop that vectorises across the rows (in AVX registers in the
-// AVX2 variant).
-inline __attribute__((always_inline)) void SubtractEarlierColumnsLoops(Eigen::MatrixXd& l,
-                                                                       Eigen::Index c,
-                                                                       Eigen::Index k_all) {
-  double* __restrict column = l.col(c).data();
+// Two doubles, one SSE2 register; four, one AVX register.
+using Pair = double __attribute__((vector_size(16)));
+using Quad = double __attribute__((vector_size(32)));
+
+// FactorColumn on B registers of rows starting at row k of column c: each row's sum over t in
+// order, then its division, as the scalar formula.
+template <typename Vector, int B>
+inline __attribute__((always_inline)) void FactorRows(Eigen::MatrixXd& l, Eigen::Index c,
+                                                      Eigen::Index k) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  double* __restrict column = l.col(c).data() + k;
+  Vector rows[B];
+  for (int b = 0; b < B; ++b) __builtin_memcpy(&rows[b], column + kLanes * b, sizeof rows[b]);
   for (Eigen::Index t = 0; t < c; ++t) {
-    const double* __restrict column_t = l.col(t).data();
-    const double l_ct = l(c, t);
-    for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] -= column_t[k] * l_ct;
+    const double* __restrict column_t = l.col(t).data() + k;
+    const double l_ct = l(c, t);  // broadcast to every lane
+    for (int b = 0; b < B; ++b) {
+      Vector earlier;
+      __builtin_memcpy(&earlier, column_t + kLanes * b, sizeof earlier);
+      rows[b] -= earlier * l_ct;
+    }
+  }
+  const double diagonal = l(c, c);
+  for (int b = 0; b < B; ++b) {
+    rows[b] /= diagonal;
+    __builtin_memcpy(column + kLanes * b, &rows[b], sizeof rows[b]);
   }
 }
 
-__attribute__((target("avx2"))) void SubtractEarlierColumnsAvx2(Eigen::MatrixXd& l, Eigen::Index c,
-                                                                Eigen::Index k_all) {
-  SubtractEarlierColumnsLoops(l, c, k_all);
+// The rows by two registers at a time while more than one register's rows are left, then one; the
+// last block may run up to L - 1 rows past k_all (into the rows that FactorColumn may overwrite).
+template <typename Vector>
+inline __attribute__((always_inline)) void FactorColumnRows(Eigen::MatrixXd& l, Eigen::Index c,
+                                                            Eigen::Index k_all) {
+  constexpr Eigen::Index kLanes = sizeof(Vector) / sizeof(double);
+  static_assert(kLanes - 1 <= kFactorColumnOverrun);
+  Eigen::Index k = c + 1;
+  for (; k_all - k > kLanes; k += 2 * kLanes) FactorRows<Vector, 2>(l, c, k);
+  if (k < k_all) FactorRows<Vector, 1>(l, c, k);
 }
 
-void SubtractEarlierColumnsSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
-  SubtractEarlierColumnsLoops(l, c, k_all);
+__attribute__((target("avx2"))) void FactorColumnAvx2(Eigen::MatrixXd& l, Eigen::Index c,
+                                                      Eigen::Index k_all) {
+  FactorColumnRows<Quad>(l, c, k_all);
+}
+
+void FactorColumnSse2(Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  FactorColumnRows<Pair>(l, c, k_all);
 }
 
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
-void SubtractEarlierColumns(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c,
-                            Eigen::Index k_all) {
-  (path == common::SimdPath::kAvx2 ? SubtractEarlierColumnsAvx2 : SubtractEarlierColumnsSse2)(
-      l, c, k_all);
+void FactorColumn(common::SimdPath path, Eigen::MatrixXd& l, Eigen::Index c, Eigen::Index k_all) {
+  (path == common::SimdPath::kAvx2 ? FactorColumnAvx2 : FactorColumnSse2)(l, c, k_all);
 }
 
 namespace {
@@ -50,11 +76,15 @@ namespace {
 // of a new factorisation.
 class FreeSetFactor {
  public:
-  explicit FreeSetFactor(Eigen::Index n) : l_(n, n), work_(n) { order_.reserve(n); }
+  // L's rows past n are room for AddAll's row of f_P and FactorColumn's overrun.
+  explicit FreeSetFactor(Eigen::Index n) : l_(n + 1 + kFactorColumnOverrun, n), work_(n) {
+    order_.reserve(n);
+  }
 
   // Adds variable j to P; false if H_PP would not be safely positive definite (its new pivot not
   // above round-off of H_jj).
   bool Add(const Eigen::MatrixXd& h, Eigen::Index j) {
+    forward_solved_ = false;
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto row = work_.head(k);
     for (Eigen::Index i = 0; i < k; ++i) row(i) = h(order_[static_cast<std::size_t>(i)], j);
@@ -71,9 +101,19 @@ class FreeSetFactor {
   // other, gives, each entry by the same operations (L_kc = (H_ck - sum_(t<c) L_ct L_kt, t
   // ascending) / L_cc, the pivot H_kk - |L_k,<k|^2), but column by column over all the rows at
   // once, so that the rows' divisions and products overlap instead of forming one chain of
-  // substitutions per row. False where Add would fail.
-  bool AddAll(const Eigen::MatrixXd& h, const std::vector<Eigen::Index>& joining) {
+  // substitutions per row. False where Add would fail. `joining` ascending. Along with the
+  // columns, the row k_all under them, f_P, becomes y of L y = f_P, y_c = (f_c - sum_(t<c) L_ct
+  // y_t, t ascending) / L_cc, ForwardSolve's operations: the next Solve only substitutes back.
+  bool AddAll(const Eigen::MatrixXd& h, const Eigen::VectorXd& f,
+              const std::vector<Eigen::Index>& joining) {
     const auto k_all = static_cast<Eigen::Index>(joining.size());
+    // Row k_all: f_P; the rows past it that FactorColumn's last registers read: zero, so numbers.
+    for (Eigen::Index c = 0; c < k_all; ++c) {
+      l_(k_all, c) = f(joining[static_cast<std::size_t>(c)]);
+      for (Eigen::Index k = k_all + 1; k <= k_all + kFactorColumnOverrun; ++k) l_(k, c) = 0.0;
+    }
+    // Every variable joins (the usual warm start): the rows of H's columns in order.
+    const bool all_variables = k_all > 0 && joining.back() == k_all - 1;
     for (Eigen::Index c = 0; c < k_all; ++c) {
       const Eigen::Index j = joining[static_cast<std::size_t>(c)];
       // Row c is complete: its pivot as Add computes it, on a contiguous copy.
@@ -83,19 +123,25 @@ class FreeSetFactor {
       if (!(pivot > 1e-14 * h(j, j))) return false;
       l_(c, c) = std::sqrt(pivot);
       order_.push_back(j);
-      // Column c below the diagonal, for every row still to join.
-      double* __restrict column = l_.col(c).data();
-      for (Eigen::Index k = c + 1; k < k_all; ++k)
-        column[k] = h(j, joining[static_cast<std::size_t>(k)]);
-      SubtractEarlierColumns(common::FastestSimdPath(), l_, c, k_all);
-      const double diagonal = l_(c, c);
-      for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] /= diagonal;
+      // Column c below the diagonal, for every row still to join: H_ck from column c of H, which
+      // is exactly symmetric (H_kc, contiguous).
+      double* column = l_.col(c).data();
+      const double* h_j = h.col(j).data();
+      if (all_variables) {
+        for (Eigen::Index k = c + 1; k < k_all; ++k) column[k] = h_j[k];
+      } else {
+        for (Eigen::Index k = c + 1; k < k_all; ++k)
+          column[k] = h_j[joining[static_cast<std::size_t>(k)]];
+      }
+      FactorColumn(common::FastestSimdPath(), l_, c, k_all + 1);
     }
+    forward_solved_ = true;
     return true;
   }
 
   // Removes variable j from P.
   void Remove(Eigen::Index j) {
+    forward_solved_ = false;
     const auto k = static_cast<Eigen::Index>(order_.size());
     const auto p =
         static_cast<Eigen::Index>(std::find(order_.begin(), order_.end(), j) - order_.begin());
@@ -121,8 +167,12 @@ class FreeSetFactor {
   void Solve(const Eigen::VectorXd& f, Eigen::VectorXd& s) {
     const auto k = static_cast<Eigen::Index>(order_.size());
     auto x = work_.head(k);
-    for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
-    ForwardSolve(k, x.data());
+    if (forward_solved_) {
+      for (Eigen::Index i = 0; i < k; ++i) x(i) = l_(k, i);
+    } else {
+      for (Eigen::Index i = 0; i < k; ++i) x(i) = f(order_[static_cast<std::size_t>(i)]);
+      ForwardSolve(k, x.data());
+    }
     BackSolve(k, x.data());
     s.setZero();
     for (Eigen::Index i = 0; i < k; ++i) s(order_[static_cast<std::size_t>(i)]) = x(i);
@@ -153,6 +203,7 @@ class FreeSetFactor {
   Eigen::MatrixXd l_;
   Eigen::VectorXd work_;
   std::vector<Eigen::Index> order_;
+  bool forward_solved_ = false;  // row |P| of L holds y of L y = f_P (AddAll)
 };
 
 }  // namespace
@@ -175,11 +226,12 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   FreeSetFactor factor(n);
   if (warm_start.size() == n) {
     std::vector<Eigen::Index> joining;
+    joining.reserve(static_cast<std::size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
       const double w = warm_start(i);
       if (std::isfinite(w) && w > 0.0) joining.push_back(i);
     }
-    if (!factor.AddAll(h, joining)) return out;  // not converged, at the feasible v = 0
+    if (!factor.AddAll(h, f, joining)) return out;  // not converged, at the feasible v = 0
     for (const Eigen::Index i : joining) {
       out.v(i) = warm_start(i);
       free[static_cast<std::size_t>(i)] = true;
@@ -190,7 +242,12 @@ NonNegativeQpSolution SolveNonNegativeQp(const Eigen::MatrixXd& h, const Eigen::
   for (int outer = 0; outer < max_iterations; ++outer) {
     out.iterations = outer + 1;
     if (!first) {
-      // Optimality on the variables at zero; else free the most negative gradient.
+      // Optimality on the variables at zero (none: converged); else free the most negative
+      // gradient.
+      if (std::all_of(free.begin(), free.end(), [](bool is_free) { return is_free; })) {
+        out.converged = true;
+        return out;
+      }
       const Eigen::VectorXd gradient = h * out.v - f;
       Eigen::Index best = -1;
       double most_negative = -tolerance * scale;

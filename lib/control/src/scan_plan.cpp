@@ -1,12 +1,20 @@
 // The whole-scan plan: non-negative fit of dwells and delivery density, and its timed walk.
 #include "curesim/control/scan_plan.hpp"
 
+// BleachedColumn evaluates plant::ExpOfSmall on AVX vectors within its AVX2 variant, where it is
+// inlined: GCC's note that an AVX vector returned without AVX changes the ABI does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "curesim/common/text.hpp"
 #include "curesim/control/normal_matrix.hpp"
@@ -18,63 +26,205 @@
 namespace curesim::control {
 namespace {
 
-// BleachedColumn as plain loops, so that the first and the last vectorise (in AVX registers in the
-// AVX2 variant).
-inline __attribute__((always_inline)) void BleachedColumnLoops(
-    Eigen::Index m, double a, bool first_variable, const double* d, const double* shape,
-    const double* root_eta, double* beta, double* half_before, double* exponent, double* dose,
-    double* column) {
-  for (Eigen::Index r = 0; r < m; ++r) {
-    const double half = 0.5 * d[r];
-    exponent[r] = a * (half_before[r] + half);
-    beta[r] *= plant::ExpOfSmall(-exponent[r]);
-    half_before[r] = half;
-  }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    if (first_variable || exponent[r] > kSmallBleachExponent) {
-      beta[r] = std::exp(-a * (dose[r] + 0.5 * d[r]));
+// Two doubles, one SSE2 register; four, one AVX register.
+using Pair = double __attribute__((vector_size(16)));
+using Quad = double __attribute__((vector_size(32)));
+
+// Through memory, not as return values: an AVX vector returned from a function without AVX
+// enabled changes the ABI (they are inlined into the AVX2 kernels anyway).
+template <typename Vector>
+inline __attribute__((always_inline)) void Load(Vector& v, const double* from) {
+  __builtin_memcpy(&v, from, sizeof v);
+}
+
+template <typename Vector>
+inline __attribute__((always_inline)) void Store(double* to, const Vector& v) {
+  __builtin_memcpy(to, &v, sizeof v);
+}
+
+// The variable's dose d on each cell and its shape, given as arrays (the dwells).
+struct GivenColumn {
+  const double* d;
+  const double* shape;
+  template <typename T>
+  inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
+                                                T& column_shape) const {
+    if constexpr (std::is_same_v<T, double>) {
+      dose_increment = d[r];
+      column_shape = shape[r];
+    } else {
+      Load(dose_increment, d + r);
+      Load(column_shape, shape + r);
     }
   }
-  for (Eigen::Index r = 0; r < m; ++r) {
-    dose[r] += d[r];
-    column[r] = root_eta[r] * shape[r] * beta[r];
+};
+
+// A segment's d and shape from the tables at its ends (plan_kernels.hpp); a copy, so that the
+// kernel holds the pointers in registers (the column's stores could alias a referenced struct).
+struct SegmentColumn {
+  SegmentTables t;
+  template <typename T>
+  inline __attribute__((always_inline)) void At(Eigen::Index r, T& dose_increment,
+                                                T& column_shape) const {
+    if constexpr (std::is_same_v<T, double>) {
+      dose_increment = t.eta[r] * t.u * t.rho * t.square_increment[r];
+      column_shape = t.atan_increment[r];
+    } else {
+      T eta, square_increment;
+      Load(eta, t.eta + r);
+      Load(square_increment, t.square_increment + r);
+      Load(column_shape, t.atan_increment + r);
+      dose_increment = eta * t.u * t.rho * square_increment;
+    }
+  }
+};
+
+// One cell of the column (plan_kernels.hpp), the remainder after the vector registers.
+template <typename Source>
+inline __attribute__((always_inline)) void BleachedCell(Eigen::Index r, double a,
+                                                        bool first_variable, const Source& source,
+                                                        const double* root_eta,
+                                                        const BleachingState& state,
+                                                        double* column) {
+  double d = 0.0, shape = 0.0;
+  source.At(r, d, shape);
+  const double half = 0.5 * d;
+  const double exponent = a * (state.half_before[r] + half);
+  state.beta[r] *= plant::ExpOfSmall(-exponent);
+  state.half_before[r] = half;
+  if (first_variable || exponent > kSmallBleachExponent) {
+    state.beta[r] = std::exp(-a * (state.dose[r] + 0.5 * d));
+  }
+  state.dose[r] += d;
+  column[r] = root_eta[r] * shape * state.beta[r];
+}
+
+// Bit l set where lane l of `v` is above `bound`.
+inline int LanesAbove(Pair v, double bound) {
+  return _mm_movemask_pd(_mm_cmpgt_pd(v, _mm_set1_pd(bound)));
+}
+
+__attribute__((target("avx2"))) inline int LanesAbove(Quad v, double bound) {
+  return _mm256_movemask_pd(_mm256_cmp_pd(v, _mm256_set1_pd(bound), _CMP_GT_OQ));
+}
+
+// The column in vector registers of L lanes, each cell by the operations of BleachedCell. The
+// cells that need the exp get it after the loop (their beta and column then overwritten), so that
+// no call interrupts the loop and its registers: the loop lists their chunks (first row times 16
+// plus the lanes' bits) and stores their arguments.
+template <typename Vector, typename Source>
+inline __attribute__((always_inline)) void BleachedColumnLanes(
+    Eigen::Index m, double a, bool first_variable, const Source source, const double* root_eta,
+    const BleachingState& state, double* column) {
+  constexpr int kLanes = sizeof(Vector) / sizeof(double);
+  constexpr int kLaneBits = 16;
+  double* const beta = state.beta;
+  double* const half_before = state.half_before;
+  double* const dose = state.dose;
+  double* const exp_argument = state.exp_argument;
+  Eigen::Index* const exp_chunk = state.exp_chunk;
+  Eigen::Index chunks_with_exps = 0;
+  Eigen::Index r = 0;
+  for (; r + kLanes <= m; r += kLanes) {
+    Vector d, shape;
+    source.At(r, d, shape);
+    Vector half_before_lanes, bleached, dose_before, root_eta_lanes;
+    Load(half_before_lanes, half_before + r);
+    Load(bleached, beta + r);
+    Load(dose_before, dose + r);
+    Load(root_eta_lanes, root_eta + r);
+    const Vector half = 0.5 * d;
+    const Vector exponent = a * (half_before_lanes + half);
+    bleached *= plant::ExpOfSmall(-exponent);
+    Store(half_before + r, half);
+    Store(beta + r, bleached);
+    Store(dose + r, dose_before + d);
+    Store(column + r, root_eta_lanes * shape * bleached);
+    const int lanes =
+        first_variable ? (1 << kLanes) - 1 : LanesAbove(exponent, kSmallBleachExponent);
+    if (lanes != 0) {
+      Store(exp_argument + r, -a * (dose_before + 0.5 * d));
+      exp_chunk[chunks_with_exps++] = r * kLaneBits + lanes;
+    }
+  }
+  for (; r < m; ++r) BleachedCell(r, a, first_variable, source, root_eta, state, column);
+  for (Eigen::Index i = 0; i < chunks_with_exps; ++i) {
+    const Eigen::Index chunk = exp_chunk[i] / kLaneBits;
+    for (auto bits = static_cast<unsigned>(exp_chunk[i] % kLaneBits); bits != 0; bits &= bits - 1) {
+      const Eigen::Index row = chunk + __builtin_ctz(bits);
+      double d = 0.0, shape = 0.0;
+      source.At(row, d, shape);  // the same numbers as in the loop
+      beta[row] = std::exp(exp_argument[row]);
+      column[row] = root_eta[row] * shape * beta[row];
+    }
   }
 }
 
-__attribute__((target("avx2"))) void BleachedColumnAvx2(Eigen::Index m, double a,
-                                                        bool first_variable, const double* d,
-                                                        const double* shape, const double* root_eta,
-                                                        double* beta, double* half_before,
-                                                        double* exponent, double* dose,
-                                                        double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
+// The dwell's column, or the segments' columns one after the other in one call.
+template <typename Vector>
+inline __attribute__((always_inline)) void BleachedColumns(
+    Eigen::Index m, double a, bool first_variable, const GivenColumn& dwell, const double* root_eta,
+    const BleachingState& state, double* column) {
+  BleachedColumnLanes<Vector>(m, a, first_variable, dwell, root_eta, state, column);
 }
 
-void BleachedColumnSse2(Eigen::Index m, double a, bool first_variable, const double* d,
-                        const double* shape, const double* root_eta, double* beta,
-                        double* half_before, double* exponent, double* dose, double* column) {
-  BleachedColumnLoops(m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose,
-                      column);
+template <typename Vector>
+inline __attribute__((always_inline)) void BleachedColumns(
+    Eigen::Index m, double a, bool first_variable, const SegmentList& list, const double* root_eta,
+    const BleachingState& state, double* columns) {
+  for (Eigen::Index s = 0; s < list.count; ++s) {
+    BleachedColumnLanes<Vector>(m, a, first_variable && s == 0, SegmentColumn{list.segments[s]},
+                                root_eta, state, columns + s * list.column_stride);
+  }
+}
+
+template <typename Source>
+__attribute__((target("avx2"))) void BleachedColumnsAvx2(Eigen::Index m, double a,
+                                                         bool first_variable, const Source& source,
+                                                         const double* root_eta,
+                                                         const BleachingState& state,
+                                                         double* column) {
+  BleachedColumns<Quad>(m, a, first_variable, source, root_eta, state, column);
+}
+
+template <typename Source>
+void BleachedColumnsSse2(Eigen::Index m, double a, bool first_variable, const Source& source,
+                         const double* root_eta, const BleachingState& state, double* column) {
+  BleachedColumns<Pair>(m, a, first_variable, source, root_eta, state, column);
+}
+
+template <typename Source>
+inline __attribute__((always_inline)) void BleachedColumnsOnPath(
+    common::SimdPath path, Eigen::Index m, double a, bool first_variable, const Source& source,
+    const double* root_eta, const BleachingState& state, double* column) {
+  (path == common::SimdPath::kAvx2
+       ? BleachedColumnsAvx2<Source>
+       : BleachedColumnsSse2<Source>)(m, a, first_variable, source, root_eta, state, column);
 }
 
 }  // namespace
 
 // Only the choice of the kernel, so that it inlines into its caller here.
 void BleachedColumn(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
-                    const double* d, const double* shape, const double* root_eta, double* beta,
-                    double* half_before, double* exponent, double* dose, double* column) {
-  (path == common::SimdPath::kAvx2 ? BleachedColumnAvx2 : BleachedColumnSse2)(
-      m, a, first_variable, d, shape, root_eta, beta, half_before, exponent, dose, column);
+                    const double* d, const double* shape, const double* root_eta,
+                    const BleachingState& state, double* column) {
+  BleachedColumnsOnPath(path, m, a, first_variable, GivenColumn{d, shape}, root_eta, state, column);
+}
+
+void BleachedSegmentColumns(common::SimdPath path, Eigen::Index m, double a, bool first_variable,
+                            const SegmentList& segments, const double* root_eta,
+                            const BleachingState& state, double* columns) {
+  BleachedColumnsOnPath(path, m, a, first_variable, segments, root_eta, state, columns);
 }
 
 namespace {
 
 constexpr int kLookAheadSteps = 6;  // > the steps of a full ramp-down at the default slew
 
-// integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)).
-double SquareIntegral(double s, double d0) {
-  return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + std::atan(s / d0));
+// integral_0^s K(y)^2 dy = (d0 / 2) (d0 s / (s^2 + d0^2) + atan(s / d0)), from atan(s / d0),
+// which the atan tables take too.
+double SquareIntegral(double s, double d0, double atan_of_s_over_d0) {
+  return 0.5 * d0 * (d0 * s / (s * s + d0 * d0) + atan_of_s_over_d0);
 }
 
 // The plan's density at `at`, advancing the segment cursor `s` (positions only increase).
@@ -84,35 +234,36 @@ double DensityAt(const ScanPlan& plan, double at, Eigen::Index& s) {
   return num_segments == 0 ? 0.0 : plan.density(s);
 }
 
-// A column of a table as an array of m entries.
-Eigen::Map<const Eigen::ArrayXd> Column(const double* data, Eigen::Index m) {
-  return Eigen::Map<const Eigen::ArrayXd>(data, m);
-}
-
 // The bleaching factors beta = exp(-a (dose before + d / 2)) of Exposures, per fitted cell. From
 // one variable to the next, beta changes by the factor exp(-a (d_before + d) / 2): where that
 // exponent is small (the cells the variable hardly reaches, most of them) beta is carried as a
 // running product of the factor's Taylor polynomial, else it is the exp of its whole exponent (the
 // first variable too), which also ends the product's drift of rounding.
 struct BleachingWorkspace {
-  explicit BleachingWorkspace(Eigen::Index m)
-      : beta(Eigen::ArrayXd::Ones(m)),
-        half_increment_before(Eigen::ArrayXd::Zero(m)),
-        factor_exponent(m) {}
-  Eigen::ArrayXd beta;
-  Eigen::ArrayXd half_increment_before;
-  Eigen::ArrayXd factor_exponent;
+  // On the m cells of `state`: beta 1 and no increment before the first variable.
+  BleachingWorkspace(Eigen::Index m, const BleachingState& cells) : state(cells) {
+    std::fill_n(state.beta, m, 1.0);
+    std::fill_n(state.half_before, m, 0.0);
+  }
+  BleachingState state;
   bool first_variable = true;
 };
 
-// One variable of Exposures: its bleaching factors from its dose d on each cell, the dose added to
-// `dose`, and its column sqrt(eta) shape beta (plan_kernels.hpp).
+// One dwell of Exposures: its bleaching factors from its dose d on each cell, the dose added to
+// the dose so far, and its column sqrt(eta) shape beta (plan_kernels.hpp).
 void AddBleachedColumn(Eigen::Index m, double a, const double* d, const double* shape,
-                       const double* root_eta, BleachingWorkspace& w, double* dose,
-                       double* column) {
-  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta,
-                 w.beta.data(), w.half_increment_before.data(), w.factor_exponent.data(), dose,
+                       const double* root_eta, BleachingWorkspace& w, double* column) {
+  BleachedColumn(common::FastestSimdPath(), m, a, w.first_variable, d, shape, root_eta, w.state,
                  column);
+  w.first_variable = false;
+}
+
+// The segments of Exposures, their doses and shapes from the tables' increments.
+void AddBleachedSegmentColumns(Eigen::Index m, double a, const SegmentList& segments,
+                               const double* root_eta, BleachingWorkspace& w, double* columns) {
+  if (segments.count == 0) return;
+  BleachedSegmentColumns(common::FastestSimdPath(), m, a, w.first_variable, segments, root_eta,
+                         w.state, columns);
   w.first_variable = false;
 }
 
@@ -170,10 +321,13 @@ ScanPlanner::ScanPlanner(Eigen::VectorXd cell_centres_m, const ScanPlanSettings&
   for (Eigen::Index r = 0; r < m; ++r) {
     const double xj = x_(fit_cells_[static_cast<std::size_t>(r)]);
     for (Eigen::Index i = 0; i < grid_.size(); ++i) {
-      atan_(r, i) = d0 * std::atan((grid_(i) - xj) / d0);
-      square_(r, i) = SquareIntegral(grid_(i) - xj, d0);
+      const double at = std::atan((grid_(i) - xj) / d0);
+      atan_(r, i) = d0 * at;
+      square_(r, i) = SquareIntegral(grid_(i) - xj, d0, at);
     }
   }
+  atan_increment_ = atan_.rightCols(segments) - atan_.leftCols(segments);
+  square_increment_ = square_.rightCols(segments) - square_.leftCols(segments);
 }
 
 double ScanPlanner::SlewUp(double u) const {
@@ -317,7 +471,28 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   const double p = layout.p;
   const Eigen::Index r0 = layout.first_row;
   const auto m = static_cast<Eigen::Index>(fit_cells_.size()) - r0;
-  Eigen::ArrayXd xj(m), eta(m), root_eta(m), dose_so_far(m);
+  // The fitted cells' columns in one allocation: their centres, eta, sqrt(eta), the dose so far,
+  // the bleaching state and its exps' arguments, a dwell's dose and kernel, and the increments of
+  // the atan and K^2 tables over the first segment, from p.
+  enum CellColumn {
+    kCentre,
+    kEta,
+    kRootEta,
+    kDoseSoFar,
+    kBeta,
+    kHalfIncrementBefore,
+    kExpArgument,
+    kIncrement,
+    kKernel,
+    kAtanIncrementFromP,
+    kSquareIncrementFromP,
+    kCellColumns
+  };
+  Eigen::ArrayXXd cells(m, kCellColumns);
+  auto xj = cells.col(kCentre);
+  auto eta = cells.col(kEta);
+  auto root_eta = cells.col(kRootEta);
+  auto dose_so_far = cells.col(kDoseSoFar);
   for (Eigen::Index r = 0; r < m; ++r) {
     const Eigen::Index j = fit_cells_[static_cast<std::size_t>(r0 + r)];
     xj(r) = x_(j);
@@ -326,46 +501,51 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
     dose_so_far(r) = dose(j);
   }
   Eigen::MatrixXd g(m, layout.num_vars);
-  Eigen::ArrayXd increment(m);  // the variable's dose d on each cell
-  Eigen::ArrayXd shape(m);      // its exposure per unit of the variable, before sqrt(eta) beta
-  BleachingWorkspace bleaching(m);
-  const auto add_variable = [&](int var) {
-    AddBleachedColumn(m, a, increment.data(), shape.data(), root_eta.data(), bleaching,
-                      dose_so_far.data(), g.col(var).data());
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> exp_chunks(m);  // scratch, not initialised
+  BleachingWorkspace bleaching(
+      m, BleachingState{cells.col(kBeta).data(), cells.col(kHalfIncrementBefore).data(),
+                        dose_so_far.data(), cells.col(kExpArgument).data(), exp_chunks.data()});
+  // A dwell's column: its dose d on each cell and its shape, K.
+  auto increment = cells.col(kIncrement);
+  auto kernel = cells.col(kKernel);
+  const auto add_dwell = [&](int var) {
+    AddBleachedColumn(m, a, increment.data(), kernel.data(), root_eta.data(), bleaching,
+                      g.col(var).data());
   };
-  Eigen::ArrayXd kernel(m);
   // Start dwell.
   if (layout.start_var >= 0) {
     kernel = d0 * d0 / ((xj - p).square() + d0 * d0);
     increment = eta * u_max * previous.Start() * kernel * kernel;
-    shape = kernel;
-    add_variable(layout.start_var);
+    add_dwell(layout.start_var);
   }
-  // Segments; the first is cut at p, the others start where the one before ends.
-  Eigen::ArrayXd atan_at_p(m), square_at_p(m);
-  for (Eigen::Index r = 0; r < m; ++r) {
-    atan_at_p(r) = d0 * std::atan((p - xj(r)) / d0);
-    square_at_p(r) = SquareIntegral(p - xj(r), d0);
+  // Segments; the first is cut at p, the others span two grid nodes (their increments of the
+  // tables are the constructor's).
+  auto atan_increment_from_p = cells.col(kAtanIncrementFromP);
+  auto square_increment_from_p = cells.col(kSquareIncrementFromP);
+  if (layout.num_segments > 0) {
+    const int node = layout.first + 1;  // the end of the first segment
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const double at = std::atan((p - xj(r)) / d0);
+      atan_increment_from_p(r) = atan_(r0 + r, node) - d0 * at;
+      square_increment_from_p(r) = square_(r0 + r, node) - SquareIntegral(p - xj(r), d0, at);
+    }
   }
-  const double* atan_lo = atan_at_p.data();
-  const double* square_lo = square_at_p.data();
+  std::vector<SegmentTables> segments(static_cast<std::size_t>(layout.num_segments));
   for (int s = 0; s < layout.num_segments; ++s) {
-    const int gi = layout.first + s + 1;  // grid node at the segment's end
-    const double rho = previous.Density(layout.first + s);
+    const int grid_segment = layout.first + s;
+    const double rho = previous.Density(grid_segment);
     const double u = std::min(u_max, rho * st.velocity_max);
-    const double* atan_hi = atan_.col(gi).data() + r0;
-    const double* square_hi = square_.col(gi).data() + r0;
-    increment = eta * u * rho * (Column(square_hi, m) - Column(square_lo, m));
-    shape = Column(atan_hi, m) - Column(atan_lo, m);
-    add_variable(layout.seg_var0 + s);
-    atan_lo = atan_hi;
-    square_lo = square_hi;
+    segments[static_cast<std::size_t>(s)] = {
+        eta.data(), u, rho,
+        s == 0 ? square_increment_from_p.data() : square_increment_.col(grid_segment).data() + r0,
+        s == 0 ? atan_increment_from_p.data() : atan_increment_.col(grid_segment).data() + r0};
   }
+  AddBleachedSegmentColumns(m, a, SegmentList{segments.data(), layout.num_segments, m},
+                            root_eta.data(), bleaching, g.col(layout.seg_var0).data());
   // End dwell.
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
   increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;
-  shape = kernel;
-  add_variable(layout.end_var);
+  add_dwell(layout.end_var);
   Eigen::VectorXd end_column = g.col(layout.end_var);
   Eigen::VectorXd target(m);
   for (Eigen::Index r = 0; r < m; ++r) {
