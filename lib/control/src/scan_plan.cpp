@@ -381,12 +381,11 @@ struct ScanPlanner::PreviousPlan {
   double End() const { return have ? std::max(0.0, packed(n_grid + 1)) : 0.0; }
 };
 
-// The least-squares data over the fitted cells: G (cells x variables), the target N_j minus the
-// minimum end dwell's exposure, and the end dwell's column.
+// The least-squares data over the fitted cells: G (cells x variables, the end dwell's column
+// among them) and the target N_j minus the minimum end dwell's exposure.
 struct ScanPlanner::FitSystem {
   Eigen::MatrixXd g;
   Eigen::VectorXd target;
-  Eigen::VectorXd end_column;
 };
 
 ScanPlan ScanPlanner::FitOnce(double position_m, const Eigen::VectorXd& need,
@@ -546,13 +545,13 @@ ScanPlanner::FitSystem ScanPlanner::Exposures(const FitLayout& layout, const Pre
   kernel = d0 * d0 / ((xj - st.x_end_m).square() + d0 * d0);
   increment = eta * u_max * (previous.End() + end_minimum) * kernel * kernel;
   add_dwell(layout.end_var);
-  Eigen::VectorXd end_column = g.col(layout.end_var);
+  const auto end_column = g.col(layout.end_var);
   Eigen::VectorXd target(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     target(r) = std::max(0.0, need(fit_cells_[static_cast<std::size_t>(r0 + r)])) -
                 end_minimum * end_column(r);
   }
-  return {std::move(g), std::move(target), std::move(end_column)};
+  return {std::move(g), std::move(target)};
 }
 
 // The smoothing term lambda sum_s (rho_s - rho_s+1)^2 on the normal matrix, and a tiny ridge.
@@ -608,7 +607,7 @@ void ScanPlanner::Unpack(const FitLayout& layout, const FitSystem& system, const
   plan.density = v.segment(layout.seg_var0, layout.num_segments);
   plan.end_dwell = v(layout.end_var) + end_minimum;
   plan.delivered = Eigen::VectorXd::Zero(x_.size());
-  const Eigen::VectorXd fitted = system.g * v + end_minimum * system.end_column;
+  const Eigen::VectorXd fitted = system.g * v + end_minimum * system.g.col(layout.end_var);
   for (Eigen::Index r = 0; r < fitted.size(); ++r) {
     plan.delivered(fit_cells_[static_cast<std::size_t>(layout.first_row + r)]) = fitted(r);
   }
