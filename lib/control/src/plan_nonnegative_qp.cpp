@@ -145,8 +145,12 @@ class FreeSetFactor {
     const auto k = static_cast<Eigen::Index>(order_.size());
     const auto p =
         static_cast<Eigen::Index>(std::find(order_.begin(), order_.end(), j) - order_.begin());
-    // Without row p, rows p .. k - 2 reach one column past the diagonal: rotate it away.
-    for (Eigen::Index i = p; i + 1 < k; ++i) l_.row(i).head(i + 2) = l_.row(i + 1).head(i + 2);
+    // Without row p, rows p .. k - 2 reach one column past the diagonal: rotate it away. Row i
+    // takes row i + 1's first i + 2 entries, copied down each column (contiguous), not by rows.
+    for (Eigen::Index c = 0; c < k; ++c) {
+      double* column = l_.col(c).data();
+      for (Eigen::Index i = std::max(p, c - 1); i + 1 < k; ++i) column[i] = column[i + 1];
+    }
     for (Eigen::Index c = p; c + 1 < k; ++c) {
       const double a = l_(c, c);
       const double b = l_(c, c + 1);
