@@ -53,13 +53,15 @@ inline __attribute__((always_inline)) void NormalTile(const Eigen::MatrixXd& gt,
   for (int p = 0; p < P; ++p) {
     for (int q = 0; q < kTileColumns; ++q) sum[p][q] = Vector{};  // in registers, not by memset
   }
+  // Column k of `gt` from row i0, its rows from j0 at an offset from there: one pointer to
+  // advance, and a count down to zero, for the loop's few instructions besides the sums.
   const double* a = gt.data() + i0;
-  const double* b = gt.data() + j0;
-  for (Eigen::Index k = 0; k < gt.cols(); ++k, a += stride, b += stride) {
+  const Eigen::Index b_offset = j0 - i0;
+  for (Eigen::Index k = gt.cols(); k > 0; --k, a += stride) {
     Vector x[P];
     for (int p = 0; p < P; ++p) __builtin_memcpy(&x[p], a + kLanes * p, sizeof x[p]);
     for (int q = 0; q < kTileColumns; ++q) {
-      const double y = b[q];  // broadcast to every lane
+      const double y = a[b_offset + q];  // broadcast to every lane
       for (int p = 0; p < P; ++p) sum[p][q] += x[p] * y;
     }
   }
