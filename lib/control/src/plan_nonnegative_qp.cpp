@@ -24,9 +24,13 @@ inline __attribute__((always_inline)) void FactorRows(Eigen::MatrixXd& l, Eigen:
   double* __restrict column = l.col(c).data() + k;
   Vector rows[B];
   for (int b = 0; b < B; ++b) __builtin_memcpy(&rows[b], column + kLanes * b, sizeof rows[b]);
-  for (Eigen::Index t = 0; t < c; ++t) {
-    const double* __restrict column_t = l.col(t).data() + k;
-    const double l_ct = l(c, t);  // broadcast to every lane
+  // Column t from row k, and L_ct at an offset from it: one pointer to advance, and a count down
+  // to zero, for the loop's few instructions besides the sums.
+  const double* __restrict column_t = l.data() + k;
+  const Eigen::Index stride = l.rows();
+  const Eigen::Index l_ct_offset = c - k;
+  for (Eigen::Index t = c; t > 0; --t, column_t += stride) {
+    const double l_ct = column_t[l_ct_offset];  // broadcast to every lane
     for (int b = 0; b < B; ++b) {
       Vector earlier;
       __builtin_memcpy(&earlier, column_t + kLanes * b, sizeof earlier);
