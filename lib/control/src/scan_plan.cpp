@@ -111,11 +111,14 @@ __attribute__((target("avx2"))) inline int LanesAbove(Quad v, double bound) {
 // The column in vector registers of L lanes, each cell by the operations of BleachedCell. The
 // cells that need the exp get it after the loop (their beta and column then overwritten), so that
 // no call interrupts the loop and its registers: the loop lists their chunks (first row times 16
-// plus the lanes' bits) and stores their arguments.
-template <typename Vector, typename Source>
-inline __attribute__((always_inline)) void BleachedColumnLanes(
-    Eigen::Index m, double a, bool first_variable, const Source source, const double* root_eta,
-    const BleachingState& state, double* column) {
+// plus the lanes' bits) and stores their arguments. The first variable (every cell's exp) is its
+// own instance, so that the loop does not test for it.
+template <typename Vector, bool kFirstVariable, typename Source>
+inline __attribute__((always_inline)) void BleachedColumnLanes(Eigen::Index m, double a,
+                                                               const Source source,
+                                                               const double* root_eta,
+                                                               const BleachingState& state,
+                                                               double* column) {
   constexpr int kLanes = sizeof(Vector) / sizeof(double);
   constexpr int kLaneBits = 16;
   double* const beta = state.beta;
@@ -141,13 +144,13 @@ inline __attribute__((always_inline)) void BleachedColumnLanes(
     Store(dose + r, dose_before + d);
     Store(column + r, root_eta_lanes * shape * bleached);
     const int lanes =
-        first_variable ? (1 << kLanes) - 1 : LanesAbove(exponent, kSmallBleachExponent);
+        kFirstVariable ? (1 << kLanes) - 1 : LanesAbove(exponent, kSmallBleachExponent);
     if (lanes != 0) {
       Store(exp_argument + r, -a * (dose_before + 0.5 * d));
       exp_chunk[chunks_with_exps++] = r * kLaneBits + lanes;
     }
   }
-  for (; r < m; ++r) BleachedCell(r, a, first_variable, source, root_eta, state, column);
+  for (; r < m; ++r) BleachedCell(r, a, kFirstVariable, source, root_eta, state, column);
   for (Eigen::Index i = 0; i < chunks_with_exps; ++i) {
     const Eigen::Index chunk = exp_chunk[i] / kLaneBits;
     for (auto bits = static_cast<unsigned>(exp_chunk[i] % kLaneBits); bits != 0; bits &= bits - 1) {
@@ -165,16 +168,26 @@ template <typename Vector>
 inline __attribute__((always_inline)) void BleachedColumns(
     Eigen::Index m, double a, bool first_variable, const GivenColumn& dwell, const double* root_eta,
     const BleachingState& state, double* column) {
-  BleachedColumnLanes<Vector>(m, a, first_variable, dwell, root_eta, state, column);
+  if (first_variable) {
+    BleachedColumnLanes<Vector, true>(m, a, dwell, root_eta, state, column);
+  } else {
+    BleachedColumnLanes<Vector, false>(m, a, dwell, root_eta, state, column);
+  }
 }
 
 template <typename Vector>
 inline __attribute__((always_inline)) void BleachedColumns(
     Eigen::Index m, double a, bool first_variable, const SegmentList& list, const double* root_eta,
     const BleachingState& state, double* columns) {
-  for (Eigen::Index s = 0; s < list.count; ++s) {
-    BleachedColumnLanes<Vector>(m, a, first_variable && s == 0, SegmentColumn{list.segments[s]},
-                                root_eta, state, columns + s * list.column_stride);
+  Eigen::Index s = 0;
+  if (first_variable && list.count > 0) {
+    BleachedColumnLanes<Vector, true>(m, a, SegmentColumn{list.segments[0]}, root_eta, state,
+                                      columns);
+    s = 1;
+  }
+  for (; s < list.count; ++s) {
+    BleachedColumnLanes<Vector, false>(m, a, SegmentColumn{list.segments[s]}, root_eta, state,
+                                       columns + s * list.column_stride);
   }
 }
 
