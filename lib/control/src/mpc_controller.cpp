@@ -474,9 +474,17 @@ void MpcController::AddPlanTerms(const MpcPreparation& prep, const Eigen::Vector
 MpcStep MpcController::TrackingStep(const MpcState& state, MpcPreparation prep,
                                     const QpSolution* solution) const {
   MpcStep step;
-  step.state = state;
+  // The state's scalars and a strip's (empty) correction; its plan and dose, a panel's correction
+  // and, after a QP, the warm start are this step's, moved in below rather than copied first.
+  if (!panel_) step.state.correction = state.correction;
+  step.state.pass = state.pass;
+  step.state.steps_since_fit = state.steps_since_fit;
+  step.state.at_end = state.at_end;
+  step.state.x_m = state.x_m;
+  step.state.y_m = state.y_m;
   if (solution == nullptr) {
     step.input = PlannedInput(prep);
+    step.state.warm_start = state.warm_start;
   } else {
     step.report = Report(*solution);
     step.input = solution->converged
