@@ -186,7 +186,8 @@ TEST(CondensedPrediction, TheBlocksAreTheProductsOfTheirFootprintFactors) {
   }
 }
 
-// The product with a block, without forming it, is the product with the formed block exactly.
+// The product with a block, without forming it, is the product with the formed block exactly, on
+// both paths.
 TEST(CondensedPrediction, SensitivityTimesIsTheProductWithTheBlockExactly) {
   const ReducedCureModel model = DefaultModel();
   testing::TestRandom random(16);
@@ -196,11 +197,15 @@ TEST(CondensedPrediction, SensitivityTimesIsTheProductWithTheBlockExactly) {
     const CondensedPrediction p = Condense(linear, c.monomer, c.previous_input, 8, 6);
     for (int i = 0; i < 8; ++i) {
       const Eigen::VectorXd formed = p.Sensitivity(i) * c.z;
-      Eigen::VectorXd product;
-      p.SensitivityTimes(i, c.z, product);
-      ASSERT_EQ(product.size(), formed.size());
-      EXPECT_TRUE((product.array() == formed.array()).all())
-          << "trial " << trial << ", block " << i;
+      for (const common::SimdPath path : {common::SimdPath::kSse2, common::SimdPath::kAvx2}) {
+        if (path == common::SimdPath::kAvx2 && !common::HasAvx2()) continue;
+        Eigen::VectorXd product;
+        p.SensitivityTimes(path, i, c.z, product);
+        ASSERT_EQ(product.size(), formed.size());
+        EXPECT_TRUE((product.array() == formed.array()).all())
+            << "trial " << trial << ", block " << i << ", AVX2 "
+            << (path == common::SimdPath::kAvx2);
+      }
     }
   }
 }

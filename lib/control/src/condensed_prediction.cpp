@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "curesim/common/cpu_features.hpp"
+
 namespace curesim::control {
 
 Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
@@ -14,18 +16,23 @@ Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
   return block;
 }
 
-void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
-                                           Eigen::VectorXd& product) const {
-  // Column by column from 0, as the product sums them; the blocks beyond l = i add zeros (times a
-  // finite z), which leave every partial sum as it is (started at +0, it is never -0). One plain
-  // loop per block for both of its columns: each entry the same two sums in the same order.
-  const auto f = static_cast<Eigen::Index>(rows.size());
+namespace {
+
+// SensitivityTimes' blocks l = 0 .. min(i, H_u - 1), column by column from 0, as the product with
+// the block sums them; the blocks beyond l = i add zeros (times a finite z), which leave every
+// partial sum as it is (started at +0, it is never -0). One plain loop per block for both of its
+// columns: each entry the same two sums in the same order. The loop vectorises across the cells
+// (in AVX registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void SensitivityLoops(const CondensedPrediction& p, int i,
+                                                            const Eigen::VectorXd& z,
+                                                            Eigen::VectorXd& product) {
+  const auto f = static_cast<Eigen::Index>(p.rows.size());
   product.setZero(f);
   double* __restrict out = product.data();
-  const double* __restrict b_u = footprint_b.col(0).data();
-  const double* __restrict b_x = footprint_b.col(1).data();
-  for (int l = 0; l <= i && l < control_horizon; ++l) {
-    const double* __restrict s = footprint_sums.col(i - l).data();
+  const double* __restrict b_u = p.footprint_b.col(0).data();
+  const double* __restrict b_x = p.footprint_b.col(1).data();
+  for (int l = 0; l <= i && l < p.control_horizon; ++l) {
+    const double* __restrict s = p.footprint_sums.col(i - l).data();
     const double z_u = z(2 * l);
     const double z_x = z(2 * l + 1);
     for (Eigen::Index r = 0; r < f; ++r) {
@@ -33,6 +40,29 @@ void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
       out[r] += (s[r] * b_x[r]) * z_x;
     }
   }
+}
+
+__attribute__((target("avx2"))) void SensitivityAvx2(const CondensedPrediction& p, int i,
+                                                     const Eigen::VectorXd& z,
+                                                     Eigen::VectorXd& product) {
+  SensitivityLoops(p, i, z, product);
+}
+
+void SensitivitySse2(const CondensedPrediction& p, int i, const Eigen::VectorXd& z,
+                     Eigen::VectorXd& product) {
+  SensitivityLoops(p, i, z, product);
+}
+
+}  // namespace
+
+void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
+                                           Eigen::VectorXd& product) const {
+  SensitivityTimes(common::FastestSimdPath(), i, z, product);
+}
+
+void CondensedPrediction::SensitivityTimes(common::SimdPath path, int i, const Eigen::VectorXd& z,
+                                           Eigen::VectorXd& product) const {
+  (path == common::SimdPath::kAvx2 ? SensitivityAvx2 : SensitivitySse2)(*this, i, z, product);
 }
 
 Eigen::MatrixXd CondensedPrediction::Predict(const Eigen::VectorXd& z) const {

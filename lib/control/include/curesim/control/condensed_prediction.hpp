@@ -21,6 +21,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "curesim/common/cpu_features.hpp"
 #include "curesim/control/reduced_cure_model.hpp"
 
 namespace curesim::control {
@@ -45,8 +46,11 @@ struct CondensedPrediction {
   Eigen::MatrixXd Sensitivity(int i) const;
   // Sensitivity(i) * z on F into `product` (|F|), without forming the block: for a finite z, each
   // entry the same products summed over the columns in order from 0, as Eigen's product with the
-  // block sums them, so the same numbers.
+  // block sums them, so the same numbers; on common::FastestSimdPath(), or on `path`
+  // (common/cpu_features.hpp), the same numbers either way.
   void SensitivityTimes(int i, const Eigen::VectorXd& z, Eigen::VectorXd& product) const;
+  void SensitivityTimes(common::SimdPath path, int i, const Eigen::VectorXd& z,
+                        Eigen::VectorXd& product) const;
   // N x H_p predictions m(k+1 .. k+H_p) for the increments `z` (2 H_u); the stacked M_pred of
   // Eq. 24 is its column-major vectorisation.
   Eigen::MatrixXd Predict(const Eigen::VectorXd& z) const;
