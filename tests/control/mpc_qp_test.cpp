@@ -280,6 +280,25 @@ TEST(MpcQp, RejectsMisshapenSpecsAndNegativeWeights) {
   EXPECT_THROW(BuildMpcQp(s.prediction, bad), std::invalid_argument);
 }
 
+// BuildMpcQp on the AVX2 and on the SSE2 path: the same H, g and c exactly, with weights that vary
+// with the cell and the step.
+TEST(MpcQp, BuildPathsAgreeExactly) {
+  if (!common::HasAvx2()) GTEST_SKIP() << "no AVX2";
+  MpcCase s = DefaultCase();
+  testing::TestRandom random(29);
+  for (Eigen::Index r = 0; r < s.spec.state_weight.rows(); ++r) {
+    for (int i = 0; i < kHp; ++i) {
+      s.spec.state_weight(r, i) = random.Uniform(0.0, 1.0) < 0.3 ? 0.0 : random.Uniform(0.1, 2.0);
+      s.spec.reference(r, i) = random.Uniform(0.3, 0.9);
+    }
+  }
+  const QpProblem sse2 = BuildMpcQp(common::SimdPath::kSse2, s.prediction, s.spec);
+  const QpProblem avx2 = BuildMpcQp(common::SimdPath::kAvx2, s.prediction, s.spec);
+  EXPECT_TRUE((avx2.hessian.array() == sse2.hessian.array()).all());
+  EXPECT_TRUE((avx2.gradient.array() == sse2.gradient.array()).all());
+  EXPECT_EQ(avx2.constant, sse2.constant);
+}
+
 // The AVX2 and SSE2 paths of H's sums on the footprint, exactly, and both the sums in order.
 TEST(MpcQp, CostCouplingPathsAgreeExactly) {
   std::mt19937 rng(23);

@@ -51,8 +51,46 @@ void CouplingSse2(int l, int lp, const Eigen::ArrayXXd& weighted, const Eigen::M
   CouplingLoops(l, lp, weighted, sums, k);
 }
 
+// AddCost's weighted sums w_i = 2 q_i S_(i-l+1) for i = l .. H_p-1 into the columns of `weighted`,
+// and the gradient's sum over them of w_i o e_i into `gradient` (zero on entry), i ascending: one
+// pass for both, plain loops that vectorise across the cells (AVX registers in the AVX2 variant; no
+// FMA, so the same numbers either way, those of two array expressions).
+inline __attribute__((always_inline)) void WeightedSumsLoops(int l, const Eigen::ArrayXXd& q,
+                                                             const Eigen::MatrixXd& sums,
+                                                             const Eigen::ArrayXXd& e,
+                                                             Eigen::ArrayXXd& weighted,
+                                                             Eigen::ArrayXd& gradient) {
+  const Eigen::Index f = gradient.size();
+  double* __restrict g = gradient.data();
+  for (Eigen::Index i = l; i < q.cols(); ++i) {
+    const double* __restrict q_i = &q(0, i);
+    const double* __restrict s_il = &sums(0, i - l);
+    const double* __restrict e_i = &e(0, i);
+    double* __restrict w_i = &weighted(0, i);
+    for (Eigen::Index r = 0; r < f; ++r) {
+      w_i[r] = q_i[r] * s_il[r];
+      g[r] += w_i[r] * e_i[r];
+    }
+  }
+}
+
+__attribute__((target("avx2"))) void WeightedSumsAvx2(int l, const Eigen::ArrayXXd& q,
+                                                      const Eigen::MatrixXd& sums,
+                                                      const Eigen::ArrayXXd& e,
+                                                      Eigen::ArrayXXd& weighted,
+                                                      Eigen::ArrayXd& gradient) {
+  WeightedSumsLoops(l, q, sums, e, weighted, gradient);
+}
+
+void WeightedSumsSse2(int l, const Eigen::ArrayXXd& q, const Eigen::MatrixXd& sums,
+                      const Eigen::ArrayXXd& e, Eigen::ArrayXXd& weighted,
+                      Eigen::ArrayXd& gradient) {
+  WeightedSumsLoops(l, q, sums, e, weighted, gradient);
+}
+
 // H, g and c of the header: R on the diagonal, then the footprint's sum_i X_i' Q_i X_i.
-void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpProblem& qp) {
+void AddCost(common::SimdPath path, const CondensedPrediction& prediction, const MpcQpSpec& spec,
+             QpProblem& qp) {
   const int hp = prediction.prediction_horizon;
   const int hu = prediction.control_horizon;
   const Eigen::Index n = prediction.num_variables();
@@ -97,22 +135,12 @@ void AddCost(const CondensedPrediction& prediction, const MpcQpSpec& spec, QpPro
   Eigen::ArrayXd gradient(f);
   for (int l = 0; l < hu; ++l) {
     gradient.setZero();
-    for (int i = l; i < hp; ++i) {
-      // One pass for both (a plain loop; the same operations as two array expressions).
-      const double* __restrict q_i = &q(0, i);
-      const double* __restrict s_il = &sums(0, i - l);
-      const double* __restrict e_i = &e(0, i);
-      double* __restrict w_i = &weighted_sums(0, i);
-      double* __restrict g = gradient.data();
-      for (Eigen::Index r = 0; r < f; ++r) {
-        w_i[r] = q_i[r] * s_il[r];
-        g[r] += w_i[r] * e_i[r];
-      }
-    }
+    (path == common::SimdPath::kAvx2 ? WeightedSumsAvx2 : WeightedSumsSse2)(
+        l, q, sums, e, weighted_sums, gradient);
     qp.gradient(2 * l) += (b_u * gradient).sum();
     qp.gradient(2 * l + 1) += (b_x * gradient).sum();
     for (int lp = 0; lp <= l; ++lp) {
-      CostCoupling(common::FastestSimdPath(), l, lp, weighted_sums, sums, k);
+      CostCoupling(path, l, lp, weighted_sums, sums, k);
       const double h_ux = (b_ux * k).sum();
       qp.hessian(2 * l, 2 * lp) += (b_uu * k).sum();
       qp.hessian(2 * l + 1, 2 * lp) += h_ux;
@@ -189,6 +217,11 @@ void CostCoupling(common::SimdPath path, int l, int lp, const Eigen::ArrayXXd& w
 }
 
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec) {
+  return BuildMpcQp(common::FastestSimdPath(), prediction, spec);
+}
+
+QpProblem BuildMpcQp(common::SimdPath path, const CondensedPrediction& prediction,
+                     const MpcQpSpec& spec) {
   const auto f = static_cast<Eigen::Index>(prediction.rows.size());
   const int hp = prediction.prediction_horizon;
   CheckSize("reference", spec.reference, f, hp);
@@ -197,7 +230,7 @@ QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spe
     throw std::invalid_argument("BuildMpcQp: the weights Q and R must be >= 0");
   }
   QpProblem qp;
-  AddCost(prediction, spec, qp);
+  AddCost(path, prediction, spec, qp);
   // Input bounds, widened to contain U(k-1) (see the header).
   const SourceInput& previous = prediction.previous_input;
   const SourceInput input_lower = spec.input_lower.cwiseMin(previous);

@@ -46,8 +46,11 @@ struct MpcQpSpec {
   SourceInput increment_upper;  // (du_m max, dx_a max) per control step
 };
 
-// Throws std::invalid_argument if the sizes of `spec` disagree with `prediction`.
+// Throws std::invalid_argument if the sizes of `spec` disagree with `prediction`. On
+// common::FastestSimdPath(), or on `path` (common/cpu_features.hpp): the same numbers either way.
 QpProblem BuildMpcQp(const CondensedPrediction& prediction, const MpcQpSpec& spec);
+QpProblem BuildMpcQp(common::SimdPath path, const CondensedPrediction& prediction,
+                     const MpcQpSpec& spec);
 
 // The sums of BuildMpcQp's H on the footprint, K_ll'(r) = sum_{i=l}^{H_p-1} w_i(r) S_(i-l'+1)(r),
 // i ascending, into k (|F|), from the weighted sums w_i = 2 q_i S_(i-l+1) (`weighted`, |F| x H_p,
