@@ -186,6 +186,28 @@ TEST(CondensedPrediction, TheBlocksAreTheProductsOfTheirFootprintFactors) {
   }
 }
 
+// The free response on both paths: each column a o f_(i-1) + B d as the array expressions form it,
+// exactly.
+TEST(CondensedPrediction, FreeResponseIsTheRecursionExactlyOnBothPaths) {
+  const ReducedCureModel model = DefaultModel();
+  testing::TestRandom random(17);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Case c = RandomCase(random, trial % 2 == 0);
+    const LinearCureModel linear = model.Linearise(c.monomer, c.gain, c.input_point);
+    const Eigen::VectorXd offset = linear.b * (c.previous_input - linear.input_point);
+    Eigen::MatrixXd expected(c.monomer.size(), 8);
+    expected.col(0) = linear.a.cwiseProduct(c.monomer) + offset;
+    for (int i = 1; i < 8; ++i)
+      expected.col(i) = linear.a.cwiseProduct(expected.col(i - 1)) + offset;
+    for (const common::SimdPath path : {common::SimdPath::kSse2, common::SimdPath::kAvx2}) {
+      if (path == common::SimdPath::kAvx2 && !common::HasAvx2()) continue;
+      const CondensedPrediction p = Condense(path, linear, c.monomer, c.previous_input, 8, 6);
+      EXPECT_TRUE((p.free_response.array() == expected.array()).all())
+          << "trial " << trial << ", AVX2 " << (path == common::SimdPath::kAvx2);
+    }
+  }
+}
+
 // The product with a block, without forming it, is the product with the formed block exactly, on
 // both paths.
 TEST(CondensedPrediction, SensitivityTimesIsTheProductWithTheBlockExactly) {

@@ -53,6 +53,37 @@ void SensitivitySse2(const CondensedPrediction& p, int i, const Eigen::VectorXd&
   SensitivityLoops(p, i, z, product);
 }
 
+// The free response's columns f_i = a o f_(i-1) + offset, f_(-1) = m(k), each entry a * f + offset
+// as the array expression forms it: a plain loop per column that vectorises across the cells (AVX
+// registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void FreeResponseLoops(const Eigen::VectorXd& a,
+                                                             const Eigen::VectorXd& monomer,
+                                                             const Eigen::VectorXd& offset,
+                                                             Eigen::MatrixXd& free_response) {
+  const Eigen::Index n = free_response.rows();
+  const double* __restrict a_j = a.data();
+  const double* __restrict c_j = offset.data();
+  const double* previous = monomer.data();
+  for (Eigen::Index i = 0; i < free_response.cols(); ++i) {
+    double* __restrict column = free_response.col(i).data();
+    const double* __restrict before = previous;
+    for (Eigen::Index j = 0; j < n; ++j) column[j] = a_j[j] * before[j] + c_j[j];
+    previous = column;
+  }
+}
+
+__attribute__((target("avx2"))) void FreeResponseAvx2(const Eigen::VectorXd& a,
+                                                      const Eigen::VectorXd& monomer,
+                                                      const Eigen::VectorXd& offset,
+                                                      Eigen::MatrixXd& free_response) {
+  FreeResponseLoops(a, monomer, offset, free_response);
+}
+
+void FreeResponseSse2(const Eigen::VectorXd& a, const Eigen::VectorXd& monomer,
+                      const Eigen::VectorXd& offset, Eigen::MatrixXd& free_response) {
+  FreeResponseLoops(a, monomer, offset, free_response);
+}
+
 }  // namespace
 
 void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
@@ -93,6 +124,13 @@ Eigen::MatrixXd CondensedPrediction::DenseSensitivity() const {
 CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd& monomer,
                              const SourceInput& previous_input, int prediction_horizon,
                              int control_horizon) {
+  return Condense(common::FastestSimdPath(), model, monomer, previous_input, prediction_horizon,
+                  control_horizon);
+}
+
+CondensedPrediction Condense(common::SimdPath path, const LinearCureModel& model,
+                             const Eigen::VectorXd& monomer, const SourceInput& previous_input,
+                             int prediction_horizon, int control_horizon) {
   const Eigen::Index n = model.a.size();
   if (control_horizon < 1 || prediction_horizon < control_horizon) {
     throw std::invalid_argument("Condense: horizons H_p = " + std::to_string(prediction_horizon) +
@@ -126,10 +164,8 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
   // gamma m(k) + c by the recursion f_i = a o f_(i-1) + B d, f_(-1) = m(k).
   const Eigen::VectorXd offset = model.b * (previous_input - model.input_point);
   p.free_response.resize(n, hp);
-  p.free_response.col(0) = model.a.cwiseProduct(monomer) + offset;
-  for (int i = 1; i < hp; ++i) {
-    p.free_response.col(i) = model.a.cwiseProduct(p.free_response.col(i - 1)) + offset;
-  }
+  (path == common::SimdPath::kAvx2 ? FreeResponseAvx2 : FreeResponseSse2)(model.a, monomer, offset,
+                                                                          p.free_response);
 
   // S_n = sum_{p<n} a^p on the footprint, columns n = 1 .. H_p.
   const auto f = static_cast<Eigen::Index>(p.rows.size());

@@ -58,9 +58,13 @@ struct CondensedPrediction {
   Eigen::MatrixXd DenseSensitivity() const;
 };
 
-// Throws std::invalid_argument unless 1 <= H_u <= H_p and the sizes agree with `model`.
+// Throws std::invalid_argument unless 1 <= H_u <= H_p and the sizes agree with `model`. On
+// common::FastestSimdPath(), or on `path` (common/cpu_features.hpp): the same numbers either way.
 CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd& monomer,
                              const SourceInput& previous_input, int prediction_horizon,
                              int control_horizon);
+CondensedPrediction Condense(common::SimdPath path, const LinearCureModel& model,
+                             const Eigen::VectorXd& monomer, const SourceInput& previous_input,
+                             int prediction_horizon, int control_horizon);
 
 }  // namespace curesim::control
