@@ -8,8 +8,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "curesim/control/dose_tracker.hpp"
 #include "curesim/plant/actuator_limits.hpp"
 #include "curesim/plant/curing_plant.hpp"
+#include "curesim/plant/grid.hpp"
+#include "curesim/plant/physics.hpp"
 
 namespace curesim::control {
 namespace {
@@ -164,6 +167,43 @@ TEST(Mpc, IntegratesTheDoseOfTheAppliedInputsLikeThePlant) {
           });
   ASSERT_GT(largest, 0.0);
   EXPECT_LE(worst, 1e-12 * largest);
+}
+
+// The dose record's interval on both paths: the sum over the substeps' mid points, the cells in
+// order within each, of eta_j I h / E_ph, exactly.
+TEST(Mpc, DoseTrackerPathsAreTheSumOverTheMidPointsExactly) {
+  const config::Scenario s = MpcScenario();
+  const DoseTracker tracker(s);
+  const Eigen::VectorXd x = plant::CellCentres(s.target.length, s.target.cells);
+  const Eigen::Index n = x.size();
+  Eigen::VectorXd absorption(n);
+  Eigen::VectorXd start(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    absorption(j) = 0.6 + 0.8 * std::sin(0.37 * static_cast<double>(j)) * 0.5;
+    start(j) = 1e-3 * std::cos(0.11 * static_cast<double>(j));
+  }
+  const signals::ActuatorInput applied{230.0, 0.17};
+  const double position_now = 0.61;
+  const int substeps = static_cast<int>(config::PlantSubsteps(s));
+  const double h = s.time.control_dt / substeps;
+  const double begin = position_now - applied.velocity_mps * s.time.control_dt;
+  const plant::LambertianSource source(applied.power_w, s.source.distance);
+  const double per_irradiance = h / plant::PhotonEnergyPerMole(s.source.wavelength);
+  Eigen::VectorXd expected = start;
+  for (int i = 0; i < substeps; ++i) {
+    const double mid = begin + applied.velocity_mps * (i + 0.5) * h;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      expected(j) +=
+          absorption(j) * source.Irradiance((x(j) - mid) * (x(j) - mid)) * per_irradiance;
+    }
+  }
+  for (const common::SimdPath path : {common::SimdPath::kSse2, common::SimdPath::kAvx2}) {
+    if (path == common::SimdPath::kAvx2 && !common::HasAvx2()) continue;
+    Eigen::VectorXd dose = start;
+    tracker.Add(path, dose, applied, position_now, absorption);
+    EXPECT_TRUE((dose.array() == expected.array()).all())
+        << "AVX2 " << (path == common::SimdPath::kAvx2);
+  }
 }
 
 TEST(Mpc, ActsOnTheEstimateNotThePlant) {

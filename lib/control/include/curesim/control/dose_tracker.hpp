@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "curesim/common/cpu_features.hpp"
 #include "curesim/config/scenario.hpp"
 #include "curesim/signals/actuator_input.hpp"
 
@@ -19,9 +20,12 @@ class DoseTracker {
   // The model's source and the scenario's grid and periods (PlantSubsteps mid points).
   explicit DoseTracker(const config::Scenario& scenario);
 
-  // Adds the interval that ended with the source at `position_now` after `applied` was held.
+  // Adds the interval that ended with the source at `position_now` after `applied` was held; on
+  // common::FastestSimdPath(), or on `path` (common/cpu_features.hpp): the same numbers either way.
   void Add(Eigen::VectorXd& dose, const signals::ActuatorInput& applied, double position_now,
            const Eigen::VectorXd& absorption) const;
+  void Add(common::SimdPath path, Eigen::VectorXd& dose, const signals::ActuatorInput& applied,
+           double position_now, const Eigen::VectorXd& absorption) const;
   // The panel's interval, from (x_from, y_from) to (x_to, y_to); fields over (y, x).
   void AddAlong(Eigen::VectorXd& dose, const signals::ActuatorInput& applied, double x_from,
                 double y_from, double x_to, double y_to, const Eigen::VectorXd& absorption) const;
