@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "curesim/common/cpu_features.hpp"
+
 namespace curesim::control {
 
 Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
@@ -14,18 +16,23 @@ Eigen::MatrixXd CondensedPrediction::Sensitivity(int i) const {
   return block;
 }
 
-void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
-                                           Eigen::VectorXd& product) const {
-  // Column by column from 0, as the product sums them; the blocks beyond l = i add zeros (times a
-  // finite z), which leave every partial sum as it is (started at +0, it is never -0). One plain
-  // loop per block for both of its columns: each entry the same two sums in the same order.
-  const auto f = static_cast<Eigen::Index>(rows.size());
+namespace {
+
+// SensitivityTimes' blocks l = 0 .. min(i, H_u - 1), column by column from 0, as the product with
+// the block sums them; the blocks beyond l = i add zeros (times a finite z), which leave every
+// partial sum as it is (started at +0, it is never -0). One plain loop per block for both of its
+// columns: each entry the same two sums in the same order. The loop vectorises across the cells
+// (in AVX registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void SensitivityLoops(const CondensedPrediction& p, int i,
+                                                            const Eigen::VectorXd& z,
+                                                            Eigen::VectorXd& product) {
+  const auto f = static_cast<Eigen::Index>(p.rows.size());
   product.setZero(f);
   double* __restrict out = product.data();
-  const double* __restrict b_u = footprint_b.col(0).data();
-  const double* __restrict b_x = footprint_b.col(1).data();
-  for (int l = 0; l <= i && l < control_horizon; ++l) {
-    const double* __restrict s = footprint_sums.col(i - l).data();
+  const double* __restrict b_u = p.footprint_b.col(0).data();
+  const double* __restrict b_x = p.footprint_b.col(1).data();
+  for (int l = 0; l <= i && l < p.control_horizon; ++l) {
+    const double* __restrict s = p.footprint_sums.col(i - l).data();
     const double z_u = z(2 * l);
     const double z_x = z(2 * l + 1);
     for (Eigen::Index r = 0; r < f; ++r) {
@@ -33,6 +40,60 @@ void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
       out[r] += (s[r] * b_x[r]) * z_x;
     }
   }
+}
+
+__attribute__((target("avx2"))) void SensitivityAvx2(const CondensedPrediction& p, int i,
+                                                     const Eigen::VectorXd& z,
+                                                     Eigen::VectorXd& product) {
+  SensitivityLoops(p, i, z, product);
+}
+
+void SensitivitySse2(const CondensedPrediction& p, int i, const Eigen::VectorXd& z,
+                     Eigen::VectorXd& product) {
+  SensitivityLoops(p, i, z, product);
+}
+
+// The free response's columns f_i = a o f_(i-1) + offset, f_(-1) = m(k), each entry a * f + offset
+// as the array expression forms it: a plain loop per column that vectorises across the cells (AVX
+// registers in the AVX2 variant; no FMA, so the same numbers either way).
+inline __attribute__((always_inline)) void FreeResponseLoops(const Eigen::VectorXd& a,
+                                                             const Eigen::VectorXd& monomer,
+                                                             const Eigen::VectorXd& offset,
+                                                             Eigen::MatrixXd& free_response) {
+  const Eigen::Index n = free_response.rows();
+  const double* __restrict a_j = a.data();
+  const double* __restrict c_j = offset.data();
+  const double* previous = monomer.data();
+  for (Eigen::Index i = 0; i < free_response.cols(); ++i) {
+    double* __restrict column = free_response.col(i).data();
+    const double* __restrict before = previous;
+    for (Eigen::Index j = 0; j < n; ++j) column[j] = a_j[j] * before[j] + c_j[j];
+    previous = column;
+  }
+}
+
+__attribute__((target("avx2"))) void FreeResponseAvx2(const Eigen::VectorXd& a,
+                                                      const Eigen::VectorXd& monomer,
+                                                      const Eigen::VectorXd& offset,
+                                                      Eigen::MatrixXd& free_response) {
+  FreeResponseLoops(a, monomer, offset, free_response);
+}
+
+void FreeResponseSse2(const Eigen::VectorXd& a, const Eigen::VectorXd& monomer,
+                      const Eigen::VectorXd& offset, Eigen::MatrixXd& free_response) {
+  FreeResponseLoops(a, monomer, offset, free_response);
+}
+
+}  // namespace
+
+void CondensedPrediction::SensitivityTimes(int i, const Eigen::VectorXd& z,
+                                           Eigen::VectorXd& product) const {
+  SensitivityTimes(common::FastestSimdPath(), i, z, product);
+}
+
+void CondensedPrediction::SensitivityTimes(common::SimdPath path, int i, const Eigen::VectorXd& z,
+                                           Eigen::VectorXd& product) const {
+  (path == common::SimdPath::kAvx2 ? SensitivityAvx2 : SensitivitySse2)(*this, i, z, product);
 }
 
 Eigen::MatrixXd CondensedPrediction::Predict(const Eigen::VectorXd& z) const {
@@ -63,6 +124,13 @@ Eigen::MatrixXd CondensedPrediction::DenseSensitivity() const {
 CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd& monomer,
                              const SourceInput& previous_input, int prediction_horizon,
                              int control_horizon) {
+  return Condense(common::FastestSimdPath(), model, monomer, previous_input, prediction_horizon,
+                  control_horizon);
+}
+
+CondensedPrediction Condense(common::SimdPath path, const LinearCureModel& model,
+                             const Eigen::VectorXd& monomer, const SourceInput& previous_input,
+                             int prediction_horizon, int control_horizon) {
   const Eigen::Index n = model.a.size();
   if (control_horizon < 1 || prediction_horizon < control_horizon) {
     throw std::invalid_argument("Condense: horizons H_p = " + std::to_string(prediction_horizon) +
@@ -96,10 +164,8 @@ CondensedPrediction Condense(const LinearCureModel& model, const Eigen::VectorXd
   // gamma m(k) + c by the recursion f_i = a o f_(i-1) + B d, f_(-1) = m(k).
   const Eigen::VectorXd offset = model.b * (previous_input - model.input_point);
   p.free_response.resize(n, hp);
-  p.free_response.col(0) = model.a.cwiseProduct(monomer) + offset;
-  for (int i = 1; i < hp; ++i) {
-    p.free_response.col(i) = model.a.cwiseProduct(p.free_response.col(i - 1)) + offset;
-  }
+  (path == common::SimdPath::kAvx2 ? FreeResponseAvx2 : FreeResponseSse2)(model.a, monomer, offset,
+                                                                          p.free_response);
 
   // S_n = sum_{p<n} a^p on the footprint, columns n = 1 .. H_p.
   const auto f = static_cast<Eigen::Index>(p.rows.size());
