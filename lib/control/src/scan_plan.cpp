@@ -2,7 +2,8 @@
 #include "curesim/control/scan_plan.hpp"
 
 // BleachedColumn evaluates plant::ExpOfSmall on AVX vectors within its AVX2 variant, where it is
-// inlined: GCC's note that an AVX vector returned without AVX changes the ABI does not apply.
+// always inlined (small_argument_exp.hpp): GCC's note that an AVX vector returned without AVX
+// changes the ABI does not apply.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 #include <immintrin.h>

@@ -16,9 +16,13 @@ namespace curesim::plant {
 
 inline constexpr double kSmallArgument = 1.0 / 16.0;
 
-// exp(x) for |x| <= kSmallArgument; T a double or an Eigen array (coefficient-wise).
+// Both are always inlined: an AVX2 kernel (compiled with the avx2 target attribute) evaluates them
+// on AVX vectors, and an out-of-line copy, compiled without AVX, would take its vector argument by
+// another ABI than the kernel passes it (as in an unoptimised build).
+
+// exp(x) for |x| <= kSmallArgument; T a double, an Eigen array (coefficient-wise) or a vector.
 template <typename T>
-T ExpOfSmall(const T& x) {
+[[gnu::always_inline]] inline T ExpOfSmall(const T& x) {
   constexpr double c2 = 1.0 / 2, c3 = 1.0 / 6, c4 = 1.0 / 24, c5 = 1.0 / 120, c6 = 1.0 / 720,
                    c7 = 1.0 / 5040, c8 = 1.0 / 40320, c9 = 1.0 / 362880;
   // One expression, so that on an array it is one loop.
@@ -30,7 +34,7 @@ T ExpOfSmall(const T& x) {
 
 // F(y) = (1 - e^-y) / y for 0 <= y <= kSmallArgument; T as above.
 template <typename T>
-T OneMinusExpOverYOfSmall(const T& y) {
+[[gnu::always_inline]] inline T OneMinusExpOverYOfSmall(const T& y) {
   constexpr double c1 = -1.0 / 2, c2 = 1.0 / 6, c3 = -1.0 / 24, c4 = 1.0 / 120, c5 = -1.0 / 720,
                    c6 = 1.0 / 5040, c7 = -1.0 / 40320, c8 = 1.0 / 362880;
   return ((((((((c8 * y + c7) * y + c6) * y + c5) * y + c4) * y + c3) * y + c2) * y + c1) * y +
