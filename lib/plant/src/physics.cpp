@@ -49,33 +49,20 @@ Eigen::VectorXd LambertianIrradiance(const Eigen::VectorXd& x, const Eigen::Vect
   return out;
 }
 
+// eta I / E_ph, operation for operation LambertianSource::PhotonFlux.
 Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
                            double source_position, double power_w, double distance_m,
                            double photon_energy) {
-  const LambertianSource source(power_w, distance_m);
-  Eigen::VectorXd out(x.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    out[j] = source.PhotonFlux(eta[j], (x[j] - source_position) * (x[j] - source_position),
-                               photon_energy);
-  }
-  return out;
+  return (eta.array() * LambertianIrradiance(x, source_position, power_w, distance_m).array()) /
+         photon_energy;
 }
 
 Eigen::VectorXd PhotonFlux(const Eigen::VectorXd& eta, const Eigen::VectorXd& x,
                            const Eigen::VectorXd& y, double source_x, double source_y,
                            double power_w, double distance_m, double photon_energy) {
-  const LambertianSource source(power_w, distance_m);
-  const Eigen::Index nx = x.size();
-  Eigen::VectorXd out(nx * y.size());
-  for (Eigen::Index i = 0; i < y.size(); ++i) {
-    const double across = (y[i] - source_y) * (y[i] - source_y);
-    for (Eigen::Index j = 0; j < nx; ++j) {
-      const Eigen::Index c = i * nx + j;
-      out[c] =
-          source.PhotonFlux(eta[c], (x[j] - source_x) * (x[j] - source_x) + across, photon_energy);
-    }
-  }
-  return out;
+  return (eta.array() *
+          LambertianIrradiance(x, y, source_x, source_y, power_w, distance_m).array()) /
+         photon_energy;
 }
 
 }  // namespace curesim::plant
